@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.20)
+project(detour LANGUAGES CXX C VERSION 0.1.0)
+
+# One build for every part of detour; see README.md and ../shared/DESIGN.md for the layout.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(DETOUR_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(DETOUR_BUILD_BENCHMARKS "Build the benchmarks (tools/bench)" OFF)
+option(DETOUR_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# ---- dependencies (all from Debian packages; tools/bootstrap installs them) ----
+find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp REQUIRED)
+find_library(LCM_LIBRARY lcm REQUIRED)
+find_program(LCM_GEN lcm-gen REQUIRED)
+add_library(lcm::lcm UNKNOWN IMPORTED)
+set_target_properties(lcm::lcm PROPERTIES IMPORTED_LOCATION ${LCM_LIBRARY}
+  INTERFACE_INCLUDE_DIRECTORIES ${LCM_INCLUDE_DIR})
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+find_package(octomap REQUIRED)
+find_package(Bullet REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(embree 3 QUIET)
+if(DETOUR_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  enable_testing()
+endif()
+if(DETOUR_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  find_package(ompl REQUIRED)
+endif()
+
+set(DETOUR_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+set(DETOUR_ISOLATE ${CMAKE_CURRENT_SOURCE_DIR}/tools/isolate)
+
+# detour_test(NAME SOURCES ... LIBS ... [ISOLATED] [LABELS ...] [TIMEOUT s])
+# ISOLATED runs every test case in its own private network namespace (tools/isolate).
+function(detour_test name)
+  if(NOT DETOUR_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(T "ISOLATED" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  if(T_ISOLATED)
+    set_target_properties(${name} PROPERTIES CROSSCOMPILING_EMULATOR ${DETOUR_ISOLATE})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+    ENVIRONMENT "DETOUR_SOURCE_DIR=${DETOUR_SOURCE_DIR};DETOUR_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
+endfunction()
+
+add_subdirectory(lcmtypes)
+add_subdirectory(components)   # runtime + config libraries, and one thin main per process
+add_subdirectory(sim)
+add_subdirectory(mapper)
+add_subdirectory(planner)
+add_subdirectory(supervisor)
+add_subdirectory(test)

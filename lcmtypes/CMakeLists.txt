@@ -1,0 +1,31 @@
+# C++ (and, with Java, a jar for lcm-spy) generated from the .lcm files at build time.
+file(GLOB LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
+set(GEN_DIR ${CMAKE_BINARY_DIR}/lcmtypes)
+set(GEN_HEADERS)
+foreach(f ${LCM_FILES})
+  get_filename_component(n ${f} NAME_WE)
+  list(APPEND GEN_HEADERS ${GEN_DIR}/detour/${n}.hpp)
+endforeach()
+add_custom_command(OUTPUT ${GEN_HEADERS}
+  COMMAND ${LCM_GEN} --cpp --cpp-hpath ${GEN_DIR} ${LCM_FILES}
+  DEPENDS ${LCM_FILES} COMMENT "lcm-gen: C++ message types")
+add_custom_target(detour_lcmtypes_gen DEPENDS ${GEN_HEADERS})
+add_library(detour_lcmtypes INTERFACE)
+add_dependencies(detour_lcmtypes detour_lcmtypes_gen)
+target_include_directories(detour_lcmtypes SYSTEM INTERFACE ${GEN_DIR})
+target_link_libraries(detour_lcmtypes INTERFACE lcm::lcm)
+
+find_package(Java QUIET COMPONENTS Development)
+find_file(LCM_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)
+if(Java_JAVAC_EXECUTABLE AND Java_JAR_EXECUTABLE AND LCM_JAR)
+  set(JAVA_DIR ${CMAKE_BINARY_DIR}/lcmtypes_java)
+  set(TYPES_JAR ${CMAKE_BINARY_DIR}/share/detour_types.jar)
+  add_custom_command(OUTPUT ${TYPES_JAR}
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${JAVA_DIR}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${JAVA_DIR}/src ${JAVA_DIR}/classes ${CMAKE_BINARY_DIR}/share
+    COMMAND ${LCM_GEN} --java --jpath ${JAVA_DIR}/src ${LCM_FILES}
+    COMMAND sh -c "${Java_JAVAC_EXECUTABLE} -nowarn -cp ${LCM_JAR} -d ${JAVA_DIR}/classes ${JAVA_DIR}/src/detour/*.java"
+    COMMAND ${Java_JAR_EXECUTABLE} cf ${TYPES_JAR} -C ${JAVA_DIR}/classes .
+    DEPENDS ${LCM_FILES} COMMENT "lcm-gen: Java types jar for lcm-spy")
+  add_custom_target(detour_types_jar ALL DEPENDS ${TYPES_JAR})
+endif()

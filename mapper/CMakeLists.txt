@@ -1,0 +1,1 @@
+# mapper: targets are added here as the part grows.

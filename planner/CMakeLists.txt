@@ -1,0 +1,1 @@
+# planner: targets are added here as the part grows.

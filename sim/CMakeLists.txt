@@ -1,0 +1,1 @@
+# sim: targets are added here as the part grows.

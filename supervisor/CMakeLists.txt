@@ -1,0 +1,1 @@
+# supervisor: targets are added here as the part grows.

@@ -1,0 +1,1 @@
+# test: targets are added here as the part grows.
