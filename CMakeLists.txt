@@ -17,7 +17,7 @@ option(DETOUR_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(DETOUR_BUILD_BENCHMARKS "Build the benchmarks (tools/bench)" OFF)
 option(DETOUR_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
 
 # ---- dependencies (all from Debian packages; tools/bootstrap installs them) ----
 find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp REQUIRED)

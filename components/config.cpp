@@ -77,8 +77,7 @@ static Document document_from_node(YAML::Node node, const std::string& name) {
 }
 
 Document Document::merged_with(const YAML::Node& node, const std::map<std::string, Source>& sources) const {
-  Document out = *this;
-  out.root_ = YAML::Clone(root_);
+  Document out = *this;  // the copy clones the tree
   out.sources_ = std::make_shared<SourceMap>(*sources_);
   merge_into(out.root_, node, "", out.sources_.get());
   for (const auto& [k, v] : sources) (*out.sources_)[k] = v;
@@ -124,7 +123,7 @@ static Document load_recursive(const fs::path& path, int depth) {
     node.remove("include");
   }
   result.merge(document_from_node(node, name));
-  result.name_ = name;
+  result.set_name(name);
   return result;
 }
 
@@ -171,17 +170,14 @@ void Document::apply_set(const std::string& assignment) {
 
 Section Document::root() const { return Section(root_, "", this); }
 
-Section Document::section(const std::string& dotted_path) const {
-  Section s = root();
-  std::size_t start = 0;
-  while (start <= dotted_path.size() && !dotted_path.empty()) {
-    auto dot = dotted_path.find('.', start);
-    s = s.child(dotted_path.substr(start, dot - start));
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  return s;
+static Section descend(const Section& s, const std::string& rest) {
+  if (rest.empty()) return s;
+  auto dot = rest.find('.');
+  if (dot == std::string::npos) return s.child(rest);
+  return descend(s.child(rest.substr(0, dot)), rest.substr(dot + 1));
 }
+
+Section Document::section(const std::string& dotted_path) const { return descend(root(), dotted_path); }
 
 Source Document::source_of(const std::string& dotted_path) const {
   std::string p = dotted_path;

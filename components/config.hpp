@@ -31,9 +31,20 @@ struct Source {
 class Section;
 
 // A merged YAML document that remembers where every key came from.
+// (yaml-cpp's Node::operator= writes through to the referenced node, so Document and Section
+// rebind with Node::reset() instead: copies never alias each other's trees.)
 class Document {
  public:
   Document();
+  Document(const Document& o) : root_(YAML::Clone(o.root_)), sources_(o.sources_), name_(o.name_) {}
+  Document& operator=(const Document& o) {
+    if (this != &o) {
+      root_.reset(YAML::Clone(o.root_));
+      sources_ = o.sources_;
+      name_ = o.name_;
+    }
+    return *this;
+  }
   // Loads a file; a top-level `include: [a.yaml, ...]` (paths relative to the file) is merged
   // first, in order, and the file's own keys override what the includes set.
   static Document load_file(const std::string& path);
@@ -50,6 +61,7 @@ class Document {
   std::string to_string() const;
   // A copy with `node` merged over this document's content and `sources` recorded.
   Document merged_with(const YAML::Node& node, const std::map<std::string, Source>& sources) const;
+  void set_name(const std::string& name) { name_ = name; }
 
  private:
   friend class Section;
@@ -63,6 +75,8 @@ class Section {
  public:
   Section(YAML::Node node, std::string path, const Document* doc)
       : node_(std::move(node)), path_(std::move(path)), doc_(doc) {}
+  Section(const Section& o) : node_(o.node_), path_(o.path_), doc_(o.doc_) {}
+  Section& operator=(const Section&) = delete;
   bool exists() const { return node_.IsDefined() && !node_.IsNull(); }
   bool has(const std::string& key) const;
   Section child(const std::string& key) const;

@@ -1,0 +1,127 @@
+// Typed publish/subscribe over LCM. Decodes by itself, so a wrong fingerprint, truncated bytes or a
+// message from another run are counted per channel and dropped, never a crash.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace detour {
+
+// The default bus: multicast that never leaves the host (ttl=0), with a socket buffer large enough
+// for the biggest message (a 848x480 depth frame is ~800 KB).
+constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+
+struct ChannelStats {
+  int64_t received = 0;       // handed to a handler
+  int64_t decode_errors = 0;  // wrong fingerprint, truncated or trailing bytes
+  int64_t foreign_run = 0;    // decoded fine, but carried another run's id
+  int64_t dropped = 0;        // dropped on purpose (fault injection)
+  int64_t published = 0;
+  int64_t bytes_in = 0;
+};
+
+struct ReceiveInfo {
+  const std::string& channel;
+  int64_t recv_utime;  // wall clock [us] when LCM received it
+  int size;            // bytes
+};
+
+// Throws std::runtime_error when LCM cannot start (e.g. a bad URL).
+class Bus {
+ public:
+  explicit Bus(const std::string& url = kDefaultLcmUrl, int64_t run_id = 0);
+  ~Bus();
+  Bus(const Bus&) = delete;
+  Bus& operator=(const Bus&) = delete;
+
+  // Publishes msg on channel; stamps msg.run_id with this bus's run id when it has one.
+  template <class Msg>
+  void publish(const std::string& channel, Msg& msg) {
+    if (run_id_ != 0) msg.run_id = run_id_;
+    int size = msg.getEncodedSize();
+    buffer_.resize(static_cast<std::size_t>(size));
+    msg.encode(buffer_.data(), 0, size);
+    publish_bytes(channel, buffer_.data(), size);
+  }
+  void publish_bytes(const std::string& channel, const void* data, int size);
+
+  // Calls handler for every well-formed message of type Msg on channel (exact name).
+  template <class Msg>
+  void subscribe(const std::string& channel, std::function<void(const Msg&, const ReceiveInfo&)> handler) {
+    add_raw(channel, [this, handler = std::move(handler)](const lcm::ReceiveBuffer* rb, const std::string& ch) {
+      ChannelStats& st = stats_[ch];
+      Msg msg;
+      int n = msg.decode(rb->data, 0, static_cast<int>(rb->data_size));
+      if (n < 0 || n != static_cast<int>(rb->data_size)) {
+        ++st.decode_errors;
+        ++decode_errors_;
+        return;
+      }
+      if (run_id_ != 0 && msg.run_id != run_id_) {
+        ++st.foreign_run;
+        ++foreign_run_;
+        return;
+      }
+      ++st.received;
+      ++received_;
+      handler(msg, ReceiveInfo{ch, rb->recv_utime, static_cast<int>(rb->data_size)});
+    });
+  }
+  template <class Msg>
+  void subscribe(const std::string& channel, std::function<void(const Msg&)> handler) {
+    subscribe<Msg>(channel, std::function<void(const Msg&, const ReceiveInfo&)>(
+                                [h = std::move(handler)](const Msg& m, const ReceiveInfo&) { h(m); }));
+  }
+
+  // Raw bytes of every message on channels matching the regex (LCM syntax, e.g. ".*").
+  using RawHandler = std::function<void(const lcm::ReceiveBuffer*, const std::string&)>;
+  void subscribe_raw(const std::string& channel_regex, RawHandler handler);
+
+  // Waits up to timeout_ms for traffic, then dispatches everything that has arrived.
+  // Returns the number of messages dispatched (0 on timeout).
+  int handle(int timeout_ms);
+
+  // Fault injection for tests: drop this fraction of the messages received on channel.
+  void set_drop_fraction(const std::string& channel, double fraction, uint32_t seed = 1);
+
+  int64_t run_id() const { return run_id_; }
+  const std::string& url() const { return url_; }
+  const std::map<std::string, ChannelStats>& stats() const { return stats_; }
+  int64_t received() const { return received_; }
+  int64_t published() const { return published_; }
+  int64_t decode_errors() const { return decode_errors_; }
+  int64_t foreign_run() const { return foreign_run_; }
+  lcm::LCM& lcm() { return *lcm_; }
+
+ private:
+  struct Handler {
+    RawHandler fn;
+    Bus* bus;
+    void handleMessage(const lcm::ReceiveBuffer* rb, const std::string& ch);
+  };
+  void add_raw(const std::string& channel, RawHandler fn);
+  bool should_drop(const std::string& channel);
+
+  std::string url_;
+  int64_t run_id_;
+  std::unique_ptr<lcm::LCM> lcm_;
+  std::vector<std::unique_ptr<Handler>> handlers_;
+  std::map<std::string, ChannelStats> stats_;
+  std::map<std::string, double> drop_fraction_;
+  std::mt19937 drop_rng_{1};
+  std::vector<uint8_t> buffer_;
+  int64_t received_ = 0, published_ = 0, decode_errors_ = 0, foreign_run_ = 0;
+};
+
+// True when this process runs in a network namespace whose only interface is loopback
+// (tools/isolate makes one). Multicast is refused outside such a namespace.
+bool in_isolated_network();
+
+}  // namespace detour

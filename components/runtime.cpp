@@ -1,0 +1,187 @@
+// The component runtime (see runtime.hpp).
+#include "components/runtime.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <iostream>
+
+#include <detour/heartbeat_t.hpp>
+#include <detour/sim_status_t.hpp>
+
+namespace detour {
+
+int64_t wall_utime() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+void Loop::every(double period_s, std::function<void()> fn, TimeBase base) {
+  timers_.push_back(Timer{period_s, std::move(fn), base, -1});
+}
+
+int64_t Loop::now_us(TimeBase b) const {
+  if (b == TimeBase::kWall) {
+    return std::chrono::duration_cast<std::chrono::microseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+  return clock_.valid() ? clock_.now_us() : -1;
+}
+
+void Loop::run_once(int max_wait_ms) {
+  // Sleep no longer than the next wall timer is due.
+  int wait_ms = max_wait_ms;
+  if (idle_) wait_ms = std::min(wait_ms, idle_());
+  int64_t wall_now = now_us(TimeBase::kWall);
+  for (const auto& t : timers_)
+    if (t.base == TimeBase::kWall && t.next_us >= 0)
+      wait_ms = std::min<int>(wait_ms, static_cast<int>(std::max<int64_t>(0, (t.next_us - wall_now) / 1000)));
+  bus_.handle(std::max(0, wait_ms));
+  for (auto& t : timers_) {
+    int64_t now = now_us(t.base);
+    if (now < 0) continue;  // no sim clock yet
+    const int64_t period_us = static_cast<int64_t>(t.period_s * 1e6);
+    if (t.next_us < 0) t.next_us = now;
+    if (now >= t.next_us) {
+      t.next_us += period_us;
+      // Fell behind (e.g. the sim jumped or the process stalled): do not fire a burst.
+      if (t.next_us <= now) t.next_us = now + period_us;
+      t.fn();
+    }
+  }
+}
+
+void Loop::run(const std::atomic<bool>& stop) {
+  while (!stop.load()) run_once(50);
+}
+
+static std::string usage_text(const std::string& name, const std::string& usage) {
+  return "usage: " + name + " [--config FILE] [--set key.path=value]... [--lcm-url URL] [--run-id N]\n" + usage +
+         "\n  --config FILE    scenario YAML (may include other files)\n"
+         "  --set k=v        override any configuration value (repeatable)\n"
+         "  --lcm-url URL    LCM bus (default $DETOUR_LCM_URL or " +
+         kDefaultLcmUrl +
+         ")\n"
+         "  --run-id N       run identity; messages of other runs are ignored (default $DETOUR_RUN_ID or 0)\n"
+         "SIGINT/SIGTERM stop the process cleanly.\n";
+}
+
+ProcessArgs parse_process_args(int argc, char** argv, const std::string& name, const std::string& usage) {
+  ProcessArgs a;
+  if (const char* u = std::getenv("DETOUR_LCM_URL"); u && *u) a.lcm_url = u;
+  if (const char* r = std::getenv("DETOUR_RUN_ID"); r && *r) a.run_id = std::atoll(r);
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    auto value = [&](const std::string& flag) -> std::string {
+      auto eq = arg.find('=');
+      if (eq != std::string::npos && arg.compare(0, eq, flag) == 0) return arg.substr(eq + 1);
+      if (i + 1 >= argc) throw config::Error(flag + " needs a value (see --help)");
+      return argv[++i];
+    };
+    if (arg == "--help" || arg == "-h") {
+      std::cout << usage_text(name, usage);
+      std::exit(0);
+    } else if (arg.rfind("--config", 0) == 0) {
+      a.config_file = value("--config");
+    } else if (arg.rfind("--set", 0) == 0) {
+      a.sets.push_back(value("--set"));
+    } else if (arg.rfind("--lcm-url", 0) == 0) {
+      a.lcm_url = value("--lcm-url");
+    } else if (arg.rfind("--run-id", 0) == 0) {
+      std::string v = value("--run-id");
+      char* end = nullptr;
+      a.run_id = std::strtoll(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end != '\0') throw config::Error("--run-id '" + v + "' is not an integer");
+    } else {
+      throw config::Error("unknown argument '" + arg + "' (see --help)");
+    }
+  }
+  return a;
+}
+
+config::Document load_scenario(const ProcessArgs& args) {
+  config::Document doc = args.config_file.empty() ? config::Document() : config::Document::load_file(args.config_file);
+  for (const auto& s : args.sets) doc.apply_set(s);
+  return doc;
+}
+
+std::atomic<bool>& Component::stop_requested() {
+  static std::atomic<bool> flag{false};
+  return flag;
+}
+
+static void on_stop_signal(int) { Component::stop_requested().store(true); }
+
+Component::Component(std::string name, ProcessArgs args)
+    : name_(std::move(name)), args_(std::move(args)), config_(load_scenario(args_)) {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+  bus_ = std::make_unique<Bus>(args_.lcm_url, args_.run_id);
+  loop_ = std::make_unique<Loop>(*bus_, clock_);
+  bus_->subscribe<sim_status_t>("SIM_STATUS", std::function<void(const sim_status_t&)>([this](const sim_status_t& s) {
+                                  if (follow_clock_) clock_.update(s.utime);
+                                }));
+  loop_->every(0.2, [this] { publish_heartbeat(); }, TimeBase::kWall);
+}
+
+Component::~Component() = default;
+
+void Component::set_state(State s, const std::string& detail) {
+  bool changed = s != state_ || detail != detail_;
+  state_ = s;
+  detail_ = detail;
+  if (changed) publish_heartbeat();
+}
+
+void Component::publish_heartbeat() {
+  heartbeat_t hb{};
+  hb.utime = clock_.valid() ? clock_.now_us() : 0;
+  hb.wall_utime = wall_utime();
+  hb.component = name_;
+  hb.pid = static_cast<int32_t>(::getpid());
+  hb.state = static_cast<int8_t>(state_);
+  hb.detail = detail_;
+  std::map<std::string, double> c = counters_;
+  c["msgs_in"] = static_cast<double>(bus_->received());
+  c["msgs_out"] = static_cast<double>(bus_->published());
+  c["decode_errors"] = static_cast<double>(bus_->decode_errors());
+  c["foreign_run"] = static_cast<double>(bus_->foreign_run());
+  for (const auto& [k, v] : c) {
+    hb.counter_names.push_back(k);
+    hb.counter_values.push_back(v);
+  }
+  hb.num_counters = static_cast<int32_t>(hb.counter_names.size());
+  bus_->publish("HEARTBEAT", hb);
+}
+
+int Component::run() {
+  loop_->run(stop_requested());
+  set_state(State::kStopping);
+  return 0;
+}
+
+int component_main(int argc, char** argv, const std::string& name, const std::string& usage,
+                   const std::function<void(Component&)>& setup) {
+  try {
+    ProcessArgs args = parse_process_args(argc, argv, name, usage);
+    Component c(name, args);
+    setup(c);
+    return c.run();
+  } catch (const config::Error& e) {
+    std::cerr << name << ": configuration error: " << e.what() << std::endl;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << name << ": error: " << e.what() << std::endl;
+    return 1;
+  }
+}
+
+}  // namespace detour

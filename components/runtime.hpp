@@ -1,0 +1,128 @@
+// The component runtime every process uses: sim clock, timers on sim or wall time, heartbeat,
+// command-line handling and a clean stop on SIGINT/SIGTERM.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "components/bus.hpp"
+#include "components/config.hpp"
+
+namespace detour {
+
+int64_t wall_utime();  // wall clock, us since epoch
+
+// Sim time as published by detour-sim on SIM_STATUS; no time before the first message.
+class SimClock {
+ public:
+  void update(int64_t utime) {
+    if (utime > utime_ || !valid_) utime_ = utime;
+    valid_ = true;
+    last_update_wall_ = wall_utime();
+  }
+  bool valid() const { return valid_; }
+  int64_t now_us() const { return utime_; }
+  double now_s() const { return static_cast<double>(utime_) * 1e-6; }
+  int64_t last_update_wall() const { return last_update_wall_; }
+
+ private:
+  bool valid_ = false;
+  int64_t utime_ = 0;
+  int64_t last_update_wall_ = 0;
+};
+
+enum class TimeBase { kSim, kWall };
+
+// A poll loop: dispatches bus messages, then fires the timers that are due.
+// Sim-time timers fire only once the clock is valid and advance with it, so a real-time factor
+// other than 1 changes nothing in their logic.
+class Loop {
+ public:
+  Loop(Bus& bus, const SimClock& clock) : bus_(bus), clock_(clock) {}
+  void every(double period_s, std::function<void()> fn, TimeBase base = TimeBase::kSim);
+  // Called every iteration; returns how long the loop may sleep waiting for messages [ms].
+  void set_idle(std::function<int()> fn) { idle_ = std::move(fn); }
+  void run(const std::atomic<bool>& stop);
+  void run_once(int max_wait_ms);
+
+ private:
+  struct Timer {
+    double period_s;
+    std::function<void()> fn;
+    TimeBase base;
+    int64_t next_us = -1;
+  };
+  int64_t now_us(TimeBase b) const;
+  Bus& bus_;
+  const SimClock& clock_;
+  std::vector<Timer> timers_;
+  std::function<int()> idle_;
+};
+
+struct ProcessArgs {
+  std::string config_file;
+  std::vector<std::string> sets;
+  std::string lcm_url = kDefaultLcmUrl;
+  int64_t run_id = 0;
+};
+
+// Parses --config FILE, --set k=v (repeatable), --lcm-url URL, --run-id N, --help.
+// DETOUR_LCM_URL and DETOUR_RUN_ID in the environment give the defaults.
+// Throws config::Error on bad arguments; on --help prints usage and exits 0.
+ProcessArgs parse_process_args(int argc, char** argv, const std::string& name, const std::string& usage);
+
+// Loads the scenario named by the arguments (or an empty one) and applies the --set overrides.
+config::Document load_scenario(const ProcessArgs& args);
+
+// One process of detour: bus, clock (from SIM_STATUS), loop, heartbeat and signal handling.
+class Component {
+ public:
+  enum class State : int8_t { kStarting = 0, kReady = 1, kError = 2, kStopping = 3 };
+
+  Component(std::string name, ProcessArgs args);
+  ~Component();
+
+  const std::string& name() const { return name_; }
+  const config::Document& config() const { return config_; }
+  Bus& bus() { return *bus_; }
+  SimClock& clock() { return clock_; }
+  Loop& loop() { return *loop_; }
+  // When false the component publishes the clock itself (the simulator) and does not follow SIM_STATUS.
+  void follow_sim_clock(bool follow) { follow_clock_ = follow; }
+
+  void set_state(State s, const std::string& detail = "");
+  State state() const { return state_; }
+  // Counters reported in every heartbeat next to messages in/out and decode errors.
+  void set_counter(const std::string& key, double value) { counters_[key] = value; }
+  void publish_heartbeat();
+
+  // Runs until SIGINT/SIGTERM (or stop()); returns the process exit code.
+  int run();
+  void stop() { stop_requested().store(true); }
+  static std::atomic<bool>& stop_requested();
+
+ private:
+  std::string name_;
+  ProcessArgs args_;
+  config::Document config_;
+  std::unique_ptr<Bus> bus_;
+  SimClock clock_;
+  std::unique_ptr<Loop> loop_;
+  bool follow_clock_ = true;
+  State state_ = State::kStarting;
+  std::string detail_;
+  std::map<std::string, double> counters_;
+};
+
+// Standard main: parses arguments, builds the component, calls setup, runs. Any exception becomes
+// one line "NAME: error: ..." on stderr and exit code 1 (2 for configuration errors).
+int component_main(int argc, char** argv, const std::string& name, const std::string& usage,
+                   const std::function<void(Component&)>& setup);
+
+}  // namespace detour
