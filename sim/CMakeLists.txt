@@ -1,1 +1,25 @@
 # sim: targets are added here as the part grows.
+
+# ---- world + depth camera (detour_sim_world) ----
+add_library(detour_sim_world world.cpp camera.cpp raycast_exact.cpp raycast_bullet.cpp)
+target_include_directories(detour_sim_world PUBLIC ${DETOUR_SOURCE_DIR} ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
+target_compile_definitions(detour_sim_world PUBLIC ${BULLET_DEFINITIONS})
+target_link_libraries(detour_sim_world PUBLIC detour_config Eigen3::Eigen BulletDynamics BulletCollision LinearMath
+  Threads::Threads)
+if(embree_FOUND)
+  target_sources(detour_sim_world PRIVATE raycast_embree.cpp)
+  target_compile_definitions(detour_sim_world PRIVATE DETOUR_HAVE_EMBREE=1)
+  target_link_libraries(detour_sim_world PRIVATE embree)
+endif()
+detour_test(world_test SOURCES world_test.cpp LIBS detour_sim_world)
+detour_test(camera_test SOURCES camera_test.cpp LIBS detour_sim_world)
+if(DETOUR_BUILD_TESTS)
+  target_compile_definitions(world_test PRIVATE DETOUR_SOURCE_DIR_FALLBACK="${DETOUR_SOURCE_DIR}")
+  target_compile_definitions(camera_test PRIVATE DETOUR_SOURCE_DIR_FALLBACK="${DETOUR_SOURCE_DIR}")
+endif()
+if(DETOUR_BUILD_BENCHMARKS)
+  add_executable(camera_bench camera_bench.cpp)
+  target_link_libraries(camera_bench PRIVATE detour_sim_world)
+  target_compile_definitions(camera_bench PRIVATE DETOUR_SOURCE_DIR_FALLBACK="${DETOUR_SOURCE_DIR}"
+    DETOUR_BIN_DIR_FALLBACK="${CMAKE_BINARY_DIR}")
+endif()
