@@ -9,3 +9,9 @@ add_library(detour_runtime bus.cpp runtime.cpp child_process.cpp)
 target_include_directories(detour_runtime PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_runtime PUBLIC detour_config detour_lcmtypes lcm::lcm Threads::Threads)
 detour_test(clock_test SOURCES clock_test.cpp LIBS detour_runtime)
+
+# ---- one thin main per process ----
+add_executable(detour-sim sim_main.cpp)
+target_link_libraries(detour-sim PRIVATE detour_runtime detour_sim detour_master)
+add_executable(detour-planner planner_main.cpp)
+target_link_libraries(detour-planner PRIVATE detour_runtime detour_planner)

@@ -2,6 +2,7 @@
 #include "components/runtime.hpp"
 
 #include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -103,10 +104,38 @@ ProcessArgs parse_process_args(int argc, char** argv, const std::string& name, c
   return a;
 }
 
+const std::vector<std::string>& scenario_sections() {
+  static const std::vector<std::string> names = {"name", "seed", "sim", "world", "vehicle", "camera", "mapper",
+                                                 "planner", "master", "mission", "supervisor", "faults", "probe"};
+  return names;
+}
+
 config::Document load_scenario(const ProcessArgs& args) {
   config::Document doc = args.config_file.empty() ? config::Document() : config::Document::load_file(args.config_file);
   for (const auto& s : args.sets) doc.apply_set(s);
+  const auto& known = scenario_sections();
+  config::Section root = doc.root();
+  for (const auto& k : root.keys()) {
+    if (std::find(known.begin(), known.end(), k) != known.end()) continue;
+    std::string list;
+    for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
+    root.fail(k, "unknown section (known: " + list + ")");
+  }
+  if (root.has("seed")) {
+    const YAML::Node& n = root.node()["seed"];
+    int64_t v = -1;
+    try {
+      v = n.as<int64_t>();
+    } catch (const YAML::Exception&) {
+    }
+    if (v < 0) root.fail("seed", "must be an integer >= 0");
+  }
   return doc;
+}
+
+uint64_t scenario_seed(const config::Document& doc) {
+  config::Section root = doc.root();
+  return root.has("seed") ? root.node()["seed"].as<uint64_t>() : 1;
 }
 
 std::atomic<bool>& Component::stop_requested() {
@@ -154,6 +183,11 @@ void Component::publish_heartbeat() {
   c["msgs_out"] = static_cast<double>(bus_->published());
   c["decode_errors"] = static_cast<double>(bus_->decode_errors());
   c["foreign_run"] = static_cast<double>(bus_->foreign_run());
+  rusage ru{};
+  if (getrusage(RUSAGE_SELF, &ru) == 0) {
+    c["cpu_s"] = ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    c["max_rss_kb"] = static_cast<double>(ru.ru_maxrss);
+  }
   for (const auto& [k, v] : c) {
     hb.counter_names.push_back(k);
     hb.counter_values.push_back(v);

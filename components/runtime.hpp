@@ -78,7 +78,11 @@ struct ProcessArgs {
 ProcessArgs parse_process_args(int argc, char** argv, const std::string& name, const std::string& usage);
 
 // Loads the scenario named by the arguments (or an empty one) and applies the --set overrides.
+// Top-level keys other than scenario_sections() are errors.
 config::Document load_scenario(const ProcessArgs& args);
+const std::vector<std::string>& scenario_sections();
+// The scenario's top-level `seed` (default 1).
+uint64_t scenario_seed(const config::Document& doc);
 
 // One process of detour: bus, clock (from SIM_STATUS), loop, heartbeat and signal handling.
 class Component {

@@ -1,0 +1,250 @@
+// detour-sim: the Bullet simulator as a process. Owns the clock (SIM_STATUS), publishes
+// VEHICLE_STATE and DEPTH_IMAGE, follows SETPOINT, obeys SIM_COMMAND, reports collisions.
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <deque>
+
+#include <detour/depth_image_t.hpp>
+#include <detour/run_event_t.hpp>
+#include <detour/setpoint_t.hpp>
+#include <detour/sim_command_t.hpp>
+#include <detour/sim_status_t.hpp>
+#include <detour/vehicle_state_t.hpp>
+
+#include "components/runtime.hpp"
+#include "planner/mission.hpp"
+#include "sim/simulator.hpp"
+
+namespace detour {
+namespace {
+
+void to_array(const Eigen::Vector3d& v, double* out) {
+  out[0] = v.x();
+  out[1] = v.y();
+  out[2] = v.z();
+}
+
+depth_image_t to_message(const sim::DepthFrame& f, int64_t utime, int64_t index) {
+  depth_image_t m{};
+  m.utime = utime;
+  m.frame_index = index;
+  m.width = f.width;
+  m.height = f.height;
+  m.fx = f.fx;
+  m.fy = f.fy;
+  m.cx = f.cx;
+  m.cy = f.cy;
+  m.min_range = f.min_range;
+  m.max_range = f.max_range;
+  m.encoding = depth_image_t::ENCODING_UINT16_MM;
+  to_array(f.position, m.sensor_position);
+  m.sensor_orientation[0] = f.orientation.w();
+  m.sensor_orientation[1] = f.orientation.x();
+  m.sensor_orientation[2] = f.orientation.y();
+  m.sensor_orientation[3] = f.orientation.z();
+  m.data_size = static_cast<int32_t>(f.depth_m.size() * 2);
+  m.data.resize(m.data_size);
+  for (std::size_t i = 0; i < f.depth_m.size(); ++i) {
+    double mm = std::round(f.depth_m[i] * 1000.0);
+    uint16_t v = static_cast<uint16_t>(std::clamp(mm, 0.0, 65535.0));
+    m.data[2 * i] = static_cast<uint8_t>(v & 0xff);
+    m.data[2 * i + 1] = static_cast<uint8_t>(v >> 8);
+  }
+  return m;
+}
+
+// Paces the simulator against the wall clock at the requested real-time factor.
+class SimProcess {
+ public:
+  SimProcess(Component& c) : c_(c) {
+    const auto& doc = c.config();
+    opts_ = config::load<sim::SimOptions>(doc, "sim");
+    auto world = config::load<sim::WorldSpec>(doc, "world");
+    auto vehicle = config::load<sim::VehicleParams>(doc, "vehicle");
+    auto camera = config::load<sim::CameraOptions>(doc, "camera");
+    Eigen::Vector3d start;
+    if (opts_.start.size() == 3) {
+      start = Eigen::Vector3d(opts_.start[0], opts_.start[1], opts_.start[2]);
+    } else {
+      Mission mission = build_mission(load_mission(doc));
+      start = mission.waypoints.front();
+    }
+    sim_ = std::make_unique<sim::Simulator>(opts_, world, vehicle, camera, start, opts_.start_yaw_deg * M_PI / 180.0);
+    c.follow_sim_clock(false);
+    state_every_ = std::max<int64_t>(1, std::llround(opts_.physics_hz / opts_.state_hz));
+
+    c.bus().subscribe<setpoint_t>("SETPOINT", std::function<void(const setpoint_t&)>([this](const setpoint_t& m) {
+      on_setpoint(m);
+    }));
+    c.bus().subscribe<sim_command_t>("SIM_COMMAND", std::function<void(const sim_command_t&)>(
+                                                        [this](const sim_command_t& m) { on_command(m); }));
+    c.loop().set_idle([this] { return advance(); });
+    c.set_counter("physics_hz", opts_.physics_hz);
+    wall_start_ = std::chrono::steady_clock::now();
+  }
+
+ private:
+  void on_setpoint(const setpoint_t& m) {
+    sim::SetpointCmd sp;
+    sp.position = Eigen::Vector3d(m.position[0], m.position[1], m.position[2]);
+    sp.yaw = m.yaw;
+    sp.has_velocity = m.has_velocity;
+    sp.velocity = Eigen::Vector3d(m.velocity[0], m.velocity[1], m.velocity[2]);
+    sp.max_speed = m.max_speed;
+    if (!sp.position.allFinite() || !std::isfinite(sp.yaw) || (sp.has_velocity && !sp.velocity.allFinite())) {
+      ++bad_setpoints_;
+      c_.set_counter("bad_setpoints", bad_setpoints_);
+      return;
+    }
+    sim_->set_setpoint(sp);
+  }
+
+  void on_command(const sim_command_t& m) {
+    switch (m.command) {
+      case sim_command_t::COMMAND_PAUSE: paused_ = true; break;
+      case sim_command_t::COMMAND_RESUME: paused_ = false; break;
+      case sim_command_t::COMMAND_RESET:
+        sim_->reset();
+        collision_reported_ = false;
+        break;
+      case sim_command_t::COMMAND_GUST: {
+        Eigen::Vector3d f(m.gust_force[0], m.gust_force[1], m.gust_force[2]);
+        if (f.allFinite() && std::isfinite(m.gust_duration) && m.gust_duration >= 0 && f.norm() < 1e4)
+          sim_->add_gust(f, m.gust_duration);
+        break;
+      }
+      default: break;
+    }
+  }
+
+  // Steps the physics up to where sim time should be; returns how long the loop may sleep [ms].
+  int advance() {
+    using clock = std::chrono::steady_clock;
+    auto now = clock::now();
+    double wall_s = std::chrono::duration<double>(now - wall_start_).count();
+    if (paused_) {
+      // Time stands still: restart the pacing from here when resumed.
+      wall_start_ = now - std::chrono::duration_cast<clock::duration>(
+                              std::chrono::duration<double>(sim_->time_s() / opts_.real_time_factor));
+      publish_status();
+      return 10;
+    }
+    double target_s = wall_s * opts_.real_time_factor;
+    // Never run more than 50 ms of wall time in one go, so messages keep flowing; if the
+    // machine cannot keep up, the achieved factor drops and is reported.
+    auto deadline = now + std::chrono::milliseconds(50);
+    while (sim_->time_s() + 1e-12 < target_s && clock::now() < deadline) {
+      sim_->step();
+      if (sim_->steps() % state_every_ == 0) publish_state();
+      if (sim_->camera_due()) publish_frame();
+      report_collision();
+    }
+    if (sim_->time_s() + 1e-12 < target_s) {
+      // Behind: rebase so that we do not try to catch up a backlog forever.
+      wall_start_ = clock::now() - std::chrono::duration_cast<clock::duration>(
+                                       std::chrono::duration<double>(sim_->time_s() / opts_.real_time_factor));
+    }
+    update_rtf(now);
+    double next_wall = (sim_->time_s() + sim_->dt()) / opts_.real_time_factor;
+    double wait_s = next_wall - std::chrono::duration<double>(clock::now() - wall_start_).count();
+    return std::max(0, static_cast<int>(wait_s * 1000.0));
+  }
+
+  void update_rtf(std::chrono::steady_clock::time_point now) {
+    rtf_samples_.push_back({now, sim_->time_s()});
+    while (rtf_samples_.size() > 2 && now - rtf_samples_.front().first > std::chrono::seconds(1)) rtf_samples_.pop_front();
+    double dw = std::chrono::duration<double>(rtf_samples_.back().first - rtf_samples_.front().first).count();
+    if (dw > 0.2) achieved_rtf_ = (rtf_samples_.back().second - rtf_samples_.front().second) / dw;
+  }
+
+  void publish_state() {
+    const sim::VehicleState s = sim_->state();
+    vehicle_state_t m{};
+    m.utime = sim_->time_us();
+    to_array(s.position, m.position);
+    to_array(s.velocity, m.velocity);
+    to_array(s.acceleration, m.acceleration);
+    m.orientation[0] = s.orientation.w();
+    m.orientation[1] = s.orientation.x();
+    m.orientation[2] = s.orientation.y();
+    m.orientation[3] = s.orientation.z();
+    to_array(s.angular_velocity, m.angular_velocity);
+    m.yaw = s.yaw;
+    m.holding = sim_->holding();
+    c_.bus().publish("VEHICLE_STATE", m);
+    publish_status();
+    c_.clock().update(sim_->time_us());
+    if (sim_->ready() && c_.state() == Component::State::kStarting) c_.set_state(Component::State::kReady);
+  }
+
+  void publish_status() {
+    sim_status_t st{};
+    st.utime = sim_->time_us();
+    st.wall_utime = wall_utime();
+    st.real_time_factor = opts_.real_time_factor;
+    st.achieved_rtf = achieved_rtf_;
+    st.paused = paused_;
+    st.ready = sim_->ready();
+    st.holding = sim_->holding();
+    st.steps = sim_->steps();
+    to_array(sim_->wind_force(), st.wind_force);
+    if (const auto& col = sim_->collision()) {
+      st.collided = true;
+      st.collision_utime = static_cast<int64_t>(col->time_s * 1e6);
+      to_array(col->point, st.collision_point);
+      st.collision_object = col->object;
+    }
+    c_.bus().publish("SIM_STATUS", st);
+    c_.set_counter("achieved_rtf", achieved_rtf_);
+  }
+
+  void publish_frame() {
+    auto t0 = std::chrono::steady_clock::now();
+    sim_->render(&frame_);
+    depth_image_t m = to_message(frame_, sim_->time_us(), frames_++);
+    c_.bus().publish("DEPTH_IMAGE", m);
+    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    c_.set_counter("frames", static_cast<double>(frames_));
+    c_.set_counter("render_ms", ms);
+  }
+
+  void report_collision() {
+    if (collision_reported_ || !sim_->collision()) return;
+    collision_reported_ = true;
+    run_event_t e{};
+    e.utime = sim_->time_us();
+    e.event = run_event_t::EVENT_COLLIDED;
+    e.component = c_.name();
+    const auto& col = *sim_->collision();
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "collision with %s at (%.2f, %.2f, %.2f), t = %.2f s", col.object.c_str(),
+                  col.point.x(), col.point.y(), col.point.z(), col.time_s);
+    e.detail = buf;
+    c_.bus().publish("RUN_EVENT", e);
+    publish_status();
+  }
+
+  Component& c_;
+  sim::SimOptions opts_;
+  std::unique_ptr<sim::Simulator> sim_;
+  sim::DepthFrame frame_;
+  int64_t state_every_ = 1;
+  int64_t frames_ = 0;
+  bool paused_ = false;
+  bool collision_reported_ = false;
+  double achieved_rtf_ = 0.0;
+  double bad_setpoints_ = 0;
+  std::chrono::steady_clock::time_point wall_start_;
+  std::deque<std::pair<std::chrono::steady_clock::time_point, double>> rtf_samples_;
+};
+
+}  // namespace
+}  // namespace detour
+
+int main(int argc, char** argv) {
+  std::unique_ptr<detour::SimProcess> sim;
+  return detour::component_main(argc, argv, "sim",
+                                "The Bullet simulator: clock, vehicle, depth camera, gusts, collisions.",
+                                [&](detour::Component& c) { sim = std::make_unique<detour::SimProcess>(c); });
+}
