@@ -1,1 +1,17 @@
 # planner: targets are added here as the part grows.
+
+# ---- detour_planner: RRT*, segment checks on the grid, exact optimum, benchmark worlds ----
+add_library(detour_planner rrt_star.cpp path_check.cpp optimum.cpp planner_problems.cpp)
+target_include_directories(detour_planner PUBLIC ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_planner PUBLIC Eigen3::Eigen detour_config)
+
+detour_test(planner_test SOURCES rrt_star_test.cpp path_check_test.cpp optimum_test.cpp LIBS detour_planner)
+
+if(DETOUR_BUILD_BENCHMARKS)
+  add_executable(planner_bench planner_bench.cpp)
+  target_include_directories(planner_bench PRIVATE ${OMPL_INCLUDE_DIRS})
+  target_link_libraries(planner_bench PRIVATE detour_planner ${OMPL_LIBRARIES})
+endif()
+if(TARGET planner_test)
+  target_compile_definitions(planner_test PRIVATE DETOUR_SOURCE_DIR_DEFAULT="${DETOUR_SOURCE_DIR}")
+endif()
