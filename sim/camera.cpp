@@ -2,6 +2,9 @@
 #include "sim/camera.hpp"
 
 #include <cmath>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
 #include <thread>
 
 #include "sim/raycast_backends.hpp"
@@ -55,11 +58,66 @@ std::unique_ptr<RayCaster> make_ray_caster(const std::string& backend, const Wor
   throw config::Error("camera.backend: unknown backend '" + backend + "'");
 }
 
+// Runs job(0) on the caller and job(1 .. n-1) on n-1 parked threads, and waits for all.
+class DepthCamera::Workers {
+ public:
+  explicit Workers(int n) {
+    for (int slot = 1; slot < n; ++slot) threads_.emplace_back([this, slot] { loop(slot); });
+  }
+  ~Workers() {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      stop_ = true;
+    }
+    start_.notify_all();
+    for (auto& t : threads_) t.join();
+  }
+  void run(const std::function<void(int)>& job) {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      job_ = &job;
+      pending_ = static_cast<int>(threads_.size());
+      ++generation_;
+    }
+    start_.notify_all();
+    job(0);
+    std::unique_lock<std::mutex> lock(m_);
+    done_.wait(lock, [this] { return pending_ == 0; });
+    job_ = nullptr;
+  }
+
+ private:
+  void loop(int slot) {
+    std::uint64_t seen = 0;
+    for (;;) {
+      const std::function<void(int)>* job;
+      {
+        std::unique_lock<std::mutex> lock(m_);
+        start_.wait(lock, [&] { return stop_ || generation_ != seen; });
+        if (stop_) return;
+        seen = generation_;
+        job = job_;
+      }
+      (*job)(slot);
+      std::lock_guard<std::mutex> lock(m_);
+      if (--pending_ == 0) done_.notify_one();
+    }
+  }
+  std::mutex m_;
+  std::condition_variable start_, done_;
+  const std::function<void(int)>* job_ = nullptr;
+  std::uint64_t generation_ = 0;
+  int pending_ = 0;
+  bool stop_ = false;
+  std::vector<std::thread> threads_;
+};
+
 DepthCamera::DepthCamera(const CameraOptions& options, const World& world)
     : options_(options),
       k_(intrinsics_from_fov(options.width, options.height, options.hfov_deg, options.vfov_deg)),
       caster_(make_ray_caster(options.backend, world, options.threads, options.embree_cylinder_segments)),
-      rng_(static_cast<std::uint64_t>(options.noise.seed)) {
+      rng_(static_cast<std::uint64_t>(options.noise.seed)),
+      workers_(options.threads > 1 ? std::make_unique<Workers>(options.threads) : nullptr) {
   if (std::string p = options.check(); !p.empty()) throw config::Error("camera: " + p);
   // Pan about body z, then tilt about the panned y axis (positive pitch about +y looks down).
   Eigen::Matrix3d mount = (Eigen::AngleAxisd(options.mount_yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()) *
@@ -94,13 +152,10 @@ void DepthCamera::render(const Eigen::Isometry3d& world_from_body, DepthFrame* f
   caster_->begin_frame(f);
   float* depth = frame->depth_m.data();
   int n = options_.threads;
-  if (n <= 1) {
+  if (!workers_) {
     caster_->cast_rows(0, 1, depth);
   } else {
-    std::vector<std::thread> workers;
-    for (int slot = 1; slot < n; ++slot) workers.emplace_back([&, slot] { caster_->cast_rows(slot, n, depth); });
-    caster_->cast_rows(0, n, depth);
-    for (auto& w : workers) w.join();
+    workers_->run([&](int slot) { caster_->cast_rows(slot, n, depth); });
   }
 
   // Range limits and noise run here, in one thread, so a seed gives the same frames whatever

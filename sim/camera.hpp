@@ -129,6 +129,8 @@ class DepthCamera {
   Eigen::Isometry3d body_from_camera_;
   std::unique_ptr<RayCaster> caster_;
   std::mt19937_64 rng_;
+  class Workers;  // threads kept across frames: spawning per frame costs more than a small frame
+  std::unique_ptr<Workers> workers_;
 };
 
 // Camera frame (x right, y down, z forward) expressed in a body frame (x forward, y left, z up),

@@ -135,19 +135,21 @@ class EmbreeCaster final : public RayCaster {
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(64) RTCRayHit16 rh;
     alignas(64) int valid[16];
+    const Eigen::Vector3f col0 = (r.col(0) / k.fx).cast<float>();
     for (int v = slot; v < k.height; v += stride) {
       const double y = (v - k.cy) / k.fy;
-      const Eigen::Vector3d row = r.col(1) * y + r.col(2);
+      // Direction of pixel u: row + u·col0, with row holding the −cx/fx term.
+      const Eigen::Vector3f row = (r.col(1) * y + r.col(2) - r.col(0) * (k.cx / k.fx)).cast<float>();
       float* out = depth + static_cast<std::size_t>(v) * k.width;
       for (int u0 = 0; u0 < k.width; u0 += 16) {
         for (int i = 0; i < 16; ++i) {
           const int u = u0 + i;
           valid[i] = u < k.width ? -1 : 0;
-          Eigen::Vector3d d = row + r.col(0) * ((u - k.cx) / k.fx);
+          const float fu = static_cast<float>(u);
           rh.ray.org_x[i] = o.x(), rh.ray.org_y[i] = o.y(), rh.ray.org_z[i] = o.z();
-          rh.ray.dir_x[i] = static_cast<float>(d.x());
-          rh.ray.dir_y[i] = static_cast<float>(d.y());
-          rh.ray.dir_z[i] = static_cast<float>(d.z());
+          rh.ray.dir_x[i] = row.x() + fu * col0.x();
+          rh.ray.dir_y[i] = row.y() + fu * col0.y();
+          rh.ray.dir_z[i] = row.z() + fu * col0.z();
           rh.ray.tnear[i] = 0.0f;
           rh.ray.tfar[i] = t_max;
           rh.ray.time[i] = 0.0f;
