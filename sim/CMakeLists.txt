@@ -23,3 +23,18 @@ if(DETOUR_BUILD_BENCHMARKS)
   target_compile_definitions(camera_bench PRIVATE DETOUR_SOURCE_DIR_FALLBACK="${DETOUR_SOURCE_DIR}"
     DETOUR_BIN_DIR_FALLBACK="${CMAKE_BINARY_DIR}")
 endif()
+
+# ---- vehicle: rigid body, PX4-like trajectory and position control (detour_sim_vehicle) ----
+add_library(detour_sim_vehicle vehicle.cpp trajectory.cpp position_control.cpp)
+target_include_directories(detour_sim_vehicle PUBLIC ${DETOUR_SOURCE_DIR} ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
+target_compile_definitions(detour_sim_vehicle PUBLIC ${BULLET_DEFINITIONS})
+target_link_libraries(detour_sim_vehicle PUBLIC detour_config Eigen3::Eigen BulletDynamics BulletCollision LinearMath)
+detour_test(trajectory_test SOURCES trajectory_test.cpp LIBS detour_sim_vehicle)
+detour_test(vehicle_test SOURCES vehicle_test.cpp LIBS detour_sim_vehicle)
+if(DETOUR_BUILD_TESTS)
+  target_compile_definitions(vehicle_test PRIVATE DETOUR_SOURCE_DIR_FALLBACK="${DETOUR_SOURCE_DIR}")
+endif()
+if(DETOUR_BUILD_BENCHMARKS)
+  add_executable(vehicle_bench vehicle_bench.cpp)
+  target_link_libraries(vehicle_bench PRIVATE detour_sim_vehicle)
+endif()
