@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 namespace detour::sim {
 namespace {
@@ -264,6 +265,38 @@ TEST(TrajectoryGenerator, WaitsForAVehicleThatLagsBehind) {
   for (double t = 0; t < 20.0; t += kDt) g.update(kDt, Eigen::Vector3d::Zero());
   EXPECT_LT(g.sample().position.x(), lim.xy_err_max);
   EXPECT_GT(g.sample().position.x(), 0.5);
+}
+
+TEST(TrajectoryGenerator, RandomSetpointsKeepEveryLimit) {
+  // Setpoints jumping around at random moments (fixed seed): no NaN, no limit broken.
+  TrajectoryLimits lim;
+  lim.cruise = 6.0;
+  TrajectoryGenerator g(lim);
+  g.reset(Eigen::Vector3d(0, 0, 5), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> xy(-30, 30), z(2, 10), hold(0.2, 6.0), speed(-1, 8);
+  TrajectorySample prev = g.sample();
+  double next_change = 0, changed_at = 0, speed_limit = lim.cruise;
+  for (double t = 0; t < 300.0; t += kDt) {
+    if (t >= next_change) {
+      SetpointCmd c = goto_cmd({xy(rng), xy(rng), z(rng)}, xy(rng) / 10);
+      c.max_speed = speed(rng);  // <= 0 one time in eight: MPC_XY_CRUISE
+      g.set_setpoint(c);
+      speed_limit = c.max_speed > 0 ? c.max_speed : lim.cruise;
+      changed_at = t;
+      next_change = t + hold(rng);
+    }
+    const TrajectorySample s = g.update(kDt, g.sample().position);
+    ASSERT_TRUE(s.position.allFinite() && s.velocity.allFinite() && s.acceleration.allFinite()) << t;
+    ASSERT_LE(s.velocity.head<2>().norm(), lim.vel_hor_max) << t;
+    // Slowing down from a faster setpoint takes a while; after that the per-setpoint limit holds.
+    if (t - changed_at > 3.0) ASSERT_LE(s.velocity.head<2>().norm(), speed_limit * 1.02 + 0.05) << t;
+    ASSERT_LE(s.velocity.z(), lim.vel_up + 1e-6) << t;
+    ASSERT_GE(s.velocity.z(), -std::max(lim.vel_down, lim.vel_up) - 1e-6) << t;
+    ASSERT_LE(s.acceleration.head<2>().cwiseAbs().maxCoeff(), lim.acc_hor + 1e-6) << t;
+    ASSERT_LE((s.acceleration - prev.acceleration).cwiseAbs().maxCoeff(), lim.jerk * kDt + 1e-9) << t;
+    prev = s;
+  }
 }
 
 }  // namespace

@@ -107,7 +107,13 @@ Vehicle::Vehicle(btDiscreteDynamicsWorld& world, const VehicleParams& p, const E
 
 Vehicle::~Vehicle() { world_.removeRigidBody(body_.get()); }
 
-void Vehicle::set_setpoint(const SetpointCmd& sp) { generator_.set_setpoint(sp); }
+bool Vehicle::set_setpoint(const SetpointCmd& sp) {
+  const bool finite = sp.position.allFinite() && std::isfinite(sp.yaw) && std::isfinite(sp.max_speed) &&
+                      (!sp.has_velocity || sp.velocity.allFinite());
+  if (!finite) return false;
+  generator_.set_setpoint(sp);
+  return true;
+}
 
 void Vehicle::hold() {
   SetpointCmd sp;

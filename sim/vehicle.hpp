@@ -121,8 +121,9 @@ class Vehicle {
   Vehicle(const Vehicle&) = delete;
   Vehicle& operator=(const Vehicle&) = delete;
 
-  // A new target; the trajectory continues smoothly from where it is.
-  void set_setpoint(const SetpointCmd& sp);
+  // A new target; the trajectory continues smoothly from where it is. A setpoint with a
+  // non-finite field is refused (false) and the previous one stays.
+  bool set_setpoint(const SetpointCmd& sp);
   // Failsafe: stop and hold the current position and heading.
   void hold();
   // Call before every world.stepSimulation(dt, 0): runs trajectory, controller and motors and

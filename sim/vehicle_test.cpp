@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <numbers>
 #include <set>
 
@@ -283,6 +284,23 @@ TEST(Vehicle, StateIsConsistent) {
   EXPECT_LT(((b.position - a.position) / kDt - b.velocity).norm(), 1e-3);
   EXPECT_LT(((b.velocity - a.velocity) / kDt - b.acceleration).norm(), 1e-3);
   EXPECT_GT(b.velocity.x(), 1.0);
+}
+
+TEST(Vehicle, RefusesNonFiniteSetpoints) {
+  StandaloneWorld w;
+  Vehicle v(w.world(), VehicleParams{}, Eigen::Vector3d(0, 0, 5), 0.0);
+  EXPECT_TRUE(v.set_setpoint(goto_cmd({10, 0, 5})));
+  SetpointCmd bad = goto_cmd({std::nan(""), 0, 5});
+  EXPECT_FALSE(v.set_setpoint(bad));
+  bad = goto_cmd({1, 1, 5});
+  bad.has_velocity = true;
+  bad.velocity.x() = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(v.set_setpoint(bad));
+  bad.has_velocity = false;  // an unused velocity does not matter
+  EXPECT_TRUE(v.set_setpoint(bad));
+  EXPECT_EQ(v.setpoint().position, Eigen::Vector3d(1, 1, 5));
+  for (double t = 0; t < 1.0; t += kDt) w.step(v, kDt);
+  EXPECT_TRUE(v.state().position.allFinite());
 }
 
 }  // namespace
