@@ -303,5 +303,31 @@ TEST(Vehicle, RefusesNonFiniteSetpoints) {
   EXPECT_TRUE(v.state().position.allFinite());
 }
 
+TEST(Vehicle, CrashIntoAWallStopsAtTheWall) {
+  // The paper's 6 m/s crash: the body must hit a thin wall, not pass through it or explode.
+  StandaloneWorld w;
+  btBoxShape wall_shape(btVector3(0.1f, 10.0f, 10.0f));  // 0.2 m thick, like the U-wall
+  btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, &wall_shape);
+  info.m_startWorldTransform.setIdentity();
+  info.m_startWorldTransform.setOrigin(btVector3(30, 0, 5));
+  btRigidBody wall(info);
+  w.world().addRigidBody(&wall);
+  VehicleParams p;
+  p.mpc_xy_cruise = 6.0;
+  Vehicle v(w.world(), p, Eigen::Vector3d(0, 0, 5), 0.0);
+  v.set_setpoint(goto_cmd({100, 0, 5}));
+  double max_x = 0, speed_at_contact = 0;
+  for (double t = 0; t < 15.0; t += kDt) {
+    w.step(v, kDt);
+    const VehicleState s = v.state();
+    ASSERT_TRUE(s.position.allFinite());
+    if (speed_at_contact == 0 && s.position.x() > 29.9 - p.size_m[0] / 2 - 0.05) speed_at_contact = s.velocity.x();
+    max_x = std::max(max_x, s.position.x());
+  }
+  w.world().removeRigidBody(&wall);
+  EXPECT_GT(speed_at_contact, 5.5);
+  EXPECT_LT(max_x, 29.9 - p.size_m[0] / 2 + 0.05);  // front face of the body at the wall
+}
+
 }  // namespace
 }  // namespace detour::sim
