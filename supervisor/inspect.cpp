@@ -1,0 +1,775 @@
+// detour-inspect's library (see inspect.hpp): one field list per message type drives the JSON,
+// text and CSV writers; a tolerant LCM log reader and lcm-spy style statistics.
+#include "supervisor/inspect.hpp"
+
+#include <detour/camera_trigger_t.hpp>
+#include <detour/depth_image_t.hpp>
+#include <detour/heartbeat_t.hpp>
+#include <detour/map_request_t.hpp>
+#include <detour/mapper_config_t.hpp>
+#include <detour/master_status_t.hpp>
+#include <detour/mission_t.hpp>
+#include <detour/occupancy_grid_t.hpp>
+#include <detour/path_t.hpp>
+#include <detour/plan_request_t.hpp>
+#include <detour/run_event_t.hpp>
+#include <detour/setpoint_t.hpp>
+#include <detour/sim_command_t.hpp>
+#include <detour/sim_status_t.hpp>
+#include <detour/vehicle_state_t.hpp>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <sstream>
+
+#include "components/bus.hpp"
+
+namespace detour::inspect {
+namespace {
+
+// ---- the field lists: the only place that names a message's fields ----
+
+// Maps C++ member types onto the FieldSink calls; booleans are int8_t in lcm-gen's C++, so they
+// are marked with flag().
+struct Fields {
+  FieldSink& s;
+  template <class T>
+    requires std::is_integral_v<T>
+  void operator()(std::string_view n, T v) { s.integer(n, static_cast<int64_t>(v)); }
+  void operator()(std::string_view n, double v) { s.real(n, v); }
+  void operator()(std::string_view n, const std::string& v) { s.text(n, v); }
+  void operator()(std::string_view n, const std::vector<uint8_t>& v) { s.bytes(n, v); }
+  template <class T, std::size_t N>
+  void operator()(std::string_view n, const T (&a)[N]) {
+    s.begin_array(n, N, true);
+    for (const T& x : a) (*this)("", x);
+    s.end_array();
+  }
+  template <class T>
+  void operator()(std::string_view n, const std::vector<T>& a) {
+    s.begin_array(n, a.size(), false);
+    for (const T& x : a) (*this)("", x);
+    s.end_array();
+  }
+  void flag(std::string_view n, int8_t v) { s.boolean(n, v != 0); }
+};
+
+void list(Fields& f, const camera_trigger_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("index", m.index), f("planned", m.planned);
+  f("actual", m.actual), f.flag("reflown", m.reflown);
+}
+void list(Fields& f, const depth_image_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("frame_index", m.frame_index), f("width", m.width);
+  f("height", m.height), f("fx", m.fx), f("fy", m.fy), f("cx", m.cx), f("cy", m.cy);
+  f("min_range", m.min_range), f("max_range", m.max_range), f("encoding", m.encoding);
+  f("sensor_position", m.sensor_position), f("sensor_orientation", m.sensor_orientation);
+  f("data_size", m.data_size), f("data", m.data);
+}
+void list(Fields& f, const heartbeat_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("wall_utime", m.wall_utime);
+  f("component", m.component), f("pid", m.pid), f("state", m.state), f("detail", m.detail);
+  f("num_counters", m.num_counters), f("counter_names", m.counter_names);
+  f("counter_values", m.counter_values);
+}
+void list(Fields& f, const map_request_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("request_id", m.request_id);
+  f.flag("maximize_map", m.maximize_map), f.flag("reset", m.reset), f.flag("clear_map", m.clear_map);
+}
+void list(Fields& f, const mapper_config_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("band_min_z", m.band_min_z);
+  f("band_max_z", m.band_max_z);
+}
+void list(Fields& f, const master_status_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("mode", m.mode);
+  f("waypoint_index", m.waypoint_index), f("num_waypoints", m.num_waypoints), f("target", m.target);
+  f("deviation", m.deviation), f("path_cost", m.path_cost), f("request_id", m.request_id);
+  f("reason", m.reason);
+}
+void list(Fields& f, const mission_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("num_waypoints", m.num_waypoints);
+  f("waypoints", m.waypoints), f("cruise_speed", m.cruise_speed), f("num_photos", m.num_photos);
+  f("photo_positions", m.photo_positions);
+}
+void list(Fields& f, const occupancy_grid_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("source_utime", m.source_utime);
+  f("origin_x", m.origin_x), f("origin_y", m.origin_y), f("resolution", m.resolution);
+  f("width", m.width), f("height", m.height), f("d_corner", m.d_corner), f("d_safe", m.d_safe);
+  f("target", m.target), f("num_cells", m.num_cells), f("values", m.values);
+}
+void list(Fields& f, const path_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("request_id", m.request_id), f("plan_id", m.plan_id);
+  f("num_points", m.num_points), f("points", m.points), f("length", m.length), f("cost", m.cost);
+  f("iterations", m.iterations), f("planning_time_us", m.planning_time_us), f("status", m.status);
+  f.flag("start_moved", m.start_moved), f.flag("target_moved", m.target_moved);
+  f("map_utime", m.map_utime);
+}
+void list(Fields& f, const plan_request_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("request_id", m.request_id);
+  f.flag("active", m.active), f("start", m.start), f("target", m.target);
+}
+void list(Fields& f, const run_event_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("event", m.event), f("component", m.component);
+  f("detail", m.detail);
+}
+void list(Fields& f, const setpoint_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("position", m.position);
+  f.flag("has_velocity", m.has_velocity), f("velocity", m.velocity), f("yaw", m.yaw);
+  f("max_speed", m.max_speed);
+}
+void list(Fields& f, const sim_command_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("command", m.command);
+  f("gust_force", m.gust_force), f("gust_duration", m.gust_duration);
+}
+void list(Fields& f, const sim_status_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("wall_utime", m.wall_utime);
+  f("real_time_factor", m.real_time_factor), f("achieved_rtf", m.achieved_rtf);
+  f.flag("paused", m.paused), f.flag("ready", m.ready), f.flag("holding", m.holding);
+  f.flag("collided", m.collided), f("collision_utime", m.collision_utime);
+  f("collision_point", m.collision_point), f("collision_object", m.collision_object);
+  f("wind_force", m.wind_force), f("steps", m.steps);
+}
+void list(Fields& f, const vehicle_state_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("position", m.position), f("velocity", m.velocity);
+  f("acceleration", m.acceleration), f("orientation", m.orientation);
+  f("angular_velocity", m.angular_velocity), f("yaw", m.yaw), f.flag("holding", m.holding);
+}
+
+template <class Msg>
+TypeInfo entry() {
+  return TypeInfo{
+      Msg::getTypeName(), Msg::getHash(),
+      [](const uint8_t* data, int size, FieldSink& sink) {
+        Msg m{};
+        try {  // a corrupt length field can ask for an impossible allocation
+          if (m.decode(data, 0, size) != size) return false;
+        } catch (const std::exception&) {
+          return false;
+        }
+        Fields f{sink};
+        list(f, m);
+        return true;
+      },
+      [](FieldSink& sink) {
+        Msg m{};
+        Fields f{sink};
+        list(f, m);
+      }};
+}
+
+// ---- number and string formatting ----
+
+void put_number(std::string& out, double v, const char* non_finite_as) {
+  if (!std::isfinite(v)) {
+    out += non_finite_as ? non_finite_as : (std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf"));
+    return;
+  }
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest text that reads back exactly
+  out.append(buf, r.ptr);
+}
+void put_number(std::string& out, int64_t v) {
+  char buf[24];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+// Length of the valid UTF-8 sequence starting at s[i], or 0.
+std::size_t utf8_length(std::string_view s, std::size_t i) {
+  auto c = static_cast<unsigned char>(s[i]);
+  std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+  if (n == 0 || i + n > s.size() || (n == 2 && c < 0xC2)) return 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return 0;
+  return n;
+}
+
+// ---- JSON and text: one writer, two layouts ----
+
+class ValueWriter : public FieldSink {
+ public:
+  ValueWriter(std::string& out, bool json, const ConvertOptions& opt, std::string_view indent)
+      : out_(out), json_(json), opt_(opt), indent_(indent) {}
+
+  void integer(std::string_view n, int64_t v) override {
+    if (key(n)) put_number(out_, v);
+  }
+  void real(std::string_view n, double v) override {
+    if (key(n)) put_number(out_, v, json_ ? "null" : nullptr);
+  }
+  void boolean(std::string_view n, bool v) override {
+    if (key(n)) out_ += v ? "true" : "false";
+  }
+  void text(std::string_view n, const std::string& v) override {
+    if (key(n)) out_ += json_escape(v);
+  }
+  void bytes(std::string_view n, const std::vector<uint8_t>& v) override {
+    if (opt_.full_bytes) {
+      begin_array(n, v.size(), false);
+      for (uint8_t b : v) integer("", b);
+      end_array();
+    } else if (key(n)) {
+      out_ += json_ ? "{\"length\":" : "<";
+      put_number(out_, static_cast<int64_t>(v.size()));
+      out_ += json_ ? "}" : " bytes>";
+    }
+  }
+  void begin_array(std::string_view n, std::size_t size, bool) override {
+    if (key(n)) out_ += '[';
+    stack_.push_back({size, 0});
+  }
+  void end_array() override {
+    Frame f = stack_.back();
+    stack_.pop_back();
+    if (!shown()) return;
+    if (f.size > limit()) out_ += ", …";  // text form only: JSON has no limit
+    out_ += ']';
+    if (!json_ && stack_.empty() && f.size > limit()) {
+      out_ += " (";
+      put_number(out_, static_cast<int64_t>(f.size));
+      out_ += ')';
+    }
+  }
+  void finish() {
+    if (json_) out_ += any_ ? "}" : "{}";
+  }
+
+ private:
+  struct Frame {
+    std::size_t size, next;
+  };
+  std::size_t limit() const { return json_ || opt_.text_max == 0 ? SIZE_MAX : opt_.text_max; }
+  bool shown() const {
+    for (const Frame& f : stack_)
+      if (f.next > limit()) return false;
+    return true;
+  }
+  // Writes what goes before a value; false when the value is cut off (text form, long arrays).
+  bool key(std::string_view n) {
+    if (!stack_.empty()) {
+      std::size_t i = stack_.back().next++;
+      if (!shown()) return false;
+      if (i > 0) out_ += json_ ? "," : ", ";
+      return true;
+    }
+    if (json_) {
+      out_ += any_ ? "," : "{";
+      out_ += json_escape(n);
+      out_ += ':';
+    } else {
+      if (any_) out_ += '\n';
+      out_ += indent_;
+      out_ += n;
+      out_ += ": ";
+    }
+    any_ = true;
+    return true;
+  }
+
+  std::string& out_;
+  bool json_;
+  const ConvertOptions& opt_;
+  std::string_view indent_;
+  std::vector<Frame> stack_;
+  bool any_ = false;
+};
+
+// ---- CSV: names or values of the flattened scalar columns ----
+
+class CsvWriter : public FieldSink {
+ public:
+  CsvWriter(std::string& out, bool header) : out_(out), header_(header) {}
+  void integer(std::string_view n, int64_t v) override {
+    if (cell(n)) put_number(out_, v);
+  }
+  void real(std::string_view n, double v) override {
+    if (cell(n)) put_number(out_, v, nullptr);
+  }
+  void boolean(std::string_view n, bool v) override {
+    if (cell(n)) out_ += v ? '1' : '0';
+  }
+  void text(std::string_view n, const std::string& v) override {
+    if (!cell(n)) return;
+    if (v.find_first_of(",\"\r\n") == std::string::npos) {
+      out_ += v;
+      return;
+    }
+    out_ += '"';
+    for (char c : v) out_.append(c == '"' ? 2 : 1, c);
+    out_ += '"';
+  }
+  void bytes(std::string_view, const std::vector<uint8_t>&) override {}
+  void begin_array(std::string_view n, std::size_t, bool fixed) override {
+    std::string name = column(n);
+    stack_.push_back({std::move(name), 0, !fixed || (!stack_.empty() && stack_.back().skip)});
+  }
+  void end_array() override { stack_.pop_back(); }
+
+ private:
+  struct Frame {
+    std::string prefix;
+    std::size_t next;
+    bool skip;  // a variable array (or inside one): summarised by its length column only
+  };
+  // The column name of the next value: the field name, or prefix_index inside fixed arrays.
+  std::string column(std::string_view n) {
+    if (stack_.empty()) return std::string(n);
+    Frame& f = stack_.back();
+    return f.prefix + "_" + std::to_string(f.next++);
+  }
+  bool cell(std::string_view n) {
+    if (!stack_.empty() && stack_.back().skip) return false;
+    std::string name = column(n);
+    if (columns_++ > 0) out_ += ',';
+    if (header_) out_ += name;
+    return !header_;
+  }
+
+  std::string& out_;
+  bool header_;
+  std::vector<Frame> stack_;
+  int columns_ = 0;
+};
+
+struct NullSink : FieldSink {
+  void integer(std::string_view, int64_t) override {}
+  void real(std::string_view, double) override {}
+  void boolean(std::string_view, bool) override {}
+  void text(std::string_view, const std::string&) override {}
+  void bytes(std::string_view, const std::vector<uint8_t>&) override {}
+  void begin_array(std::string_view, std::size_t, bool) override {}
+  void end_array() override {}
+};
+
+int64_t be64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  return static_cast<int64_t>(v);
+}
+int32_t be32(const uint8_t* p) {
+  return static_cast<int32_t>((uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | p[3]);
+}
+
+std::string fixed(double v, int decimals) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(decimals);
+  s << v;
+  return s.str();
+}
+
+std::string human_bytes(int64_t b) {
+  const char* units[] = {"B", "KB", "MB", "GB"};
+  double v = static_cast<double>(b);
+  int u = 0;
+  while (v >= 1024 && u < 3) v /= 1024, ++u;
+  return u == 0 ? std::to_string(b) + " B" : fixed(v, 1) + " " + units[u];
+}
+
+std::string channel_list(const std::map<std::string, int64_t>& seen) {
+  std::string s;
+  for (const auto& [name, n] : seen) s += (s.empty() ? "" : ", ") + name;
+  return s.empty() ? "none" : s;
+}
+
+}  // namespace
+
+// ---- types ----
+
+const std::vector<TypeInfo>& known_types() {
+  static const std::vector<TypeInfo> types = {
+      entry<camera_trigger_t>(), entry<depth_image_t>(),  entry<heartbeat_t>(),
+      entry<map_request_t>(),    entry<mapper_config_t>(), entry<master_status_t>(),
+      entry<mission_t>(),        entry<occupancy_grid_t>(), entry<path_t>(),
+      entry<plan_request_t>(),   entry<run_event_t>(),     entry<setpoint_t>(),
+      entry<sim_command_t>(),    entry<sim_status_t>(),    entry<vehicle_state_t>()};
+  return types;
+}
+
+const TypeInfo* find_type(int64_t fp) {
+  for (const TypeInfo& t : known_types())
+    if (t.hash == fp) return &t;
+  return nullptr;
+}
+
+std::optional<int64_t> fingerprint(const uint8_t* data, std::size_t size) {
+  if (size < 8) return std::nullopt;
+  return be64(data);
+}
+
+const TypeInfo* decodable_type(const uint8_t* data, std::size_t size) {
+  auto fp = fingerprint(data, size);
+  const TypeInfo* t = fp ? find_type(*fp) : nullptr;
+  NullSink sink;
+  return t && t->visit(data, static_cast<int>(size), sink) ? t : nullptr;
+}
+
+// ---- conversions ----
+
+std::string json_escape(std::string_view s) {
+  std::string out = "\"";
+  for (std::size_t i = 0; i < s.size();) {
+    auto c = static_cast<unsigned char>(s[i]);
+    std::size_t n = utf8_length(s, i);
+    if (n == 0) {
+      out += "\\ufffd";
+      ++i;
+      continue;
+    }
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c < 0x20 || c == 0x7F) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out.append(s.substr(i, n));
+    }
+    i += n;
+  }
+  return out + "\"";
+}
+
+bool to_json(const TypeInfo& type, const uint8_t* data, int size, std::string& out,
+             const ConvertOptions& opt) {
+  std::string s;
+  ValueWriter w(s, true, opt, "");
+  if (!type.visit(data, size, w)) return false;
+  w.finish();
+  out += s;
+  return true;
+}
+
+bool to_text(const TypeInfo& type, const uint8_t* data, int size, std::string& out,
+             const ConvertOptions& opt, std::string_view indent) {
+  std::string s;
+  ValueWriter w(s, false, opt, indent);
+  if (!type.visit(data, size, w)) return false;
+  out += s;
+  return true;
+}
+
+std::string csv_header(const TypeInfo& type) {
+  std::string s;
+  CsvWriter w(s, true);
+  type.visit_zero(w);
+  return s;
+}
+
+bool csv_row(const TypeInfo& type, const uint8_t* data, int size, std::string& out) {
+  std::string s;
+  CsvWriter w(s, false);
+  if (!type.visit(data, size, w)) return false;
+  out += s;
+  return true;
+}
+
+// ---- logs ----
+
+std::string LogSummary::problem() const {
+  if (truncated)
+    return "truncated: the last " + std::to_string(file_bytes - good_bytes) +
+           " bytes do not form a complete event (after event " + std::to_string(events) + ")";
+  if (skipped_bytes > 0) return "skipped " + std::to_string(skipped_bytes) + " bytes of garbage between events";
+  return "";
+}
+
+// The LCM event log format: per event a sync word 0xEDA1DA01, event number (int64), timestamp
+// (int64), channel length (int32), data length (int32), channel, data; all big-endian. Read here
+// rather than through lcm::LogFile so that damage is located and reported instead of ending the
+// read silently (and so that a corrupt length can never reach an allocation).
+LogSummary read_log(const std::string& path, const std::function<bool(const LogEvent&)>& fn) {
+  constexpr uint32_t kSync = 0xEDA1DA01;
+  constexpr int64_t kHeader = 28;
+  constexpr int32_t kMaxChannel = 1000;  // lcm's own limit
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not an LCM log");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open (" + std::strerror(errno) + ")");
+  in.seekg(0, std::ios::end);
+  LogSummary sum;
+  sum.file_bytes = static_cast<int64_t>(in.tellg());
+  if (sum.file_bytes < 0) throw InputError(path + ": cannot read");
+  in.seekg(0);
+  auto read_at = [&](int64_t pos, void* dst, int64_t n) {
+    in.clear();
+    in.seekg(pos);
+    return static_cast<bool>(in.read(static_cast<char*>(dst), n));
+  };
+  uint8_t head[kHeader];
+  if (sum.file_bytes > 0 && (sum.file_bytes < 4 || !read_at(0, head, 4) || uint32_t(be32(head)) != kSync))
+    throw InputError(path + ": not an LCM log (no event sync word at the start)");
+
+  // Next sync word at or after from, or -1.
+  auto find_sync = [&](int64_t from) -> int64_t {
+    std::vector<uint8_t> buf(static_cast<std::size_t>(std::min<int64_t>(sum.file_bytes - from, 1 << 20)));
+    while (from + 4 <= sum.file_bytes) {
+      int64_t n = std::min<int64_t>(static_cast<int64_t>(buf.size()), sum.file_bytes - from);
+      if (!read_at(from, buf.data(), n)) return -1;
+      for (int64_t k = 0; k + 4 <= n; ++k)
+        if (uint32_t(be32(buf.data() + k)) == kSync) return from + k;
+      from += std::max<int64_t>(n - 3, 1);  // overlap: a sync word may straddle two chunks
+    }
+    return -1;
+  };
+
+  std::string channel;
+  std::vector<uint8_t> data;
+  int64_t pos = 0;
+  while (pos < sum.file_bytes) {
+    int64_t avail = std::min(kHeader, sum.file_bytes - pos);
+    std::memset(head, 0, sizeof head);
+    read_at(pos, head, avail);
+    bool sync = avail >= 4 && uint32_t(be32(head)) == kSync;
+    if (sync && avail < kHeader) {
+      sum.truncated = true;
+      break;
+    }
+    int32_t chan_len = be32(head + 20), data_len = be32(head + 24);
+    bool fits = sync && chan_len > 0 && chan_len < kMaxChannel && data_len >= 0 &&
+                pos + kHeader + chan_len + data_len <= sum.file_bytes;
+    if (!fits) {
+      // Garbage or a damaged header: resynchronise on the next sync word, as lcm's reader does;
+      // with none left, the tail is a cut-off event (or junk).
+      int64_t next = find_sync(pos + 1);
+      if (next < 0) {
+        sum.truncated = true;
+        break;
+      }
+      sum.skipped_bytes += next - pos;
+      pos = next;
+      continue;
+    }
+    channel.resize(static_cast<std::size_t>(chan_len));
+    data.resize(static_cast<std::size_t>(data_len));
+    in.clear();
+    in.seekg(pos + kHeader);
+    if (!in.read(channel.data(), chan_len) || !in.read(reinterpret_cast<char*>(data.data()), data_len)) {
+      sum.truncated = true;
+      break;
+    }
+    pos += kHeader + chan_len + data_len;
+    LogEvent ev{sum.events++, be64(head + 12), channel, data.data(), data_len};
+    if (!fn(ev)) break;
+  }
+  sum.good_bytes = pos;
+  return sum;
+}
+
+// ---- statistics ----
+
+void Traffic::add(const std::string& channel, int64_t receive_utime, const uint8_t* data, int size) {
+  Tally& t = channels_[channel];
+  ++t.count;
+  t.bytes += size;
+  ++messages_;
+  bytes_ += size;
+  auto fp = fingerprint(data, static_cast<std::size_t>(std::max(size, 0)));
+  const TypeInfo* known = fp ? find_type(*fp) : nullptr;
+  std::string name = known ? std::string(known->name) : "?";
+  if (std::find(t.types.begin(), t.types.end(), name) == t.types.end()) t.types.push_back(name);
+  bool ok = known && decodable_type(data, static_cast<std::size_t>(size)) == known;
+  if (!ok) ++t.undecodable;
+  if (base_ == TimeBase::kSim && !ok) return;  // no trustworthy utime
+  int64_t when = base_ == TimeBase::kSim ? be64(data + 8) : receive_utime;  // utime is every type's first field
+  if (t.timed > 0) {
+    double gap = static_cast<double>(when - t.last);
+    double k = static_cast<double>(t.timed);  // gaps so far + 1
+    double d = gap - t.gap_mean;
+    t.gap_mean += d / k;
+    t.gap_m2 += d * (gap - t.gap_mean);
+  } else {
+    t.first = when;
+  }
+  t.last = when;
+  ++t.timed;
+  min_time_ = any_time_ ? std::min(min_time_, when) : when;
+  max_time_ = any_time_ ? std::max(max_time_, when) : when;
+  any_time_ = true;
+}
+
+std::vector<ChannelRow> Traffic::rows() const {
+  std::vector<ChannelRow> rows;
+  for (const auto& [name, t] : channels_) {
+    ChannelRow r;
+    r.channel = name;
+    bool unknown = false;
+    for (const std::string& ty : t.types) {
+      if (ty == "?") unknown = true;
+      else r.type += (r.type.empty() ? "" : "|") + ty;
+    }
+    if (unknown) r.type += r.type.empty() ? "?" : "|?";  // unknown fingerprints last
+    r.count = t.count;
+    r.bytes = t.bytes;
+    r.undecodable = t.undecodable;
+    r.timed = t.timed;
+    r.first_us = t.first;
+    r.last_us = t.last;
+    if (t.timed >= 2 && t.gap_mean > 0) {
+      r.hz = 1e6 / t.gap_mean;
+      r.jitter_ms = std::sqrt(t.gap_m2 / static_cast<double>(t.timed - 1)) / 1e3;
+      r.kib_per_s = r.hz * static_cast<double>(t.bytes) / static_cast<double>(t.count) / 1024.0;
+    }
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+double Traffic::duration_s() const { return any_time_ ? static_cast<double>(max_time_ - min_time_) * 1e-6 : 0; }
+
+std::string format_table(const std::vector<ChannelRow>& rows) {
+  const std::vector<std::string> head = {"channel", "type", "count", "Hz", "jitter ms", "KB/s", "undecodable"};
+  std::vector<std::vector<std::string>> cells;
+  for (const ChannelRow& r : rows) {
+    bool rated = r.hz > 0;
+    cells.push_back({r.channel, r.type, std::to_string(r.count), rated ? fixed(r.hz, 2) : "-",
+                     rated ? fixed(r.jitter_ms, 3) : "-", rated ? fixed(r.kib_per_s, 2) : "-",
+                     std::to_string(r.undecodable)});
+  }
+  std::vector<std::size_t> width(head.size());
+  for (std::size_t c = 0; c < head.size(); ++c) {
+    width[c] = std::max<std::size_t>(head[c].size(), 3);
+    for (const auto& row : cells) width[c] = std::max(width[c], row[c].size());
+  }
+  auto line = [&](const std::vector<std::string>& v) {
+    std::string s = "|";
+    for (std::size_t c = 0; c < v.size(); ++c) {
+      std::string pad(width[c] - v[c].size(), ' ');
+      s += " " + (c < 2 ? v[c] + pad : pad + v[c]) + " |";  // text left, numbers right
+    }
+    return s + "\n";
+  };
+  std::string out = line(head) + "|";
+  for (std::size_t c = 0; c < head.size(); ++c)
+    out += c < 2 ? ":" + std::string(width[c] + 1, '-') + "|" : std::string(width[c] + 1, '-') + ":|";
+  out += "\n";
+  for (const auto& row : cells) out += line(row);
+  return out;
+}
+
+std::string format_summary(const std::string& source, const Traffic& traffic) {
+  std::size_t channels = traffic.rows().size();
+  std::string s = source + ": " + std::to_string(traffic.messages()) + " messages on " +
+                  std::to_string(channels) + (channels == 1 ? " channel" : " channels") + " over " +
+                  fixed(traffic.duration_s(), 3) + " s (" +
+                  (traffic.base() == TimeBase::kSim ? "sim time" : "receive time") + "), " +
+                  human_bytes(traffic.bytes());
+  return s;
+}
+
+Traffic log_traffic(const std::string& path, TimeBase base, LogSummary* summary) {
+  Traffic traffic(base);
+  LogSummary s = read_log(path, [&](const LogEvent& ev) {
+    traffic.add(ev.channel, ev.timestamp, ev.data, ev.size);
+    return true;
+  });
+  if (summary) *summary = s;
+  return traffic;
+}
+
+Traffic listen(Bus& bus, double seconds, TimeBase base, const std::atomic<bool>* stop) {
+  Traffic traffic(base);
+  bus.subscribe_raw(".*", [&](const lcm::ReceiveBuffer* rb, const std::string& ch) {
+    traffic.add(ch, rb->recv_utime, static_cast<const uint8_t*>(rb->data), static_cast<int>(rb->data_size));
+  });
+  auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!(stop && stop->load())) {
+    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+    if (left.count() <= 0) break;
+    bus.handle(static_cast<int>(std::min<int64_t>(left.count(), 100)));
+  }
+  return traffic;
+}
+
+// ---- dump / csv ----
+
+ExtractResult dump(const std::string& path, const DumpOptions& opt, std::ostream& out) {
+  ExtractResult res;
+  std::map<std::string, int64_t> seen;
+  int64_t t0 = -1;
+  std::string s;
+  res.log = read_log(path, [&](const LogEvent& ev) {
+    if (t0 < 0) t0 = ev.timestamp;
+    ++seen[ev.channel];
+    if (!opt.channel.empty() && ev.channel != opt.channel) return true;
+    if (opt.limit >= 0 && res.written >= opt.limit) return false;
+    auto fp = fingerprint(ev.data, static_cast<std::size_t>(ev.size));
+    const TypeInfo* type = fp ? find_type(*fp) : nullptr;
+    s.clear();
+    bool ok = false;
+    if (opt.json) {
+      s = "{\"channel\":" + json_escape(ev.channel) + ",\"timestamp\":" + std::to_string(ev.timestamp) +
+          ",\"type\":" + (type ? json_escape(type->name) : "null") + ",\"size\":" + std::to_string(ev.size) +
+          ",\"msg\":";
+      ok = type && to_json(*type, ev.data, ev.size, s, opt.convert);
+      if (!ok) s += "null,\"error\":" + json_escape(type ? "decode failed" : "unknown fingerprint");
+      s += "}\n";
+    } else {
+      s = "#" + std::to_string(ev.index) + " " + ev.channel + "  +" +
+          fixed(static_cast<double>(ev.timestamp - t0) * 1e-6, 6) + " s  " +
+          (type ? std::string(type->name) : "?") + "  " + std::to_string(ev.size) + " B\n";
+      ok = type && to_text(*type, ev.data, ev.size, s, opt.convert);
+      if (!ok) {
+        char fpbuf[24] = "-";
+        if (fp) std::snprintf(fpbuf, sizeof fpbuf, "0x%016llx", static_cast<unsigned long long>(*fp));
+        s += std::string("  (undecodable: ") + (type ? "decode failed" : "unknown fingerprint ") +
+             (type ? "" : fpbuf) + ")";
+      }
+      s += "\n\n";  // a blank line between messages
+    }
+    if (!ok) ++res.skipped;
+    ++res.written;
+    out << s;
+    return true;
+  });
+  if (!opt.channel.empty() && seen.count(opt.channel) == 0)
+    throw InputError(path + ": no channel '" + opt.channel + "' (channels: " + channel_list(seen) + ")");
+  return res;
+}
+
+ExtractResult write_csv(const std::string& path, const std::string& channel,
+                        const std::function<std::ostream&()>& open_out) {
+  ExtractResult res;
+  std::map<std::string, int64_t> seen;
+  const TypeInfo* type = nullptr;
+  std::ostream* out = nullptr;
+  std::string row;
+  res.log = read_log(path, [&](const LogEvent& ev) {
+    ++seen[ev.channel];
+    if (ev.channel != channel) return true;
+    const TypeInfo* t = decodable_type(ev.data, static_cast<std::size_t>(ev.size));
+    if (!type && t) {  // the first decodable message fixes the columns
+      type = t;
+      out = &open_out();
+      *out << csv_header(*type) << '\n';
+    }
+    row.clear();
+    if (!type || t != type || !csv_row(*type, ev.data, ev.size, row)) {
+      ++res.skipped;
+      return true;
+    }
+    *out << row << '\n';
+    ++res.written;
+    return true;
+  });
+  if (seen.count(channel) == 0)
+    throw InputError(path + ": no channel '" + channel + "' (channels: " + channel_list(seen) + ")");
+  if (!type)
+    throw InputError(path + ": channel '" + channel + "' has " + std::to_string(seen[channel]) +
+                     " messages but none of a known type");
+  return res;
+}
+
+}  // namespace detour::inspect

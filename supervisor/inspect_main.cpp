@@ -1,0 +1,239 @@
+// detour-inspect: lcm-spy / rosbag-info style inspection without a GUI — channel statistics of a
+// log or of the live bus, and decoded messages as text, JSON lines or CSV.
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include "components/bus.hpp"
+#include "supervisor/inspect.hpp"
+
+namespace {
+
+using namespace detour::inspect;
+
+constexpr const char* kUsage = R"(usage:
+  detour-inspect LOG [--sim-time]
+      channel table of an LCM log: channel, type, count, Hz, jitter (std dev of the
+      inter-arrival time), bandwidth, undecodable messages
+  detour-inspect --live [--seconds N] [--lcm-url URL] [--sim-time]
+      the same table for the live bus, listening N seconds (default 5; Ctrl-C stops early)
+  detour-inspect dump LOG [--channel X] [--json] [--limit N] [--bytes]
+      decoded messages (all channels unless --channel), readable or one JSON object a line
+  detour-inspect csv LOG --channel X [--out FILE]
+      one CSV row per message of channel X (fixed arrays as name_0, name_1, ...; variable
+      arrays by their length field only) to FILE or stdout
+
+options:
+  --sim-time     rates from the messages' utime (sim time) instead of the receive time
+  --seconds N    live: listening time [s]
+  --lcm-url URL  live: LCM URL (default $DETOUR_LCM_URL, else the detour default bus)
+  --channel X    exact channel name
+  --json         dump: JSON lines {"channel","timestamp","type","size","msg":{...}}
+  --limit N      dump: at most N messages
+  --bytes        dump: byte arrays in full (default: their length only)
+  --out FILE     csv: write to FILE instead of stdout
+  -h, --help     this text
+
+exit codes: 0 fine, 1 bad or damaged input, 2 bad command line
+)";
+
+struct Args {
+  std::string command = "stats";  // stats | live | dump | csv
+  std::string log, channel, out, lcm_url;
+  bool sim_time = false, json = false, bytes = false;
+  double seconds = 5;
+  int64_t limit = -1;
+};
+
+double parse_number(const std::string& key, const std::string& v, double lo) {
+  char* end = nullptr;
+  double d = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !(d >= lo) || d > 1e9)
+    throw UsageError(key + ": expected a number >= " + std::to_string(static_cast<int64_t>(lo)) + ", got '" + v + "'");
+  return d;
+}
+
+Args parse(int argc, char** argv) {
+  Args a;
+  const char* env_url = std::getenv("DETOUR_LCM_URL");
+  a.lcm_url = env_url && *env_url ? env_url : detour::kDefaultLcmUrl;
+  std::vector<std::string> positional;
+  std::vector<std::string> given;  // options, to reject those that do not fit the command
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i], value;
+    bool has_value = false;
+    if (auto eq = arg.find('='); arg.rfind("--", 0) == 0 && eq != std::string::npos) {
+      value = arg.substr(eq + 1);
+      arg = arg.substr(0, eq);
+      has_value = true;
+    }
+    auto take = [&]() -> std::string {
+      if (has_value) return value;
+      if (i + 1 >= argc) throw UsageError(arg + " needs a value");
+      return argv[++i];
+    };
+    auto flag = [&](bool& f) {
+      if (has_value) throw UsageError(arg + " takes no value");
+      f = true;
+    };
+    if (arg == "-h" || arg == "--help") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (arg == "--live") {
+      a.command = "live";
+    } else if (arg == "--sim-time") {
+      flag(a.sim_time);
+    } else if (arg == "--json") {
+      flag(a.json);
+    } else if (arg == "--bytes") {
+      flag(a.bytes);
+    } else if (arg == "--seconds") {
+      a.seconds = parse_number(arg, take(), 0);
+      if (a.seconds <= 0) throw UsageError("--seconds: must be > 0");
+    } else if (arg == "--limit") {
+      a.limit = static_cast<int64_t>(parse_number(arg, take(), 0));
+    } else if (arg == "--lcm-url") {
+      a.lcm_url = take();
+    } else if (arg == "--channel") {
+      a.channel = take();
+    } else if (arg == "--out") {
+      a.out = take();
+    } else if (arg.size() > 1 && arg[0] == '-') {
+      throw UsageError("unknown option " + arg + " (see --help)");
+    } else {
+      positional.push_back(arg);
+      continue;
+    }
+    given.push_back(arg);
+  }
+  if (a.command != "live" && !positional.empty() && (positional[0] == "dump" || positional[0] == "csv")) {
+    a.command = positional[0];
+    positional.erase(positional.begin());
+  }
+  std::vector<std::string> allowed = {"--sim-time"};
+  if (a.command == "live") {
+    allowed = {"--live", "--sim-time", "--seconds", "--lcm-url"};
+    if (!positional.empty()) throw UsageError("--live takes no LOG (got '" + positional[0] + "')");
+  } else {
+    if (positional.empty()) throw UsageError("missing LOG (see --help)");
+    if (positional.size() > 1) throw UsageError("unexpected argument '" + positional[1] + "'");
+    a.log = positional[0];
+    if (a.command == "dump") allowed = {"--channel", "--json", "--limit", "--bytes"};
+    if (a.command == "csv") allowed = {"--channel", "--out"};
+    if (a.command == "csv" && a.channel.empty()) throw UsageError("csv needs --channel X");
+  }
+  for (const std::string& g : given)
+    if (std::find(allowed.begin(), allowed.end(), g) == allowed.end())
+      throw UsageError(g + " does not apply to " + (a.command == "stats" ? "the channel table" : a.command));
+  return a;
+}
+
+std::atomic<bool> g_stop{false};
+
+// Runs fn with stderr going to a pipe and returns what was written there: lcm reports a bad URL
+// on stderr itself, and the user should see one line, not two.
+template <class F>
+std::string capture_stderr(F&& fn) {
+  int saved = ::dup(2);
+  int p[2];
+  if (saved < 0 || ::pipe(p) != 0) {
+    if (saved >= 0) ::close(saved);
+    fn();
+    return "";
+  }
+  std::fflush(stderr);
+  ::dup2(p[1], 2);
+  ::close(p[1]);
+  fn();  // does not throw; lcm's few error lines fit in the pipe's buffer
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(saved);
+  std::string text;
+  char buf[512];
+  ::fcntl(p[0], F_SETFL, O_NONBLOCK);
+  for (ssize_t n; (n = ::read(p[0], buf, sizeof buf)) > 0;) text.append(buf, static_cast<std::size_t>(n));
+  ::close(p[0]);
+  return text;
+}
+
+// Prints the log's damage (if any) as the one error line; returns the exit code.
+int report(const Args& a, const LogSummary& log) {
+  std::string problem = log.problem();
+  if (problem.empty()) return 0;
+  std::cerr << "detour-inspect: " << a.log << ": " << problem << "\n";
+  return 1;
+}
+
+int run(const Args& a) {
+  TimeBase base = a.sim_time ? TimeBase::kSim : TimeBase::kReceive;
+  if (a.command == "live") {
+    std::unique_ptr<detour::Bus> bus_ptr;
+    std::string error;
+    std::string lcm_said = capture_stderr([&] {
+      try {
+        bus_ptr = std::make_unique<detour::Bus>(a.lcm_url);
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+    });
+    if (!bus_ptr) {
+      if (auto nl = lcm_said.find('\n'); nl != std::string::npos) lcm_said.resize(nl);
+      throw InputError(error + (lcm_said.empty() ? "" : " (" + lcm_said + ")"));
+    }
+    detour::Bus& bus = *bus_ptr;
+    std::signal(SIGINT, [](int) { g_stop = true; });
+    std::signal(SIGTERM, [](int) { g_stop = true; });
+    Traffic t = listen(bus, a.seconds, base, &g_stop);
+    std::cout << format_summary("live " + a.lcm_url, t) << "\n\n" << format_table(t.rows());
+    return 0;
+  }
+  if (a.command == "stats") {
+    LogSummary log;
+    Traffic t = log_traffic(a.log, base, &log);
+    std::cout << format_summary(a.log, t) << "\n\n" << format_table(t.rows());
+    return report(a, log);
+  }
+  if (a.command == "dump") {
+    DumpOptions opt;
+    opt.channel = a.channel;
+    opt.json = a.json;
+    opt.limit = a.limit;
+    opt.convert.full_bytes = a.bytes;
+    return report(a, dump(a.log, opt, std::cout).log);
+  }
+  std::ofstream file;
+  ExtractResult r = write_csv(a.log, a.channel, [&]() -> std::ostream& {
+    if (a.out.empty()) return std::cout;
+    file.open(a.out);
+    if (!file) throw InputError(a.out + ": cannot write");
+    return file;
+  });
+  if (file.is_open()) {
+    file.close();
+    if (!file) throw InputError(a.out + ": write failed");
+    std::cerr << a.out << ": " << r.written << " rows\n";
+  }
+  if (r.skipped > 0) std::cerr << "detour-inspect: skipped " << r.skipped << " undecodable messages on " << a.channel << "\n";
+  return report(a, r.log);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(parse(argc, argv));
+  } catch (const UsageError& e) {
+    std::cerr << "detour-inspect: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "detour-inspect: " << e.what() << "\n";
+    return 1;
+  }
+}
