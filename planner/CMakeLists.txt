@@ -15,3 +15,10 @@ endif()
 if(TARGET planner_test)
   target_compile_definitions(planner_test PRIVATE DETOUR_SOURCE_DIR_DEFAULT="${DETOUR_SOURCE_DIR}")
 endif()
+
+# ---- detour_master (helper "master"): missions, survey generation, the master's decision logic ----
+add_library(detour_master mission.cpp master.cpp path_smoothing.cpp)
+target_include_directories(detour_master PUBLIC ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_master PUBLIC Eigen3::Eigen detour_config)
+detour_test(mission_test SOURCES mission_test.cpp LIBS detour_master)
+detour_test(master_test SOURCES master_test.cpp LIBS detour_master)

@@ -1,0 +1,592 @@
+// The mission master's decision logic (see master.hpp).
+#include "planner/master.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace detour {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMinYawDistance = 0.5;  // [m] below this the flight direction is too noisy to face
+constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
+
+std::string fmt(double v, int precision = 2) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(precision);
+  o << v;
+  return o.str();
+}
+
+std::string fmt_xy(const Eigen::Vector2d& p) { return "(" + fmt(p.x(), 1) + ", " + fmt(p.y(), 1) + ")"; }
+
+double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                              double* t_out = nullptr) {
+  const Eigen::Vector2d d = b - a;
+  const double l2 = d.squaredNorm();
+  const double t = l2 < 1e-12 ? 0.0 : std::clamp((p - a).dot(d) / l2, 0.0, 1.0);
+  if (t_out) *t_out = t;
+  return (a + d * t - p).norm();
+}
+
+}  // namespace
+
+const char* mode_name(Mode m) {
+  switch (m) {
+    case Mode::kIdle: return "idle";
+    case Mode::kMission: return "mission";
+    case Mode::kAvoiding: return "avoiding";
+    case Mode::kReturning: return "returning";
+    case Mode::kHolding: return "holding";
+    case Mode::kDone: return "done";
+  }
+  return "?";
+}
+
+std::string MasterOptions::check() const {
+  if (acceptance_m >= increment_m)
+    return "acceptance_m (" + fmt(acceptance_m) + ") must be below increment_m (" + fmt(increment_m) +
+           "), or several waypoints count as reached at once";
+  if (rim_value >= blocked_value)
+    return "rim_value (" + std::to_string(rim_value) + ") must be below blocked_value (" +
+           std::to_string(blocked_value) + ")";
+  return "";
+}
+
+Master::Master(const MasterOptions& opts, const Mission& mission) : opts_(opts), mission_(mission) {
+  rules_.blocked_value = opts.blocked_value;
+  rules_.rim_value = opts.rim_value;
+  rules_.rim_weight = opts.rim_weight;
+  if (mission_.waypoints.empty()) throw config::Error("master: the mission has no waypoints");
+  // Arc length of each photo along the mission: the nearest leg, never going back in flight order.
+  std::vector<double> leg_start(1, 0.0);
+  const auto& w = mission_.waypoints;
+  for (std::size_t i = 0; i + 1 < w.size(); ++i) leg_start.push_back(leg_start.back() + (w[i + 1] - w[i]).norm());
+  std::size_t from_leg = 0;
+  for (const auto& p : mission_.photos) {
+    PhotoRecord r;
+    r.planned = p;
+    double best = kInf;
+    std::size_t best_leg = from_leg;
+    for (std::size_t i = from_leg; i + 1 < w.size(); ++i) {
+      const Eigen::Vector3d d = w[i + 1] - w[i];
+      const double t = std::clamp((p - w[i]).dot(d) / std::max(d.squaredNorm(), 1e-12), 0.0, 1.0);
+      const double dist = (w[i] + d * t - p).norm();
+      if (dist < best - 1e-6) {
+        best = dist;
+        best_leg = i;
+        r.s = leg_start[i] + t * d.norm();
+      }
+    }
+    if (w.size() < 2) r.s = 0.0;
+    from_leg = best_leg;
+    photos_.push_back(r);
+  }
+}
+
+void Master::start(double t) {
+  if (started_) return;
+  started_ = true;
+  set_mode(t, Mode::kMission, "mission started");
+}
+
+void Master::on_vehicle(const VehicleIn& v) {
+  if (!vehicle_) last_yaw_ = v.yaw;
+  vehicle_ = v;
+}
+
+void Master::on_local_map(const Grid2D& g, double t) {
+  map_ = g;
+  map_t_ = t;
+}
+
+void Master::on_path(const PathMsg& p) {
+  if (!request_active_ || p.request_id != request_id_ || p.plan_id <= last_plan_id_) {
+    ++paths_ignored_;
+    return;
+  }
+  last_plan_id_ = p.plan_id;
+  incoming_ = p;
+}
+
+std::vector<Eigen::Vector2d> Master::current_path() const {
+  if (!path_) return {};
+  return std::vector<Eigen::Vector2d>(path_->nodes.begin() + static_cast<long>(path_->cur), path_->nodes.end());
+}
+
+void Master::set_mode(double t, Mode m, const std::string& reason) {
+  if (m == mode_ && !(m == Mode::kHolding && reason != reason_)) return;
+  mode_ = m;
+  reason_ = reason;
+  history_.push_back({t, m, reason});
+}
+
+bool Master::reached(const Eigen::Vector3d& p, double tol) const { return (p - pos()).norm() <= tol; }
+
+std::string Master::stale_reason(double t) const {
+  if (!vehicle_) return "no vehicle state received yet";
+  if (t - vehicle_->t > opts_.stale_s)
+    return "vehicle state is " + fmt(t - vehicle_->t) + " s old (limit " + fmt(opts_.stale_s) + " s)";
+  if (!map_) return "no local map received yet";
+  if (t - map_t_ > opts_.stale_s)
+    return "local map is " + fmt(t - map_t_) + " s old (limit " + fmt(opts_.stale_s) + " s)";
+  return "";
+}
+
+void Master::build(const Eigen::Vector3d& start) {
+  built_ = true;
+  const auto& w = mission_.waypoints;
+  std::vector<Eigen::Vector3d> line;
+  std::vector<int> legs;
+  const bool lead_in = (start - w.front()).norm() > opts_.acceptance_m;
+  double s0 = 0.0;
+  if (lead_in) {
+    line.push_back(start);
+    legs.push_back(-1);
+    s0 = -(w.front() - start).norm();
+  }
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    line.push_back(w[i]);
+    legs.push_back(static_cast<int>(i));
+  }
+  // legs[i] of a line point is the segment that starts there; the lead-in is segment -1.
+  inc_.push_back({line.front(), s0, 0.0, lead_in ? -1 : 0});
+  double s = s0;
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const double len = (line[i + 1] - line[i]).norm();
+    const int leg = lead_in ? static_cast<int>(i) - 1 : static_cast<int>(i);
+    const Eigen::Vector2d d = (line[i + 1] - line[i]).head<2>();
+    const double yaw = d.norm() > 1e-6 ? std::atan2(d.y(), d.x()) : std::numeric_limits<double>::quiet_NaN();
+    const int m = std::max(1, static_cast<int>(std::ceil(len / opts_.increment_m - 1e-9)));
+    for (int q = 1; q <= m; ++q) {
+      const double f = q == m ? 1.0 : q * opts_.increment_m / len;
+      inc_.push_back({line[i] + (line[i + 1] - line[i]) * f, s + f * len, yaw, leg});
+    }
+    s += len;
+  }
+  // Vertical legs (take-off) face the next horizontal leg; the first waypoint faces its leg.
+  double next_yaw = std::isnan(inc_.back().yaw) ? vehicle_->yaw : inc_.back().yaw;
+  for (auto it = inc_.rbegin(); it != inc_.rend(); ++it) {
+    if (std::isnan(it->yaw) || it == inc_.rend() - 1) it->yaw = next_yaw;
+    next_yaw = it->yaw;
+  }
+}
+
+Master::Output Master::step(double t) {
+  requests_out_.clear();
+  triggers_out_.clear();
+  const double dt = last_step_t_ < 0.0 ? 0.05 : std::clamp(t - last_step_t_, 0.0, 0.5);
+  last_step_t_ = t;
+  std::optional<SetpointOut> sp;
+  activity_.clear();
+
+  if (!started_) {
+    activity_ = "waiting for start";
+  } else if (mode_ == Mode::kDone) {
+    sp = setpoint_at(inc_.empty() ? mission_.waypoints.back() : inc_.back().position);
+    sp->yaw = last_yaw_;
+    activity_ = "hovering at the last waypoint";
+  } else if (const std::string stale = stale_reason(t); !stale.empty()) {
+    if (mode_ != Mode::kHolding) {
+      resume_mode_ = mode_;
+      if (vehicle_) {
+        hold_position_ = vehicle_->position;
+        have_hold_ = true;
+      }
+    }
+    set_mode(t, Mode::kHolding, stale);
+    activity_ = "holding: " + stale;
+    if (have_hold_) {
+      sp = setpoint_at(hold_position_);
+      sp->yaw = last_yaw_;
+    }
+  } else {
+    if (mode_ == Mode::kHolding) set_mode(t, resume_mode_, "inputs fresh again");
+    have_hold_ = false;
+    if (!built_) build(pos());
+    if (mode_ == Mode::kMission || mode_ == Mode::kReturning) update_photos(dt);
+    sp = detour_ ? detour_step(t) : mission_step(t);
+    sp->yaw = yaw_for(sp->position);
+    last_yaw_ = sp->yaw;
+  }
+
+  Output out;
+  out.setpoint = sp;
+  out.plan_requests = requests_out_;
+  out.triggers = triggers_out_;
+  MasterStatusOut& st = out.status;
+  st.mode = mode_;
+  st.num_waypoints = static_cast<int>(inc_.size());
+  st.waypoint_index = inc_.empty() ? 0 : std::min<int>(k_, static_cast<int>(inc_.size()) - 1);
+  st.target = detour_ ? target_.position : (inc_.empty() ? mission_.waypoints.front() : inc_[st.waypoint_index].position);
+  st.deviation = vehicle_ && built_ ? deviation() : 0.0;
+  st.path_cost = path_cost_;
+  st.request_id = active_request_id();
+  st.reason = reason_;
+  st.activity = activity_;
+  out.status_changed = first_status_ || mode_ != last_status_mode_ || reason_ != last_status_reason_;
+  first_status_ = false;
+  last_status_mode_ = mode_;
+  last_status_reason_ = reason_;
+  return out;
+}
+
+// ---- mission: incremental waypoints on the mission line ---------------------------------------
+
+SetpointOut Master::mission_step(double t) {
+  const int n = static_cast<int>(inc_.size());
+  // Reached within acceptance, or passed along its leg (the setpoint leads, so a drone slightly off
+  // the line may go by a waypoint outside the radius); leg ends must be reached.
+  auto passed = [&](int j) {
+    if (reached(inc_[j].position, opts_.acceptance_m)) return true;
+    if (j + 1 >= n || inc_[j + 1].leg != inc_[j].leg) return false;
+    const Eigen::Vector3d d = (inc_[j + 1].position - inc_[j].position).normalized();
+    const Eigen::Vector3d r = pos() - inc_[j].position;
+    return r.dot(d) > 0.0 && (r - d * r.dot(d)).norm() <= opts_.off_course_m;
+  };
+  while (k_ < n && passed(k_)) pass_inc(k_++);
+  if (k_ >= n) {
+    set_mode(t, Mode::kDone, "last waypoint reached");
+    activity_ = "done";
+    path_cost_ = 0.0;
+    return setpoint_at(inc_.back().position);
+  }
+  const Block b = check_ahead();
+  if (b.blocked) {
+    const int j = next_free_inc(b.end_inc);
+    begin_detour(t, Target{inc_[j].position, j, -1},
+                 "straight path blocked at " + fmt_xy(b.at) + " (cell " + std::to_string(b.value) + ", " +
+                     fmt(b.distance, 1) + " m ahead); detour to incremental waypoint " + std::to_string(j),
+                 true);
+    return detour_step(t);
+  }
+  if (const Projection pr = project(); pr.distance > opts_.off_course_m) {
+    const double dev = pr.distance;
+    // Back to the line ahead of where the drone is abreast of it, not behind.
+    int from = k_;
+    while (from + 1 < n && inc_[from].s < pr.s + 0.5 * opts_.increment_m) ++from;
+    const int j = next_free_inc(from);
+    begin_detour(t, Target{inc_[j].position, j, -1},
+                 "off course by " + fmt(dev) + " m (limit " + fmt(opts_.off_course_m) +
+                     " m); back to incremental waypoint " + std::to_string(j),
+                 true);
+    return detour_step(t);
+  }
+  const int j = lead_inc();
+  activity_ = "flying to incremental waypoint " + std::to_string(j);
+  path_cost_ = (inc_[j].position - pos()).norm();
+  return setpoint_at(inc_[j].position);
+}
+
+double Master::lookahead() const {
+  return std::max({opts_.check_ahead_m, opts_.setpoint_lead_m,
+                   braking_distance(speed_h(), opts_.brake_accel, opts_.brake_jerk) + opts_.brake_margin_m});
+}
+
+Master::Block Master::check_ahead() const {
+  Block out;
+  const int n = static_cast<int>(inc_.size());
+  Eigen::Vector2d a = pos2();
+  double along = 0.0;
+  const double limit = lookahead();
+  for (int j = k_; j < n && (j == k_ || along < limit); ++j) {
+    const Eigen::Vector2d b = inc_[j].position.head<2>();
+    const SegmentScan s = scan_segment(*map_, a, b, rules_, j == k_);
+    if (s.blocked) {
+      out.blocked = true;
+      out.end_inc = j;
+      out.value = s.blocking_value;
+      out.distance = along + s.blocked_at;
+      out.at = a + (b - a).normalized() * s.blocked_at;
+      return out;
+    }
+    along += (b - a).norm();
+    a = b;
+  }
+  return out;
+}
+
+int Master::next_free_inc(int from) const {
+  const int n = static_cast<int>(inc_.size());
+  for (int j = std::max(from, 0); j < n; ++j) {
+    const Eigen::Vector3d& p = inc_[j].position;
+    if (map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.rim_value) return j;
+  }
+  return n - 1;
+}
+
+int Master::lead_inc() const {
+  int j = k_;
+  const int n = static_cast<int>(inc_.size());
+  while (j + 1 < n && inc_[j + 1].leg == inc_[k_].leg &&
+         (inc_[j + 1].position - pos()).norm() <= opts_.setpoint_lead_m &&
+         !scan_segment(*map_, pos2(), inc_[j + 1].position.head<2>(), rules_, true).blocked)
+    ++j;
+  return j;
+}
+
+Master::Projection Master::project() const {
+  // Nearest point of the mission line around the current progress (a window, so that a survey's
+  // next stripe never counts as "the line").
+  Projection out;
+  const int n = static_cast<int>(inc_.size());
+  if (n == 0) return out;
+  const int kk = std::min(k_, n - 1);
+  const int lo = std::max(0, kk - 1);
+  const int hi = detour_ && target_.inc >= 0 ? std::max(target_.inc, kk) : kk;
+  const double s_max = inc_[hi].s + lookahead();
+  out.distance = (inc_[kk].position.head<2>() - pos2()).norm();
+  out.s = inc_[kk].s;
+  for (int j = lo; j + 1 < n && inc_[j].s <= s_max; ++j) {
+    double t = 0.0;
+    const double d = point_segment_distance(pos2(), inc_[j].position.head<2>(), inc_[j + 1].position.head<2>(), &t);
+    if (d < out.distance - 1e-9) {
+      out.distance = d;
+      out.s = inc_[j].s + t * (inc_[j + 1].s - inc_[j].s);
+    }
+  }
+  return out;
+}
+
+double Master::deviation() const { return project().distance; }
+
+// ---- detours: a target off the straight path, reached directly or along planner paths ---------
+
+void Master::begin_detour(double t, const Target& target, const std::string& cause, bool request_now) {
+  detour_ = true;
+  target_ = target;
+  detour_start_t_ = t;
+  cause_ = cause;
+  path_.reset();
+  incoming_.reset();
+  if (target.inc >= 0) missed_mark_ = missed_order_.size();
+  deactivate_request();
+  if (request_now) send_request(t, true);
+}
+
+SetpointOut Master::detour_step(double t) {
+  const double tol = target_.photo >= 0 ? opts_.photo_tolerance_m : opts_.acceptance_m;
+  if (reached(target_.position, tol)) return finish_detour(t);
+  if (target_.photo >= 0) {
+    const Eigen::Vector3d& p = target_.position;
+    const bool unreachable = map_->value_at(p.x(), p.y(), cell::kUnknown) >= rules_.rim_value;
+    if (unreachable || t - detour_start_t_ > opts_.refly_timeout_s) {
+      photos_[target_.photo].refly_failed = true;
+      refly_.pop_front();
+      detour_ = false;
+      deactivate_request();
+      return next_leg(t, "gave up re-flying photo " + std::to_string(target_.photo) +
+                             (unreachable ? " (its position is no longer free)" : " (timeout)"));
+    }
+  }
+  auto reason = [&](const std::string& what) { return cause_.empty() ? what : cause_ + "; " + what; };
+  const Eigen::Vector2d p2 = pos2(), t2 = target_.position.head<2>();
+  consume_incoming();
+
+  const SegmentScan direct = scan_segment(*map_, p2, t2, rules_, true);
+  if (!direct.blocked) {
+    set_mode(t, Mode::kReturning, reason("direct way to the target is free"));
+    cause_.clear();
+    activity_ = "flying directly to the target";
+    path_cost_ = (t2 - p2).norm();
+    if (request_active_ && opts_.request_resend_s > 0.0 && t - request_sent_t_ >= opts_.request_resend_s)
+      send_request(t, false);
+    return setpoint_at(target_.position);
+  }
+  if (!request_active_) send_request(t, true);
+  else if (opts_.request_resend_s > 0.0 && t - request_sent_t_ >= opts_.request_resend_s) send_request(t, false);
+
+  if (path_) {
+    FollowedPath& P = *path_;
+    while (P.cur + 1 < P.nodes.size() && (P.nodes[P.cur] - p2).norm() <= opts_.acceptance_m) ++P.cur;
+    P.cur = skip_reachable_nodes(*map_, p2, P.nodes, P.cur, rules_);
+    const PathCost c = path_cost(*map_, p2, P.nodes, P.cur, rules_);
+    if (c.valid) {
+      set_mode(t, Mode::kAvoiding, reason("following planner path " + std::to_string(P.plan_id)));
+      cause_.clear();
+      activity_ = "following path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur) + "/" +
+                  std::to_string(P.nodes.size() - 1);
+      path_cost_ = c.cost;
+      return setpoint_at(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), target_.position.z()));
+    }
+    path_.reset();
+  }
+  set_mode(t, Mode::kAvoiding, reason("waiting for a path"));
+  cause_.clear();
+  path_cost_ = kInf;
+  // No valid path: stop if the braking distance ahead is blocked, else creep up to the block and wait.
+  const double v = speed_h();
+  const double brake = braking_distance(v, opts_.brake_accel, opts_.brake_jerk) + opts_.brake_margin_m;
+  const Eigen::Vector2d dir =
+      v > kSlow ? Eigen::Vector2d(vehicle_->velocity.head<2>() / v) : Eigen::Vector2d((t2 - p2).normalized());
+  if (scan_segment(*map_, p2, p2 + dir * brake, rules_, true).blocked) {
+    activity_ = "braking: blocked within " + fmt(brake, 1) + " m and no valid path";
+    return setpoint_at(pos());
+  }
+  const double go = std::max(0.0, direct.blocked_at - 1.5 * opts_.brake_margin_m);
+  activity_ = "waiting for a path, holding " + fmt(go, 1) + " m short of the block";
+  const Eigen::Vector2d stop = p2 + (t2 - p2).normalized() * go;
+  return setpoint_at(Eigen::Vector3d(stop.x(), stop.y(), target_.position.z()));
+}
+
+void Master::consume_incoming() {
+  if (!incoming_) return;
+  PathMsg msg = std::move(*incoming_);
+  incoming_.reset();
+  if (msg.status != 0 || msg.points.empty()) {
+    ++paths_rejected_;
+    return;
+  }
+  std::vector<Eigen::Vector2d> nodes = msg.points;
+  const Eigen::Vector2d t2 = target_.position.head<2>();
+  if ((nodes.back() - t2).norm() > 1e-6) nodes.push_back(t2);
+  const PathCost incoming = smoothed_path_cost(*map_, pos2(), nodes, 0, rules_);
+  const PathCost current =
+      path_ ? smoothed_path_cost(*map_, pos2(), path_->nodes, path_->cur, rules_) : PathCost{};
+  if (should_replace(current, incoming, opts_.hysteresis_m)) {
+    path_ = FollowedPath{std::move(nodes), incoming.first_node, msg.plan_id};
+    ++paths_accepted_;
+  } else {
+    ++paths_rejected_;
+  }
+}
+
+SetpointOut Master::finish_detour(double t) {
+  detour_ = false;
+  deactivate_request();
+  path_.reset();
+  incoming_.reset();
+  const Target done = target_;
+  if (done.inc >= 0) {
+    for (int j = k_; j <= done.inc; ++j) pass_inc(j);
+    k_ = std::max(k_, done.inc + 1);
+    if (opts_.refly_missed) queue_refly();
+    return next_leg(t, "detour target (incremental waypoint " + std::to_string(done.inc) + ") reached");
+  }
+  if (photos_[done.photo].state == PhotoRecord::State::kMissed) take_photo(done.photo, true);
+  refly_.pop_front();
+  return next_leg(t, "re-flown photo " + std::to_string(done.photo));
+}
+
+SetpointOut Master::next_leg(double t, const std::string& why) {
+  if (!refly_.empty()) {
+    const int i = refly_.front();
+    begin_detour(t, Target{photos_[i].planned, -1, i}, why + "; re-flying missed photo " + std::to_string(i), false);
+    return detour_step(t);
+  }
+  set_mode(t, Mode::kMission, why + "; back on the mission line");
+  return mission_step(t);
+}
+
+void Master::send_request(double t, bool new_id) {
+  if (new_id || !request_active_) {
+    request_id_ = next_request_id_++;
+    last_plan_id_ = -1;
+  }
+  request_active_ = true;
+  request_sent_t_ = t;
+  requests_out_.push_back({request_id_, true, pos(), target_.position});
+}
+
+void Master::deactivate_request() {
+  if (!request_active_) return;
+  request_active_ = false;
+  requests_out_.push_back({request_id_, false, pos(), target_.position});
+}
+
+// ---- photos ---------------------------------------------------------------------------------
+
+void Master::take_photo(int i, bool reflown) {
+  PhotoRecord& r = photos_[i];
+  r.state = reflown ? PhotoRecord::State::kReflown : PhotoRecord::State::kTaken;
+  r.actual = pos();
+  triggers_out_.push_back({i, r.planned, r.actual, reflown});
+}
+
+void Master::pass_inc(int j) {
+  // Photos up to a passed incremental waypoint are taken now (hovering within tolerance) or missed.
+  for (std::size_t i = 0; i < photos_.size(); ++i) {
+    PhotoRecord& r = photos_[i];
+    if (r.state != PhotoRecord::State::kPending || r.s > inc_[j].s + 1e-6) continue;
+    if (reached(r.planned, opts_.photo_tolerance_m)) {
+      take_photo(static_cast<int>(i), false);
+    } else {
+      r.state = PhotoRecord::State::kMissed;
+      missed_order_.push_back(static_cast<int>(i));
+    }
+  }
+}
+
+void Master::update_photos(double dt) {
+  const int n = static_cast<int>(inc_.size());
+  const int goal = detour_ && target_.inc >= 0 ? target_.inc : std::min(k_, n - 1);
+  const double s_limit = inc_[goal].s + opts_.photo_tolerance_m;
+  const Eigen::Vector3d v = vehicle_->velocity;
+  const double speed = v.norm();
+  for (std::size_t i = 0; i < photos_.size() && photos_[i].s <= s_limit; ++i) {
+    const PhotoRecord& r = photos_[i];
+    if (r.state != PhotoRecord::State::kPending || !reached(r.planned, opts_.photo_tolerance_m)) continue;
+    // Trigger at the closest approach: when it falls within the next half step (or the drone hovers).
+    const double ahead = (r.planned - pos()).dot(v) / std::max(speed, 1e-9);
+    if (speed < kSlow || ahead <= 0.5 * speed * dt) take_photo(static_cast<int>(i), false);
+  }
+}
+
+void Master::queue_refly() {
+  std::vector<int> todo;
+  for (std::size_t m = missed_mark_; m < missed_order_.size(); ++m) {
+    const int i = missed_order_[m];
+    const Eigen::Vector3d& p = photos_[i].planned;
+    if (map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.rim_value) {
+      todo.push_back(i);
+    } else {
+      photos_[i].refly_failed = true;
+    }
+  }
+  missed_mark_ = missed_order_.size();
+  // Nearest first from where the drone is, then from each re-flown photo.
+  Eigen::Vector3d from = pos();
+  while (!todo.empty()) {
+    auto it = std::min_element(todo.begin(), todo.end(), [&](int a, int b) {
+      return (photos_[a].planned - from).norm() < (photos_[b].planned - from).norm();
+    });
+    refly_.push_back(*it);
+    from = photos_[*it].planned;
+    todo.erase(it);
+  }
+}
+
+// ---- heading and setpoints ------------------------------------------------------------------
+
+double Master::mission_yaw() const {
+  const int n = static_cast<int>(inc_.size());
+  if (detour_ && target_.photo >= 0) {
+    const double s = photos_[target_.photo].s;
+    for (int j = 0; j < n; ++j)
+      if (inc_[j].s >= s - 1e-6 && inc_[j].leg >= 0) return inc_[j].yaw;
+  }
+  const int j = detour_ && target_.inc >= 0 ? target_.inc : std::min(k_, n - 1);
+  return inc_[j].yaw;
+}
+
+double Master::yaw_for(const Eigen::Vector3d& setpoint) const {
+  if (opts_.yaw_mode == "mission") return mission_yaw();
+  const Eigen::Vector2d d = setpoint.head<2>() - pos2();
+  if (d.norm() > kMinYawDistance) return std::atan2(d.y(), d.x());
+  const Eigen::Vector2d v = vehicle_->velocity.head<2>();
+  if (v.norm() > kMinYawDistance) return std::atan2(v.y(), v.x());
+  return last_yaw_;
+}
+
+SetpointOut Master::setpoint_at(const Eigen::Vector3d& p) const {
+  SetpointOut sp;
+  sp.position = p;
+  sp.max_speed = mission_.cruise_speed;
+  sp.yaw = last_yaw_;
+  return sp;
+}
+
+}  // namespace detour

@@ -1,0 +1,271 @@
+// The mission master's decision logic (the paper's "master" node) without transport or threads:
+// incremental waypoints, straight-path checks on the LOCAL_MAP, plan requests, path choice and smoothing,
+// braking, returning to the mission line, photo triggers and heading. components/ wraps it in LCM.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mapper/grid2d.hpp"
+#include "planner/mission.hpp"
+#include "planner/path_smoothing.hpp"
+
+namespace detour {
+
+// Values match master_status_t.MODE_*.
+enum class Mode : int8_t { kIdle = 0, kMission = 1, kAvoiding = 2, kReturning = 3, kHolding = 4, kDone = 5 };
+const char* mode_name(Mode m);
+
+struct MasterOptions {
+  double increment_m = 3.0;          // incremental waypoints this far apart along the mission (paper: 3 m)
+  double acceptance_m = 0.7;         // an incremental waypoint or path node is reached within this (paper: 0.7 m)
+  int blocked_value = 80;            // cells >= this block the master: safety zone (80) and occupied (100)
+  int rim_value = 30;                // cells >= this (and below blocked_value) are the outer rim
+  double rim_weight = 0.8;           // path cost: n_OR * cell_size * rim_weight is added (paper: 80 %)
+  double hysteresis_m = 1.0;         // an incoming path replaces the current one only if this much cheaper
+  double off_course_m = 1.5;         // farther than this from the mission line (a gust): request a plan
+  double check_ahead_m = 8.0;        // the straight path is checked at least this far along the mission
+  double setpoint_lead_m = 8.0;      // mission setpoint: the farthest incremental waypoint within this
+                                     // distance (same mission leg, straight path free); 0: the current one
+  double brake_accel = 5.0;          // MPC_ACC_HOR for the braking distance
+  double brake_jerk = 4.0;           // MPC_JERK_AUTO for the braking distance
+  double brake_margin_m = 1.0;       // added to the braking distance; also kept before a block when waiting
+  double stale_s = 0.5;              // hold when the local map or vehicle state is older than this
+  std::string yaw_mode = "flight_direction";  // flight_direction | mission
+  double photo_tolerance_m = 1.0;    // a photo is taken when the drone passes within this of its position
+  bool refly_missed = false;         // after a detour, fly back to the photos it skipped (where reachable)
+  double refly_timeout_s = 60.0;     // give up re-flying one photo after this long
+  double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
+
+  template <class V>
+  void visit(V& v) {
+    v.param("increment_m", increment_m, 0.2, 100.0, "m", "spacing of the incremental waypoints");
+    v.param("acceptance_m", acceptance_m, 0.05, 10.0, "m", "waypoint and path-node acceptance radius");
+    v.param("blocked_value", blocked_value, 1, 100, "", "cells >= this block the master's straight path");
+    v.param("rim_value", rim_value, 1, 100, "", "cells >= this and < blocked_value are the outer rim");
+    v.param("rim_weight", rim_weight, 0.0, 100.0, "", "path cost per outer-rim cell, in cell sizes");
+    v.param("hysteresis_m", hysteresis_m, 0.0, 1000.0, "m", "an incoming path must be this much cheaper");
+    v.param("off_course_m", off_course_m, 0.1, 100.0, "m", "deviation from the mission line that triggers a plan request");
+    v.param("check_ahead_m", check_ahead_m, 0.0, 1000.0, "m", "minimum distance checked along the mission");
+    v.param("setpoint_lead_m", setpoint_lead_m, 0.0, 100.0, "m", "mission setpoint lead (0: current incremental waypoint)");
+    v.param("brake_accel", brake_accel, 0.1, 50.0, "m/s^2", "deceleration limit for the braking distance");
+    v.param("brake_jerk", brake_jerk, 0.1, 100.0, "m/s^3", "jerk limit for the braking distance");
+    v.param("brake_margin_m", brake_margin_m, 0.0, 50.0, "m", "margin added to the braking distance");
+    v.param("stale_s", stale_s, 0.01, 60.0, "s", "hold when the local map or vehicle state is older");
+    v.choice("yaw_mode", yaw_mode, {"flight_direction", "mission"}, "face the flight direction or the survey line");
+    v.param("photo_tolerance_m", photo_tolerance_m, 0.01, 50.0, "m", "photo trigger distance from its planned position");
+    v.param("refly_missed", refly_missed, "fly back to photos skipped during a detour");
+    v.param("refly_timeout_s", refly_timeout_s, 1.0, 3600.0, "s", "give up re-flying one photo after this long");
+    v.param("request_resend_s", request_resend_s, 0.0, 60.0, "s", "repeat the active plan request (0: never)");
+  }
+  std::string check() const;
+};
+
+// Inputs and outputs, mirroring path_t, vehicle_state_t, plan_request_t, setpoint_t, camera_trigger_t
+// and master_status_t. Times are sim seconds.
+struct PathMsg {
+  int64_t request_id = 0;
+  int64_t plan_id = 0;
+  std::vector<Eigen::Vector2d> points;  // start ... target
+  double length = 0.0;
+  int status = 0;  // 0 exact; anything else is rejected
+};
+struct VehicleIn {
+  double t = 0.0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  double yaw = 0.0;
+};
+struct PlanRequestOut {
+  int64_t request_id = 0;
+  bool active = false;
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+};
+struct SetpointOut {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double yaw = 0.0;
+  double max_speed = 0.0;
+  bool has_velocity = false;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+};
+struct TriggerOut {
+  int index = 0;  // into Mission::photos
+  Eigen::Vector3d planned = Eigen::Vector3d::Zero();
+  Eigen::Vector3d actual = Eigen::Vector3d::Zero();
+  bool reflown = false;
+};
+struct MasterStatusOut {
+  Mode mode = Mode::kIdle;
+  int waypoint_index = 0;  // incremental waypoint flown to
+  int num_waypoints = 0;   // incremental waypoints in the mission
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  double deviation = 0.0;  // horizontal distance from the mission line [m]
+  double path_cost = 0.0;  // cost of what is being followed [m]
+  int64_t request_id = 0;  // active plan request, 0 when none
+  std::string reason;      // why the last mode change happened
+  std::string activity;    // what the master does right now (braking, following plan 7, ...)
+};
+
+struct IncrementalWaypoint {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double s = 0.0;    // arc length along the mission from its first waypoint (negative on the lead-in)
+  double yaw = 0.0;  // direction of the mission leg it lies on
+  int leg = -1;      // mission segment index; -1 on the lead-in from the start position
+};
+
+struct PhotoRecord {
+  enum class State { kPending, kTaken, kMissed, kReflown };
+  Eigen::Vector3d planned = Eigen::Vector3d::Zero();
+  double s = 0.0;  // arc length along the mission
+  State state = State::kPending;
+  Eigen::Vector3d actual = Eigen::Vector3d::Zero();
+  bool refly_failed = false;  // a re-fly was attempted and given up (or the position is not reachable)
+};
+
+struct ModeChange {
+  double t = 0.0;
+  Mode mode = Mode::kIdle;
+  std::string reason;
+};
+
+// Call order per tick: on_vehicle / on_local_map / on_path as messages arrive, then step(t) at >= 20 Hz.
+// The first step after start() with fresh inputs subdivides the mission from the vehicle's position
+// (a lead-in leg is added when it is not at the first waypoint, e.g. on the ground for take-off).
+class Master {
+ public:
+  Master(const MasterOptions& opts, const Mission& mission);
+
+  void start(double t);                        // the mission begins
+  void on_vehicle(const VehicleIn& v);
+  void on_local_map(const Grid2D& g, double t);  // t = receive time in sim seconds
+  void on_path(const PathMsg& p);                // ignored unless request_id is the active one
+
+  struct Output {
+    std::optional<SetpointOut> setpoint;       // none while idle or before any vehicle state
+    std::vector<PlanRequestOut> plan_requests; // new, repeated or deactivated requests
+    std::vector<TriggerOut> triggers;
+    MasterStatusOut status;
+    bool status_changed = false;               // mode or reason differ from the previous step
+  };
+  Output step(double t);
+
+  // Queries for tests and the process.
+  Mode mode() const { return mode_; }
+  const std::string& reason() const { return reason_; }
+  const std::vector<ModeChange>& history() const { return history_; }
+  const std::vector<IncrementalWaypoint>& incremental_waypoints() const { return inc_; }
+  const std::vector<PhotoRecord>& photos() const { return photos_; }
+  // Remaining nodes of the followed planner path (empty when none).
+  std::vector<Eigen::Vector2d> current_path() const;
+  int64_t active_request_id() const { return request_active_ ? request_id_ : 0; }
+  int paths_accepted() const { return paths_accepted_; }
+  int paths_rejected() const { return paths_rejected_; }
+  int paths_ignored() const { return paths_ignored_; }
+  const MapRules& map_rules() const { return rules_; }
+
+ private:
+  struct Target {
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+    int inc = -1;    // incremental waypoint index (a detour back to the line)
+    int photo = -1;  // photo index (a re-fly)
+  };
+  struct FollowedPath {
+    std::vector<Eigen::Vector2d> nodes;
+    std::size_t cur = 0;
+    int64_t plan_id = 0;
+  };
+  struct Block {
+    bool blocked = false;
+    int end_inc = 0;  // the incremental waypoint ending the blocked segment
+    Eigen::Vector2d at = Eigen::Vector2d::Zero();
+    int value = 0;
+    double distance = 0.0;  // from the drone, along the checked line
+  };
+
+  struct Projection {
+    double distance = 0.0;  // horizontal, from the drone to the mission line
+    double s = 0.0;         // arc length of the nearest point
+  };
+
+  std::string stale_reason(double t) const;
+  void build(const Eigen::Vector3d& start);
+  SetpointOut mission_step(double t);
+  SetpointOut detour_step(double t);
+  SetpointOut finish_detour(double t);
+  SetpointOut next_leg(double t, const std::string& why);
+  void begin_detour(double t, const Target& target, const std::string& cause, bool request_now);
+  void consume_incoming();
+  Block check_ahead() const;
+  int next_free_inc(int from) const;
+  int lead_inc() const;
+  double deviation() const;
+  Projection project() const;
+  double lookahead() const;
+  void send_request(double t, bool new_id);
+  void deactivate_request();
+  void pass_inc(int j);
+  void update_photos(double dt);
+  void take_photo(int i, bool reflown);
+  void queue_refly();
+  double mission_yaw() const;
+  double yaw_for(const Eigen::Vector3d& setpoint) const;
+  SetpointOut setpoint_at(const Eigen::Vector3d& p) const;
+  void set_mode(double t, Mode m, const std::string& reason);
+  bool reached(const Eigen::Vector3d& p, double tol) const;
+  Eigen::Vector3d pos() const { return vehicle_->position; }
+  Eigen::Vector2d pos2() const { return vehicle_->position.head<2>(); }
+  double speed_h() const { return vehicle_->velocity.head<2>().norm(); }
+
+  MasterOptions opts_;
+  Mission mission_;
+  MapRules rules_;
+  std::vector<IncrementalWaypoint> inc_;
+  bool built_ = false;
+  std::vector<PhotoRecord> photos_;
+  std::vector<int> missed_order_;  // photo indices in the order they were missed
+  std::size_t missed_mark_ = 0;    // missed_order_ size when the current mission detour began
+
+  std::optional<VehicleIn> vehicle_;
+  std::optional<Grid2D> map_;
+  double map_t_ = 0.0;
+  bool started_ = false;
+  Mode mode_ = Mode::kIdle;
+  Mode resume_mode_ = Mode::kMission;
+  std::string reason_ = "waiting for start";
+  std::string activity_;
+  std::string cause_;  // why the current detour began, used as the reason of its first mode change
+  std::vector<ModeChange> history_;
+  int k_ = 0;  // next incremental waypoint of the mission
+
+  bool detour_ = false;
+  Target target_;
+  double detour_start_t_ = 0.0;
+  int64_t request_id_ = 0;
+  int64_t next_request_id_ = 1;
+  bool request_active_ = false;
+  double request_sent_t_ = 0.0;
+  std::optional<FollowedPath> path_;
+  std::optional<PathMsg> incoming_;
+  int64_t last_plan_id_ = -1;
+  std::deque<int> refly_;
+  int paths_accepted_ = 0, paths_rejected_ = 0, paths_ignored_ = 0;
+
+  Eigen::Vector3d hold_position_ = Eigen::Vector3d::Zero();
+  bool have_hold_ = false;
+  double last_yaw_ = 0.0;
+  double last_step_t_ = -1.0;
+  double path_cost_ = 0.0;
+  std::vector<PlanRequestOut> requests_out_;
+  std::vector<TriggerOut> triggers_out_;
+  std::string last_status_reason_;
+  Mode last_status_mode_ = Mode::kIdle;
+  bool first_status_ = true;
+};
+
+}  // namespace detour

@@ -1,0 +1,470 @@
+// The master's rules: options, incremental waypoints, path cost and hysteresis, smoothing, stale-input
+// hold, braking, plan requests, heading, and kinematic closed loops around an inflated box.
+#include "planner/master.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <random>
+
+#include "planner/grid_line.hpp"
+#include "planner/master_testkit.hpp"
+
+namespace detour {
+namespace {
+
+using ::testing::HasSubstr;
+using testkit::Box;
+
+Mission line_mission(double cruise = 4.0, double photo_spacing = 5.0) {
+  MissionSpec spec;
+  spec.cruise_speed = cruise;
+  spec.photo_spacing_m = photo_spacing;
+  return build_mission(spec);
+}
+
+Grid2D free_grid() { return Grid2D(-10.0, -20.0, 0.2, 350, 200, cell::kFree); }
+
+Grid2D grid_with_box(const Box& b) {
+  Grid2D g = free_grid();
+  testkit::paint_box(g, b, 3.0, 0.6);
+  return g;
+}
+
+// A master that started at the mission's first waypoint (0, 0, 5) at t = 0 and is now at `where`.
+Master flying_at(const MasterOptions& o, const Mission& mission, const Grid2D& g, const Eigen::Vector3d& where,
+                 const Eigen::Vector3d& vel = Eigen::Vector3d::Zero()) {
+  Master m(o, mission);
+  m.start(0.0);
+  m.on_vehicle({0.0, {0, 0, 5}, {0, 0, 0}, 0.0});
+  m.on_local_map(g, 0.0);
+  m.step(0.0);
+  m.on_vehicle({0.05, where, vel, 0.0});
+  m.on_local_map(g, 0.05);
+  return m;
+}
+
+std::string source_dir() {
+  const char* d = std::getenv("DETOUR_SOURCE_DIR");
+  return d ? d : ".";
+}
+
+TEST(MasterOptionsTest, DefaultsAreValidAndMatchTheConfigFile) {
+  MasterOptions defaults;
+  EXPECT_NO_THROW(config::validate(defaults, "master"));
+  const auto doc = config::Document::load_file(source_dir() + "/config/master.yaml");
+  MasterOptions loaded = config::load<MasterOptions>(doc, "master");
+  EXPECT_EQ(YAML::Dump(config::dump(loaded)), YAML::Dump(config::dump(defaults)));
+  // Every key is in the file (so the file documents them all).
+  for (const auto& p : config::describe(defaults))
+    EXPECT_TRUE(doc.section("master").has(p.key)) << p.key << " missing from config/master.yaml";
+}
+
+TEST(MasterOptionsTest, BadOptionsAreErrors) {
+  auto err = [](const std::string& yaml) {
+    try {
+      config::load<MasterOptions>(config::Document::from_string(yaml), "master");
+    } catch (const config::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_THAT(err("master: {acceptance_m: 3.5}"), HasSubstr("must be below increment_m"));
+  EXPECT_THAT(err("master: {rim_value: 90}"), HasSubstr("must be below blocked_value"));
+  EXPECT_THAT(err("master: {yaw_mode: camera}"), HasSubstr("not one of"));
+}
+
+TEST(PathRulesTest, BrakingDistanceMatchesPx4JerkLimitedStop) {
+  EXPECT_NEAR(braking_distance(6.0, 5.0, 4.0), 7.35, 0.01);
+  EXPECT_NEAR(braking_distance(4.0, 5.0, 4.0), 4.0, 1e-9);
+  EXPECT_DOUBLE_EQ(braking_distance(0.0, 5.0, 4.0), 0.0);
+  // Above a^2/j the profile has a constant-deceleration phase; the two formulas meet at v = a^2/j.
+  EXPECT_NEAR(braking_distance(6.25 - 1e-9, 5.0, 4.0), braking_distance(6.25 + 1e-9, 5.0, 4.0), 1e-6);
+  EXPECT_GT(braking_distance(10.0, 5.0, 4.0), braking_distance(8.0, 5.0, 4.0));
+}
+
+TEST(PathRulesTest, CostAddsRimPenaltyOncePerCell) {
+  Grid2D g(0.0, 0.0, 0.2, 60, 20, cell::kFree);
+  for (int ix = 0; ix < 60; ++ix) g.at(ix, 5) = cell::kOuterRim;  // y in [1.0, 1.2)
+  MapRules rules;
+  // Along the rim row from x = 1.1 to 9.1: cells 5..45, 41 rim cells, the shared node cell counted once.
+  const std::vector<Eigen::Vector2d> nodes = {{5.1, 1.1}, {9.1, 1.1}};
+  const PathCost c = path_cost(g, {1.1, 1.1}, nodes, 0, rules);
+  ASSERT_TRUE(c.valid);
+  EXPECT_NEAR(c.length, 8.0, 1e-9);
+  EXPECT_EQ(c.rim_cells, 41);
+  EXPECT_NEAR(c.cost, 8.0 + 41 * 0.2 * 0.8, 1e-9);
+  // The same path below the rim costs its length.
+  const PathCost free_c = path_cost(g, {1.1, 0.5}, {{5.1, 0.5}, {9.1, 0.5}}, 0, rules);
+  EXPECT_EQ(free_c.rim_cells, 0);
+  EXPECT_NEAR(free_c.cost, 8.0, 1e-9);
+  // A safety-zone cell on the way makes it invalid.
+  g.at(30, 2) = cell::kSafety;
+  EXPECT_FALSE(path_cost(g, {1.1, 0.5}, {{5.1, 0.5}, {9.1, 0.5}}, 0, rules).valid);
+}
+
+TEST(PathRulesTest, HysteresisKeepsTheCurrentPathUnlessMuchCheaper) {
+  PathCost cur;
+  cur.valid = true;
+  cur.cost = 14.56;
+  PathCost in = cur;
+  in.cost = 14.0;  // 0.56 m cheaper: kept
+  EXPECT_FALSE(should_replace(cur, in, 1.0));
+  in.cost = 13.56;  // exactly the hysteresis: replaced
+  EXPECT_TRUE(should_replace(cur, in, 1.0));
+  in.cost = 20.0;
+  EXPECT_FALSE(should_replace(cur, in, 1.0));
+  cur.valid = false;  // the current path got blocked: anything valid replaces it
+  EXPECT_TRUE(should_replace(cur, in, 1.0));
+  in.valid = false;
+  EXPECT_FALSE(should_replace(cur, in, 1.0));
+}
+
+TEST(PathRulesTest, SmoothingNeverCutsThroughSafetyOrOccupiedCells) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> ux(0.5, 19.5), size(0.5, 3.0);
+  MapRules rules;
+  int skipped = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    Grid2D g(0.0, 0.0, 0.2, 100, 100, cell::kFree);
+    for (int b = 0; b < 4; ++b) {
+      const double x = ux(rng), y = ux(rng);
+      testkit::paint_box(g, {x, x + size(rng), y, y + size(rng)}, 1.5, 0.4);
+    }
+    const Eigen::Vector2d a(ux(rng), ux(rng)), z(ux(rng), ux(rng));
+    if (g.value_at(a.x(), a.y()) != cell::kFree || g.value_at(z.x(), z.y()) != cell::kFree) continue;
+    const auto nodes = testkit::astar_path(g, a, z);
+    if (nodes.size() < 3) continue;
+    // Fly from points near the path's start and nodes; every produced segment must stay below 80.
+    for (std::size_t k = 0; k + 1 < nodes.size(); ++k) {
+      const Eigen::Vector2d from = nodes[k] + 0.5 * (nodes[k + 1] - nodes[k]);
+      if (g.value_at(from.x(), from.y()) >= cell::kOuterRim) continue;
+      const std::size_t first = skip_reachable_nodes(g, from, nodes, k + 1, rules);
+      skipped += static_cast<int>(first - (k + 1));
+      EXPECT_LT(max_value_on_segment(g, from.x(), from.y(), nodes[first].x(), nodes[first].y()), cell::kSafety);
+      const PathCost c = path_cost(g, from, nodes, first, rules);
+      EXPECT_TRUE(c.valid);
+    }
+  }
+  EXPECT_GT(skipped, 0) << "the test never exercised a skip";
+}
+
+TEST(PathRulesTest, SmoothingKeepsTheCornerNodeAroundABox) {
+  Grid2D g(0.0, 0.0, 0.2, 100, 100, cell::kFree);
+  testkit::paint_box(g, {8, 12, 8, 12}, 1.0, 0.4);
+  // Safety zone 7..13 square. Below it: (6.5, 6.5) -> (13.5, 6.5) -> (16, 10).
+  const std::vector<Eigen::Vector2d> nodes = {{6.5, 6.5}, {13.5, 6.5}, {16, 10}};
+  EXPECT_EQ(skip_reachable_nodes(g, {4, 10}, nodes, 0, MapRules{}), 0u) << "node 1 is behind the box";
+  EXPECT_EQ(skip_reachable_nodes(g, {7, 6.5}, nodes, 1, MapRules{}), 1u) << "node 2 is behind the box";
+  // Past the corner the last node is in sight, and node 1 is dropped.
+  EXPECT_EQ(skip_reachable_nodes(g, {13.5, 6.0}, nodes, 1, MapRules{}), 2u);
+}
+
+TEST(MasterTest, IncrementalWaypointsEvery3mWithTakeOffLeadIn) {
+  Master m(MasterOptions{}, line_mission());
+  m.start(0.0);
+  m.on_vehicle({0.0, {0, 0, 0}, {0, 0, 0}, 0.3});
+  m.on_local_map(free_grid(), 0.0);
+  const auto out = m.step(0.0);
+  const auto& inc = m.incremental_waypoints();
+  // Lead-in (0,0,0) (0,0,3) (0,0,5), then 3, 6, ..., 48, 50 along x.
+  ASSERT_EQ(inc.size(), 3u + 17u);
+  EXPECT_EQ(inc[1].position, Eigen::Vector3d(0, 0, 3));
+  EXPECT_EQ(inc[1].leg, -1);
+  EXPECT_DOUBLE_EQ(inc[1].s, -2.0);
+  EXPECT_NEAR((inc[3].position - Eigen::Vector3d(3, 0, 5)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((inc.back().position - Eigen::Vector3d(50, 0, 5)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(inc[18].s - inc[17].s, 3.0, 1e-9);
+  EXPECT_NEAR(inc[19].s - inc[18].s, 2.0, 1e-9);
+  // Take-off faces the first leg; the setpoint climbs straight up.
+  EXPECT_DOUBLE_EQ(inc[0].yaw, 0.0);
+  ASSERT_TRUE(out.setpoint);
+  EXPECT_NEAR(out.setpoint->position.head<2>().norm(), 0.0, 1e-9);
+  EXPECT_DOUBLE_EQ(out.setpoint->max_speed, 4.0);
+  EXPECT_EQ(out.status.mode, Mode::kMission);
+}
+
+TEST(MasterTest, IdleUntilStartThenMission) {
+  Master m(MasterOptions{}, line_mission());
+  m.on_vehicle({0.0, {0, 0, 5}, {0, 0, 0}, 0.0});
+  m.on_local_map(free_grid(), 0.0);
+  auto out = m.step(0.0);
+  EXPECT_EQ(out.status.mode, Mode::kIdle);
+  EXPECT_FALSE(out.setpoint);
+  m.start(0.05);
+  out = m.step(0.05);
+  EXPECT_EQ(out.status.mode, Mode::kMission);
+  EXPECT_TRUE(out.status_changed);
+  ASSERT_TRUE(out.setpoint);
+  // The setpoint leads by up to 8 m on the line: incremental waypoint at x = 6 (x = 9 is 9 m away).
+  EXPECT_NEAR(out.setpoint->position.x(), 6.0, 1e-9);
+  out = m.step(0.1);
+  EXPECT_FALSE(out.status_changed);
+}
+
+TEST(MasterTest, HoldsWhenMapOrVehicleStateIsStale) {
+  Master m(MasterOptions{}, line_mission());
+  m.start(0.0);
+  m.on_vehicle({0.0, {2, 0, 5}, {0, 0, 0}, 0.0});
+  auto out = m.step(0.0);
+  EXPECT_EQ(out.status.mode, Mode::kHolding);
+  EXPECT_THAT(out.status.reason, HasSubstr("no local map"));
+  ASSERT_TRUE(out.setpoint);
+  EXPECT_EQ(out.setpoint->position, Eigen::Vector3d(2, 0, 5));
+
+  m.on_local_map(free_grid(), 0.1);
+  out = m.step(0.1);
+  EXPECT_EQ(out.status.mode, Mode::kMission);
+  EXPECT_THAT(out.status.reason, HasSubstr("fresh"));
+
+  m.on_vehicle({0.6, {3, 0, 5}, {1, 0, 0}, 0.0});
+  out = m.step(0.65);  // map 0.55 s old
+  EXPECT_EQ(out.status.mode, Mode::kHolding);
+  EXPECT_THAT(out.status.reason, HasSubstr("local map is 0.55 s old"));
+  EXPECT_EQ(out.setpoint->position, Eigen::Vector3d(3, 0, 5));
+  m.on_vehicle({0.7, {3.1, 0, 5}, {1, 0, 0}, 0.0});
+  out = m.step(0.7);
+  EXPECT_EQ(out.setpoint->position, Eigen::Vector3d(3, 0, 5)) << "holds where the hold began";
+
+  m.on_local_map(free_grid(), 1.4);
+  out = m.step(1.4);  // vehicle state 0.7 s old
+  EXPECT_EQ(out.status.mode, Mode::kHolding);
+  EXPECT_THAT(out.status.reason, HasSubstr("vehicle state is 0.70 s old"));
+  m.on_vehicle({1.45, {3.2, 0, 5}, {0, 0, 0}, 0.0});
+  out = m.step(1.45);
+  EXPECT_EQ(out.status.mode, Mode::kMission);
+}
+
+TEST(MasterTest, BlockedLineRequestsPlanToNextFreeWaypointAndFollowsPaths) {
+  const Grid2D g = grid_with_box({18, 20, -1, 1});  // safety zone x 15.6..22.4, rim out to 15.0 / 23.0
+  Master m = flying_at(MasterOptions{}, line_mission(), g, {10, 0, 5});
+  auto out = m.step(0.05);
+  EXPECT_EQ(out.status.mode, Mode::kAvoiding);
+  EXPECT_THAT(out.status.reason, HasSubstr("blocked"));
+  ASSERT_EQ(out.plan_requests.size(), 1u);
+  const PlanRequestOut req = out.plan_requests[0];
+  EXPECT_TRUE(req.active);
+  EXPECT_EQ(req.request_id, 1);
+  EXPECT_NEAR(req.target.x(), 24.0, 1e-9) << "first incremental waypoint beyond the inflation (x > 23)";
+  EXPECT_EQ(req.start, Eigen::Vector3d(10, 0, 5));
+  EXPECT_EQ(out.status.request_id, 1);
+  // Hovering: no valid path yet, so it creeps up to 1.5 m short of the safety zone.
+  ASSERT_TRUE(out.setpoint);
+  EXPECT_GT(out.setpoint->position.x(), 10.0);
+  EXPECT_LT(out.setpoint->position.x(), 15.6 - 1.4);
+
+  // A path for another request is ignored.
+  m.on_path({7, 1, {{10, 0}, {24, 0}}, 14.0, 0});
+  EXPECT_EQ(m.paths_ignored(), 1);
+
+  // A path around the top through the rim corner: followed, first node kept (the box is in the way).
+  const std::vector<Eigen::Vector2d> around = {{10, 0}, {15.2, 5.5}, {22.8, 5.5}, {24, 0}};
+  m.on_path({1, 1, around, testkit::polyline_length(around), 0});
+  out = m.step(0.1);
+  EXPECT_EQ(out.status.mode, Mode::kAvoiding);
+  EXPECT_EQ(m.paths_accepted(), 1);
+  EXPECT_NEAR((out.setpoint->position.head<2>() - Eigen::Vector2d(15.2, 5.5)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(out.setpoint->position.z(), 5.0, 1e-9);
+  const double c0 = out.status.path_cost;
+
+  // A path only 0.35 m cheaper is rejected (hysteresis 1 m)...
+  std::vector<Eigen::Vector2d> slightly = {{10, 0}, {15.2, 5.3}, {22.8, 5.3}, {24, 0}};
+  ASSERT_LT(testkit::polyline_length(slightly), testkit::polyline_length(around));
+  m.on_path({1, 2, slightly, testkit::polyline_length(slightly), 0});
+  out = m.step(0.15);
+  EXPECT_EQ(m.paths_rejected(), 1);
+  EXPECT_NEAR(out.setpoint->position.y(), 5.5, 1e-9);
+  // ... one cheaper by more than the hysteresis (2 m, below the box) replaces it.
+  std::vector<Eigen::Vector2d> lower = {{10, 0}, {14.9, -4.1}, {23.1, -4.1}, {24, 0}};
+  // Along the rim instead it would be shorter but cost more: rejected.
+  std::vector<Eigen::Vector2d> rim = {{10, 0}, {15.1, -3.5}, {22.9, -3.5}, {24, 0}};
+  ASSERT_LT(testkit::polyline_length(rim), testkit::polyline_length(around) - 1.0);
+  m.on_path({1, 3, rim, testkit::polyline_length(rim), 0});
+  out = m.step(0.17);
+  EXPECT_EQ(m.paths_rejected(), 2);
+  EXPECT_NEAR(out.setpoint->position.y(), 5.5, 1e-9);
+  m.on_path({1, 4, lower, testkit::polyline_length(lower), 0});
+  out = m.step(0.2);
+  EXPECT_EQ(m.paths_accepted(), 2);
+  EXPECT_NEAR(out.setpoint->position.y(), -4.1, 1e-9);
+  EXPECT_LT(out.status.path_cost, c0 - 1.0);
+  // An older plan id and an inexact path do nothing.
+  m.on_path({1, 2, around, 0.0, 0});
+  EXPECT_EQ(m.paths_ignored(), 2);
+  m.on_path({1, 5, around, 0.0, 1});
+  m.step(0.25);
+  EXPECT_EQ(m.paths_rejected(), 3);
+
+  // From beside the box the target is in sight: returning, then back on the line; the request ends.
+  m.on_vehicle({0.3, {23.2, -4.0, 5}, {1, 1, 0}, 0.0});
+  out = m.step(0.3);
+  EXPECT_EQ(out.status.mode, Mode::kReturning);
+  EXPECT_EQ(out.setpoint->position.x(), 24.0);
+  m.on_vehicle({0.35, {23.9, -0.2, 5}, {1, 1, 0}, 0.0});
+  out = m.step(0.35);
+  EXPECT_EQ(out.status.mode, Mode::kMission);
+  ASSERT_FALSE(out.plan_requests.empty());
+  EXPECT_FALSE(out.plan_requests.back().active);
+  EXPECT_EQ(out.plan_requests.back().request_id, 1);
+  EXPECT_EQ(out.status.request_id, 0);
+}
+
+TEST(MasterTest, RejectsPathsThatCrossTheSafetyZone) {
+  const Grid2D g = grid_with_box({18, 20, -1, 1});
+  Master m = flying_at(MasterOptions{}, line_mission(), g, {10, 0, 5});
+  m.step(0.05);
+  m.on_path({1, 1, {{10, 0}, {19, 2.0}, {24, 0}}, 14.0, 0});  // clips the safety zone
+  const auto out = m.step(0.1);
+  EXPECT_EQ(m.paths_accepted(), 0);
+  EXPECT_EQ(m.paths_rejected(), 1);
+  EXPECT_TRUE(m.current_path().empty());
+  EXPECT_EQ(out.status.mode, Mode::kAvoiding);
+}
+
+TEST(MasterTest, BrakesWhenBlockedWithinBrakingDistanceAndNoPath) {
+  const Grid2D g = grid_with_box({18, 20, -1, 1});
+  // 6 m/s, 5 m from the rim: braking distance 7.35 m + 1 m reaches the safety zone.
+  Master m = flying_at(MasterOptions{}, line_mission(6.0), g, {10, 0, 5}, {6, 0, 0});
+  auto out = m.step(0.05);
+  EXPECT_EQ(out.status.mode, Mode::kAvoiding);
+  EXPECT_THAT(out.status.activity, HasSubstr("braking"));
+  EXPECT_EQ(out.setpoint->position, Eigen::Vector3d(10, 0, 5));
+  // Slow, the same place only creeps toward the block.
+  Master slow = flying_at(MasterOptions{}, line_mission(6.0), g, {10, 0, 5}, {1, 0, 0});
+  out = slow.step(0.05);
+  EXPECT_THAT(out.status.activity, HasSubstr("waiting"));
+  EXPECT_GT(out.setpoint->position.x(), 12.0);
+}
+
+TEST(MasterTest, HeadingFollowsYawMode) {
+  const Grid2D g = free_grid();
+  for (const std::string mode : {"flight_direction", "mission"}) {
+    MasterOptions o;
+    o.yaw_mode = mode;
+    // Pushed 3 m to the side: off course, it flies back diagonally toward the line.
+    Master m = flying_at(o, line_mission(), g, {10, 3, 5});
+    const auto out = m.step(0.05);
+    EXPECT_EQ(out.status.mode, Mode::kReturning) << mode;
+    EXPECT_THAT(out.status.reason, HasSubstr("off course by 3.00 m"));
+    EXPECT_EQ(out.plan_requests.size(), 1u) << "off course asks the planner, as in the paper";
+    const Eigen::Vector3d d = out.setpoint->position - Eigen::Vector3d(10, 3, 5);
+    if (mode == "mission") EXPECT_NEAR(out.setpoint->yaw, 0.0, 1e-9);
+    else EXPECT_NEAR(out.setpoint->yaw, std::atan2(d.y(), d.x()), 1e-9);
+    EXPECT_LT(out.setpoint->yaw, mode == "mission" ? 0.1 : -0.1);
+  }
+}
+
+// ---- closed loops: point mass, revealed map, A* stand-in planner ----
+
+testkit::LoopConfig box_world(double cruise) {
+  testkit::LoopConfig c;
+  c.mission = line_mission(cruise);
+  c.boxes = {{24, 26, -1, 1}};  // across the line; inflation x 21..29
+  return c;
+}
+
+void expect_photos_accounted(const testkit::LoopResult& r, double tol) {
+  for (std::size_t i = 0; i < r.photos.size(); ++i)
+    EXPECT_NE(r.photos[i].state, PhotoRecord::State::kPending) << "photo " << i << " neither taken nor missed";
+  for (const auto& tr : r.triggers) EXPECT_LE((tr.actual - tr.planned).norm(), tol + 1e-9) << tr.index;
+}
+
+bool saw(const testkit::LoopResult& r, Mode m) { return std::find(r.modes.begin(), r.modes.end(), m) != r.modes.end(); }
+
+TEST(MasterLoopTest, DetoursAroundABoxReturnsAndFinishes) {
+  for (double cruise : {4.0, 6.0}) {
+    const auto r = testkit::run_loop(box_world(cruise));
+    SCOPED_TRACE("cruise " + std::to_string(cruise));
+    ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+    EXPECT_TRUE(saw(r, Mode::kAvoiding));
+    EXPECT_TRUE(saw(r, Mode::kReturning));
+    EXPECT_EQ(r.steps_occupied, 0);
+    EXPECT_EQ(r.steps_safety, 0);
+    EXPECT_GE(r.requests, 1);
+    EXPECT_GE(r.deactivations, 1);
+    EXPECT_GE(r.paths_accepted, 1);
+    expect_photos_accounted(r, 1.0);
+    // The photo inside the box is missed; those well before and after it are taken.
+    EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kMissed);
+    for (int i : {0, 1, 2, 7, 8, 9, 10}) EXPECT_EQ(r.photos[i].state, PhotoRecord::State::kTaken) << i;
+    EXPECT_LE(r.max_speed, cruise + 1e-9);
+    EXPECT_LT(r.distance, 70.0);
+    // Back on the line at the end.
+    EXPECT_NEAR(r.trajectory.back().y(), 0.0, 0.7);
+  }
+}
+
+TEST(MasterLoopTest, ReflysMissedPhotosWhereReachable) {
+  auto c = box_world(4.0);
+  c.opts.refly_missed = true;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done);
+  expect_photos_accounted(r, 1.0);
+  EXPECT_EQ(r.steps_occupied, 0);
+  // Photo 5 (x = 25) is inside the box: missed for good. Every other photo is taken or re-flown.
+  EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kMissed);
+  EXPECT_TRUE(r.photos[5].refly_failed);
+  int reflown = 0;
+  for (std::size_t i = 0; i < r.photos.size(); ++i) {
+    if (i == 5) continue;
+    EXPECT_NE(r.photos[i].state, PhotoRecord::State::kMissed) << i;
+    reflown += r.photos[i].state == PhotoRecord::State::kReflown;
+  }
+  EXPECT_GE(reflown, 1);
+  int reflown_triggers = 0;
+  for (const auto& t : r.triggers) reflown_triggers += t.reflown;
+  EXPECT_EQ(reflown_triggers, reflown);
+}
+
+TEST(MasterLoopTest, GustPushesOffCourseAndItReturns) {
+  testkit::LoopConfig c;
+  c.mission = line_mission(4.0);
+  c.gust = testkit::Gust{5.0, {0, 2.5, 0}};
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done);
+  EXPECT_TRUE(saw(r, Mode::kReturning));
+  bool gust_reason = false;
+  for (const auto& h : r.history) gust_reason |= h.reason.find("off course") != std::string::npos;
+  EXPECT_TRUE(gust_reason);
+  EXPECT_GE(r.requests, 1);
+  expect_photos_accounted(r, 1.0);
+  EXPECT_NEAR(r.trajectory.back().y(), 0.0, 0.7);
+}
+
+TEST(MasterLoopTest, MapOutageHoldsThenResumes) {
+  auto c = box_world(4.0);
+  c.map_outage_from = 3.0;
+  c.map_outage_s = 2.0;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done);
+  bool held = false;
+  for (const auto& h : r.history) held |= h.mode == Mode::kHolding && h.reason.find("local map") != std::string::npos;
+  EXPECT_TRUE(held);
+  EXPECT_EQ(r.steps_occupied, 0);
+}
+
+TEST(MasterLoopTest, ForwardCameraFacingFlightDirectionStillFinishes) {
+  auto c = box_world(4.0);
+  c.fov_deg = 87.0;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done);
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_EQ(r.steps_safety, 0);
+  // Facing where it flies: the median heading error while moving is small.
+  std::vector<double> e = r.yaw_errors;
+  std::sort(e.begin(), e.end());
+  EXPECT_LT(e[e.size() / 2], 0.2);
+  // Mission yaw keeps the camera along +x throughout, even while flying sideways around the box.
+  c.opts.yaw_mode = "mission";
+  c.fov_deg = 360.0;  // the paper's crash came from its blind sides; here only the heading is checked
+  const auto rm = testkit::run_loop(c);
+  ASSERT_TRUE(rm.done);
+  double max_yaw = 0.0;
+  for (double y : rm.yaws) max_yaw = std::max(max_yaw, std::abs(y));
+  EXPECT_LT(max_yaw, 1e-9);
+  EXPECT_GT(*std::max_element(rm.yaw_errors.begin(), rm.yaw_errors.end()), 0.5) << "it did fly sideways";
+}
+
+}  // namespace
+}  // namespace detour

@@ -1,0 +1,267 @@
+// Mission loading, checks and survey generation (see mission.hpp).
+#include "planner/mission.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace detour {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kEps = 1e-9;
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Orientation of c relative to a->b: +1 left, -1 right, 0 collinear.
+int orient(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  const double v = cross(b - a, c - a);
+  return v > kEps ? 1 : (v < -kEps ? -1 : 0);
+}
+
+bool on_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
+  return p.x() >= std::min(a.x(), b.x()) - kEps && p.x() <= std::max(a.x(), b.x()) + kEps &&
+         p.y() >= std::min(a.y(), b.y()) - kEps && p.y() <= std::max(a.y(), b.y()) + kEps;
+}
+
+bool segments_touch(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                    const Eigen::Vector2d& d) {
+  const int o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+  if (o1 != o2 && o3 != o4) return true;
+  return (o1 == 0 && on_segment(a, b, c)) || (o2 == 0 && on_segment(a, b, d)) ||
+         (o3 == 0 && on_segment(c, d, a)) || (o4 == 0 && on_segment(c, d, b));
+}
+
+double signed_area(const std::vector<Eigen::Vector2d>& p) {
+  double a = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) a += cross(p[i], p[(i + 1) % p.size()]);
+  return 0.5 * a;
+}
+
+std::string check_polygon(const std::vector<Eigen::Vector2d>& p) {
+  const std::size_t n = p.size();
+  if (n < 3) return "polygon: needs at least 3 vertices, got " + std::to_string(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if ((p[i] - p[(i + 1) % n]).norm() < kEps)
+      return "polygon: vertices " + std::to_string(i) + " and " + std::to_string((i + 1) % n) + " coincide";
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const bool adjacent = j == i + 1 || (i == 0 && j == n - 1);
+      if (adjacent) {
+        // Neighbours share a vertex; they are only wrong when they fold back onto each other.
+        const std::size_t shared = j == i + 1 ? j : i;
+        const Eigen::Vector2d& s = p[shared];
+        const Eigen::Vector2d& u = p[(shared + n - 1) % n];
+        const Eigen::Vector2d& w = p[(shared + 1) % n];
+        if (orient(u, s, w) == 0 && (u - s).dot(w - s) > 0)
+          return "polygon: edges at vertex " + std::to_string(shared) + " fold back onto each other";
+        continue;
+      }
+      if (segments_touch(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]))
+        return "polygon is self-intersecting: edge " + std::to_string(i) + "-" + std::to_string((i + 1) % n) +
+               " crosses edge " + std::to_string(j) + "-" + std::to_string((j + 1) % n);
+    }
+  }
+  if (std::abs(signed_area(p)) < kEps) return "polygon has zero area";
+  return "";
+}
+
+template <int N>
+std::vector<Eigen::Matrix<double, N, 1>> read_points(const config::Section& s, const std::string& key) {
+  const config::Section list = s.child(key);
+  if (!list.node().IsSequence()) s.fail(key, "must be a list of [" + std::string(N == 3 ? "x, y, z" : "x, y") + "] points");
+  std::vector<Eigen::Matrix<double, N, 1>> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const config::Section e = list.element(i);
+    if (!e.node().IsSequence() || e.size() != N)
+      e.fail("", "must be a point of " + std::to_string(N) + " numbers");
+    Eigen::Matrix<double, N, 1> p;
+    for (int k = 0; k < N; ++k) {
+      try {
+        p[k] = e.node()[k].template as<double>();
+      } catch (const YAML::Exception&) {
+        e.fail("", "element " + std::to_string(k) + " is not a number");
+      }
+      if (!std::isfinite(p[k])) e.fail("", "element " + std::to_string(k) + " is not finite");
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+double longest_edge_angle(const std::vector<Eigen::Vector2d>& p) {
+  double best = -1.0, angle = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector2d e = p[(i + 1) % p.size()] - p[i];
+    if (e.norm() > best + kEps) {
+      best = e.norm();
+      angle = std::atan2(e.y(), e.x());
+    }
+  }
+  return angle;
+}
+
+}  // namespace
+
+std::string MissionSpec::check() const {
+  if (type == "waypoints") {
+    if (waypoints.size() < 2)
+      return "waypoints: a mission needs at least 2 waypoints, got " + std::to_string(waypoints.size());
+    for (std::size_t i = 0; i < waypoints.size(); ++i) {
+      if (!(waypoints[i].z() > 0.0))
+        return "waypoints[" + std::to_string(i) + "]: altitude " + fmt(waypoints[i].z()) + " m must be > 0";
+      if (i > 0 && (waypoints[i] - waypoints[i - 1]).norm() < kEps)
+        return "waypoints[" + std::to_string(i - 1) + "] and [" + std::to_string(i) + "] are the same point";
+    }
+    return "";
+  }
+  if (!(altitude > 0.0)) return "altitude: " + fmt(altitude) + " m must be > 0";
+  if (front_overlap_pct >= 100.0)
+    return "front_overlap_pct: " + fmt(front_overlap_pct) + " % must be below 100 % (trigger distance would be 0)";
+  if (side_overlap_pct >= 100.0)
+    return "side_overlap_pct: " + fmt(side_overlap_pct) + " % must be below 100 % (stripe spacing would be 0)";
+  return check_polygon(polygon);
+}
+
+MissionSpec load_mission(const config::Document& doc, const std::string& section) {
+  MissionSpec spec;
+  const config::Section s = doc.section(section);
+  if (s.exists() && !s.node().IsMap()) s.fail("", "must be a map of keys");
+  YAML::Node rest = s.exists() ? YAML::Clone(s.node()) : YAML::Node(YAML::NodeType::Map);
+  if (s.has("waypoints")) {
+    spec.waypoints = read_points<3>(s, "waypoints");
+    rest.remove("waypoints");
+  }
+  if (s.has("polygon")) {
+    spec.polygon = read_points<2>(s, "polygon");
+    rest.remove("polygon");
+  }
+  config::load(config::Section(rest, s.path(), &doc), spec);
+  return spec;
+}
+
+YAML::Node dump_mission(const MissionSpec& spec) {
+  MissionSpec copy = spec;
+  YAML::Node n = config::dump(copy);
+  auto points = [](const auto& pts) {
+    YAML::Node seq(YAML::NodeType::Sequence);
+    for (const auto& p : pts) {
+      YAML::Node q(YAML::NodeType::Sequence);
+      for (int k = 0; k < p.size(); ++k) q.push_back(p[k]);
+      q.SetStyle(YAML::EmitterStyle::Flow);
+      seq.push_back(q);
+    }
+    return seq;
+  };
+  n["waypoints"] = points(spec.waypoints);
+  n["polygon"] = points(spec.polygon);
+  return n;
+}
+
+SurveyGeometry survey_geometry(const MissionSpec& spec) {
+  SurveyGeometry g;
+  const CameraSpec& c = spec.camera;
+  g.gsd_m = spec.altitude * c.sensor_width_mm / (c.image_width_px * c.focal_length_mm);
+  g.footprint_side_m = g.gsd_m * c.image_width_px;
+  g.footprint_front_m = g.gsd_m * c.image_height_px;
+  g.stripe_spacing_m = g.footprint_side_m * (1.0 - spec.side_overlap_pct / 100.0);
+  g.trigger_distance_m = g.footprint_front_m * (1.0 - spec.front_overlap_pct / 100.0);
+  g.stripe_angle_rad = spec.stripe_direction == "angle" ? spec.stripe_angle_deg * kPi / 180.0
+                                                        : longest_edge_angle(spec.polygon);
+  return g;
+}
+
+std::vector<Eigen::Vector3d> photos_along(const std::vector<Eigen::Vector3d>& line, double spacing) {
+  std::vector<Eigen::Vector3d> out;
+  if (line.empty() || !(spacing > 0.0)) return out;
+  out.push_back(line.front());
+  double next = spacing, s = 0.0;  // arc length of the next photo, and of the current vertex
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const double len = (line[i + 1] - line[i]).norm();
+    if (len < kEps) continue;
+    while (next <= s + len + kEps * spacing) {
+      out.push_back(line[i] + (line[i + 1] - line[i]) * std::min(1.0, (next - s) / len));
+      next += spacing;
+    }
+    s += len;
+  }
+  if ((out.back() - line.back()).norm() > 0.01 * spacing) out.push_back(line.back());
+  return out;
+}
+
+Mission build_mission(const MissionSpec& spec) {
+  if (std::string problem = spec.check(); !problem.empty()) throw config::Error("mission: " + problem);
+  Mission m;
+  m.cruise_speed = spec.cruise_speed;
+  if (spec.type == "waypoints") {
+    m.waypoints = spec.waypoints;
+    m.photos = photos_along(m.waypoints, spec.photo_spacing_m);
+    return m;
+  }
+  const SurveyGeometry geo = survey_geometry(spec);
+  const Eigen::Vector2d u(std::cos(geo.stripe_angle_rad), std::sin(geo.stripe_angle_rad));
+  const Eigen::Vector2d n(-u.y(), u.x());
+  double bmin = 1e300, bmax = -1e300;
+  for (const auto& p : spec.polygon) {
+    bmin = std::min(bmin, n.dot(p));
+    bmax = std::max(bmax, n.dot(p));
+  }
+  const double width = bmax - bmin;
+  const int stripes = std::max(1, static_cast<int>(std::ceil(width / geo.stripe_spacing_m - 1e-9)));
+  const auto& poly = spec.polygon;
+  struct Stripe {
+    double offset;
+    std::vector<std::pair<double, double>> pieces;  // along u, ascending
+  };
+  std::vector<Stripe> rows;
+  for (int i = 0; i < stripes; ++i) {
+    Stripe row{0.5 * (bmin + bmax) + (i - 0.5 * (stripes - 1)) * geo.stripe_spacing_m, {}};
+    // Crossings of the line n.p = offset with the edges; half-open so a vertex counts once.
+    std::vector<double> along;
+    for (std::size_t k = 0; k < poly.size(); ++k) {
+      const Eigen::Vector2d& a = poly[k];
+      const Eigen::Vector2d& b = poly[(k + 1) % poly.size()];
+      const double da = n.dot(a) - row.offset, db = n.dot(b) - row.offset;
+      if ((da < 0.0) == (db < 0.0)) continue;
+      along.push_back(u.dot(a + (b - a) * (da / (da - db))));
+    }
+    std::sort(along.begin(), along.end());
+    for (std::size_t k = 0; k + 1 < along.size(); k += 2)
+      if (along[k + 1] - along[k] > 1e-6) row.pieces.emplace_back(along[k], along[k + 1]);
+    if (!row.pieces.empty()) rows.push_back(std::move(row));
+  }
+  if (rows.empty()) return m;
+  // Start at the stripe end nearest the polygon's first vertex, then fly the stripes alternately.
+  const Eigen::Vector2d v0 = poly.front();
+  if (std::abs(n.dot(v0) - rows.back().offset) < std::abs(n.dot(v0) - rows.front().offset))
+    std::reverse(rows.begin(), rows.end());
+  auto at = [&](double s, double offset) {
+    const Eigen::Vector2d p = u * s + n * offset;
+    return Eigen::Vector3d(p.x(), p.y(), spec.altitude);
+  };
+  const auto& first = rows.front();
+  bool backwards = (at(first.pieces.back().second, first.offset).head<2>() - v0).norm() <
+                   (at(first.pieces.front().first, first.offset).head<2>() - v0).norm();
+  for (auto& row : rows) {
+    if (backwards) {
+      std::reverse(row.pieces.begin(), row.pieces.end());
+      for (auto& pc : row.pieces) std::swap(pc.first, pc.second);
+    }
+    for (const auto& [s0, s1] : row.pieces) {
+      const std::vector<Eigen::Vector3d> piece = {at(s0, row.offset), at(s1, row.offset)};
+      m.waypoints.insert(m.waypoints.end(), piece.begin(), piece.end());
+      const auto shots = photos_along(piece, geo.trigger_distance_m);
+      m.photos.insert(m.photos.end(), shots.begin(), shots.end());
+    }
+    backwards = !backwards;
+  }
+  return m;
+}
+
+}  // namespace detour

@@ -1,0 +1,103 @@
+// Missions (config section `mission`): a waypoint list or a QGroundControl-style survey polygon,
+// turned into the waypoints and photo positions the master flies.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+#include "components/config.hpp"
+
+namespace detour {
+
+// The survey camera; defaults are a 1" 20 MP mapping camera (DJI Phantom 4 Pro-like).
+struct CameraSpec {
+  double sensor_width_mm = 13.2;
+  double sensor_height_mm = 8.8;  // kept to match QGC camera definitions; landscape formulas use the width
+  double focal_length_mm = 8.8;
+  int image_width_px = 5472;
+  int image_height_px = 3648;
+
+  template <class V>
+  void visit(V& v) {
+    v.param("sensor_width_mm", sensor_width_mm, 0.1, 100.0, "mm", "sensor width (the image's long side)");
+    v.param("sensor_height_mm", sensor_height_mm, 0.1, 100.0, "mm", "sensor height");
+    v.param("focal_length_mm", focal_length_mm, 0.1, 1000.0, "mm", "lens focal length");
+    v.param("image_width_px", image_width_px, 1, 100000, "px", "image width");
+    v.param("image_height_px", image_height_px, 1, 100000, "px", "image height");
+  }
+};
+
+// What the user asks for. `waypoints` and `polygon` are lists of points, which the generic visitor
+// cannot declare: load_mission() reads them and visit() declares the scalar keys.
+struct MissionSpec {
+  std::string type = "waypoints";  // waypoints | survey
+  double cruise_speed = 4.0;       // [m/s] MPC_XY_CRUISE for the whole mission
+  // type: waypoints
+  std::vector<Eigen::Vector3d> waypoints = {{0.0, 0.0, 5.0}, {50.0, 0.0, 5.0}};  // the paper's line
+  double photo_spacing_m = 0.0;  // photo positions every this far along the line; 0: no photos
+  // type: survey
+  std::vector<Eigen::Vector2d> polygon;  // survey area, x-y [m], at least 3 vertices, not self-intersecting
+  double altitude = 5.0;                 // [m] above ground, > 0
+  CameraSpec camera;
+  double front_overlap_pct = 75.0;  // along a stripe, < 100
+  double side_overlap_pct = 60.0;   // between stripes, < 100
+  std::string stripe_direction = "longest_edge";  // longest_edge | angle
+  double stripe_angle_deg = 0.0;                   // stripe direction from +x, counter-clockwise
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("type", type, {"waypoints", "survey"}, "a waypoint list or a survey polygon");
+    v.param("cruise_speed", cruise_speed, 0.1, 30.0, "m/s", "horizontal cruise speed");
+    v.param("photo_spacing_m", photo_spacing_m, 0.0, 10000.0, "m",
+            "waypoints: photo positions every this far along the line (0: none)");
+    v.param("altitude", altitude, 0.0, 10000.0, "m", "survey: flight altitude, > 0");
+    v.section("camera", camera);
+    v.param("front_overlap_pct", front_overlap_pct, 0.0, 100.0, "%", "survey: overlap along a stripe, < 100");
+    v.param("side_overlap_pct", side_overlap_pct, 0.0, 100.0, "%", "survey: overlap between stripes, < 100");
+    v.choice("stripe_direction", stripe_direction, {"longest_edge", "angle"},
+             "survey: stripes along the polygon's longest edge or at stripe_angle_deg");
+    v.param("stripe_angle_deg", stripe_angle_deg, -360.0, 360.0, "deg",
+            "survey: stripe direction from +x, counter-clockwise (stripe_direction: angle)");
+  }
+  // Cross-field and geometric rules (point lists included); "" when the mission is valid.
+  std::string check() const;
+};
+
+// QGroundControl Survey quantities for a spec (landscape camera).
+struct SurveyGeometry {
+  double gsd_m = 0.0;              // ground sample distance = alt * sensor_w / (image_w * f)
+  double footprint_side_m = 0.0;   // gsd * image_w
+  double footprint_front_m = 0.0;  // gsd * image_h
+  double stripe_spacing_m = 0.0;   // footprint_side * (1 - side overlap)
+  double trigger_distance_m = 0.0; // footprint_front * (1 - front overlap)
+  double stripe_angle_rad = 0.0;   // direction of the stripes
+};
+
+// What the master flies.
+struct Mission {
+  std::vector<Eigen::Vector3d> waypoints;
+  std::vector<Eigen::Vector3d> photos;  // planned photo positions, in flight order
+  double cruise_speed = 4.0;
+};
+
+// Reads section `section` of `doc` strictly (unknown keys, ranges, check()); throws config::Error
+// naming the file, line and key. A missing section gives the defaults (the paper's 0 -> 50 m line).
+MissionSpec load_mission(const config::Document& doc, const std::string& section = "mission");
+// The resolved spec as YAML, point lists included (for the run manifest).
+YAML::Node dump_mission(const MissionSpec& spec);
+
+SurveyGeometry survey_geometry(const MissionSpec& spec);
+
+// Builds waypoints and photos. Survey: lawnmower stripes clipped to the polygon, spaced
+// stripe_spacing_m and centred on the polygon's extent across them, flown alternately from the stripe
+// end nearest the polygon's first vertex (a concave polygon may cut a stripe in pieces); photos every
+// trigger_distance_m from each stripe's entry, plus one at its exit when the last one falls short.
+// Throws config::Error when spec.check() fails.
+Mission build_mission(const MissionSpec& spec);
+
+// Positions every `spacing` along a polyline from its start, plus its end when the last one falls short.
+std::vector<Eigen::Vector3d> photos_along(const std::vector<Eigen::Vector3d>& line, double spacing);
+
+}  // namespace detour
