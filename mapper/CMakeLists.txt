@@ -1,1 +1,22 @@
-# mapper: targets are added here as the part grows.
+# mapper: OctoMap band integration, PROJECTED_MAP, LOCAL_MAP (no LCM here; components/ wraps it).
+add_library(detour_mapper
+  band_integrator.cpp
+  depth_frame.cpp
+  local_map.cpp
+  mapper.cpp
+  projected_map.cpp)
+target_include_directories(detour_mapper PUBLIC ${DETOUR_SOURCE_DIR} ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(detour_mapper PUBLIC ${OCTOMAP_LIBRARIES} Eigen3::Eigen detour_config)
+
+# Analytic box worlds and the OctoMap peer, for the tests and the benchmark.
+add_library(detour_mapper_synthetic synthetic_scene.cpp)
+target_link_libraries(detour_mapper_synthetic PUBLIC detour_mapper)
+
+detour_test(mapper_test
+  SOURCES mapper_test.cpp band_integrator_test.cpp local_map_test.cpp
+  LIBS detour_mapper detour_mapper_synthetic)
+
+if(DETOUR_BUILD_BENCHMARKS)
+  add_executable(mapper_bench mapper_bench.cpp)
+  target_link_libraries(mapper_bench PRIVATE detour_mapper detour_mapper_synthetic)
+endif()

@@ -1,0 +1,129 @@
+// Mapper: frame validation, band bookkeeping, growth of the local map (see mapper.hpp).
+#include "mapper/mapper.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "components/config.hpp"
+#include "mapper/local_map.hpp"
+
+namespace detour::mapper {
+
+namespace {
+
+std::unique_ptr<BandOcTree> make_tree(const MapperOptions& o) {
+  auto t = std::make_unique<BandOcTree>(o.resolution_m);
+  t->setProbHit(o.prob_hit);
+  t->setProbMiss(o.prob_miss);
+  t->setClampingThresMin(o.clamp_min);
+  t->setClampingThresMax(o.clamp_max);
+  t->setOccupancyThres(o.occupancy_threshold);
+  return t;
+}
+
+MapperOptions checked(MapperOptions o) {
+  try {
+    config::validate(o, "mapper");
+  } catch (const config::Error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  return o;
+}
+
+}  // namespace
+
+Mapper::Mapper(const MapperOptions& options)
+    : options_(checked(options)),
+      tree_(make_tree(options_)),
+      projection_(options_.resolution_m),
+      integrator_(tree_.get(), &projection_) {
+  const std::string problem = set_band(options_.band_min_z, options_.band_max_z);
+  if (!problem.empty()) throw std::invalid_argument("mapper: " + problem);
+}
+
+std::string Mapper::set_band(double min_z, double max_z) {
+  if (!(std::isfinite(min_z) && std::isfinite(max_z) && min_z < max_z))
+    return "band [" + std::to_string(min_z) + ", " + std::to_string(max_z) + "] is not an interval";
+  octomap::OcTreeKey k0, k1;
+  if (!tree_->coordToKeyChecked(octomap::point3d(0, 0, static_cast<float>(min_z)), k0) ||
+      !tree_->coordToKeyChecked(octomap::point3d(0, 0, static_cast<float>(max_z)), k1))
+    return "band [" + std::to_string(min_z) + ", " + std::to_string(max_z) + "] is outside the map's extent";
+  options_.band_min_z = min_z;
+  options_.band_max_z = max_z;
+  if (k0[2] == band_z0_ && k1[2] == band_z1_) return "";
+  band_z0_ = k0[2];
+  band_z1_ = k1[2];
+  rebuild_projection();
+  return "";
+}
+
+void Mapper::rebuild_projection() {
+  projection_.clear();
+  if (!tree_->getRoot()) return;
+  const int depth = static_cast<int>(tree_->getTreeDepth());
+  octomap::OcTreeKey kmin(0, 0, static_cast<octomap::key_type>(band_z0_));
+  octomap::OcTreeKey kmax(65535, 65535, static_cast<octomap::key_type>(band_z1_));
+  for (auto it = tree_->begin_leafs_bbx(kmin, kmax), end = tree_->end_leafs_bbx(); it != end; ++it) {
+    const octomap::OcTreeKey k = it.getIndexKey();
+    const int level = depth - static_cast<int>(it.getDepth());
+    const int n = 1 << level;
+    const int dz = std::min<int>(k[2] + n - 1, band_z1_) - std::max<int>(k[2], band_z0_) + 1;
+    projection_.ensure(k[0], k[0] + n - 1, k[1], k[1] + n - 1);
+    projection_.change(level, k[0], k[1], dz, VoxelState::kUnknown,
+                       tree_->isNodeOccupied(*it) ? VoxelState::kOccupied : VoxelState::kFree);
+  }
+}
+
+IntegrateResult Mapper::integrate(const DepthFrame& frame) {
+  IntegrateResult r;
+  r.reason = validate(frame);
+  if (r.reason.empty()) {
+    // Every voxel the frame can touch must have a key.
+    const double reach = std::min(options_.max_range_m, frame.max_range) + options_.resolution_m;
+    octomap::OcTreeKey k;
+    for (int a = 0; a < 3 && r.reason.empty(); ++a)
+      for (double s : {-reach, reach}) {
+        Eigen::Vector3d p = frame.position;
+        p[a] += s;
+        if (!tree_->coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), k)) {
+          r.reason = "sensor position is too close to the edge of the map's extent";
+          break;
+        }
+      }
+  }
+  if (!r.reason.empty()) return r;
+  const auto t0 = std::chrono::steady_clock::now();
+  r.counts = integrator_.integrate(frame, band_z0_, band_z1_, options_.max_range_m, options_.clear_no_return);
+  r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  r.accepted = true;
+  return r;
+}
+
+Grid2D Mapper::local_map(const Eigen::Vector2d& drone, const Eigen::Vector2d& target) {
+  if (last_target_ && (target - *last_target_).norm() > options_.target_tolerance_m) growths_ = 0;
+  last_target_ = target;
+  LocalMapParams p;
+  p.d_safe_m = options_.d_safe_m;
+  p.rim_width_m = options_.rim_width_m;
+  p.round = options_.inflation == "round";
+  p.unknown = options_.unknown_as == "occupied" ? LocalMapParams::Unknown::kOccupied
+              : options_.unknown_as == "unknown" ? LocalMapParams::Unknown::kUnknown
+                                                 : LocalMapParams::Unknown::kFree;
+  return make_local_map(projection_.grid(), drone, target, d_corner(), p);
+}
+
+bool Mapper::maximize_map() {
+  if (growths_ >= options_.max_growths) return false;
+  ++growths_;
+  return true;
+}
+
+void Mapper::clear() {
+  tree_->clear();
+  projection_.clear();
+  growths_ = 0;
+  last_target_.reset();
+}
+
+}  // namespace detour::mapper
