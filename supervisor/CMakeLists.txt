@@ -15,3 +15,17 @@ foreach(t inspect_test inspect_live_test)
       DETOUR_SOURCE_DIR_FALLBACK="${DETOUR_SOURCE_DIR}")
   endif()
 endforeach()
+
+# ---- run metrics, plots and reports (detour_metrics), detour-report ----
+add_library(detour_metrics metrics.cpp plots.cpp report.cpp)
+target_include_directories(detour_metrics PUBLIC ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_metrics PUBLIC detour_lcmtypes detour_config detour_sim_world Eigen3::Eigen
+  PRIVATE ${OpenCV_LIBS})
+# lcm-gen's double/float coders pun through int64_t*; with strict aliasing GCC -O2 keeps the
+# zero-initialised doubles (every decoded position read 0). Needed wherever messages are coded.
+target_compile_options(detour_metrics PUBLIC -fno-strict-aliasing)
+add_executable(detour-report report_main.cpp)
+target_link_libraries(detour-report PRIVATE detour_metrics)
+detour_test(metrics_test SOURCES metrics_test.cpp synthetic_run.cpp LIBS detour_metrics)
+detour_test(plots_test SOURCES plots_test.cpp synthetic_run.cpp LIBS detour_metrics ${OpenCV_LIBS})
+detour_test(report_test SOURCES report_test.cpp synthetic_run.cpp LIBS detour_metrics)

@@ -1,0 +1,546 @@
+// Reads a run's LCM log once into per-channel records, sorts them by sim time and derives the
+// run metrics (see metrics.hpp) and the trace the plots draw.
+#include "supervisor/metrics.hpp"
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <detour/camera_trigger_t.hpp>
+#include <detour/depth_image_t.hpp>
+#include <detour/heartbeat_t.hpp>
+#include <detour/master_status_t.hpp>
+#include <detour/mission_t.hpp>
+#include <detour/occupancy_grid_t.hpp>
+#include <detour/path_t.hpp>
+#include <detour/run_event_t.hpp>
+#include <detour/setpoint_t.hpp>
+#include <detour/sim_status_t.hpp>
+#include <detour/vehicle_state_t.hpp>
+
+#include "components/grid_msg.hpp"
+
+namespace detour::supervisor {
+namespace {
+
+Eigen::Vector3d vec3(const double* a) { return Eigen::Vector3d(a[0], a[1], a[2]); }
+
+template <class T>
+void sort_by_utime(std::vector<T>& v) {
+  std::stable_sort(v.begin(), v.end(), [](const T& a, const T& b) { return a.utime < b.utime; });
+}
+
+// The pieces of each message the analysis uses (depth pixels and full grids are not kept).
+struct StatusRec { int64_t utime; Mode mode; };
+struct FrameRec {
+  int64_t utime;
+  int width, height;
+  double fx, fy, cx, cy, min_range, max_range;
+  Eigen::Vector3d position;
+  Eigen::Quaterniond orientation;
+};
+struct PathRec { int64_t utime; int64_t planning_time_us; };
+struct SetpointRec { int64_t utime; Eigen::Vector3d position; };
+struct EventRec { int64_t utime; int8_t event; };
+struct TriggerRec { int64_t utime; int index; Eigen::Vector3d planned, actual; bool reflown; };
+
+struct LogRecords {
+  std::vector<TrajectorySample> states;
+  std::vector<StatusRec> statuses;
+  std::vector<FrameRec> frames;
+  std::vector<PathRec> path_times;
+  std::vector<PlannedPath> paths;
+  std::vector<SetpointRec> setpoints;
+  std::vector<EventRec> events;
+  std::vector<TriggerRec> triggers;
+  std::optional<detour::mission_t> mission;
+  std::optional<int64_t> collision_utime;
+  // Last local map per plan target (key: target rounded to 0.5 m), oldest first.
+  std::vector<std::pair<std::pair<long, long>, Grid2D>> local_maps;
+};
+
+constexpr int kEventHeaderBytes = 4 + 8 + 8 + 4 + 4;  // sync, eventnum, timestamp, two lengths
+
+class LogReader {
+ public:
+  LogReader(const MetricsOptions& o, RunMetrics& m, LogRecords& r) : opts_(o), m_(m), r_(r) {}
+
+  void read(const std::string& path) {
+    lcm::LogFile log(path, "r");
+    if (!log.good()) throw std::runtime_error("cannot open LCM log '" + path + "'");
+    std::error_code ec;
+    const auto size = static_cast<long>(std::filesystem::file_size(path, ec));
+    long pos = 0;
+    while (const lcm::LogEvent* ev = log.readNextEvent()) {
+      long next = std::ftell(log.getFilePtr());
+      // The reader skips garbage up to the next sync word; a gap means a broken event.
+      if (next - pos != kEventHeaderBytes + static_cast<long>(ev->channel.size()) + ev->datalen) {
+        m_.partial = true;
+        return;
+      }
+      pos = next;
+      ++m_.messages[ev->channel];
+      if (!dispatch_guarded(ev->channel, ev->data, ev->datalen)) {
+        ++m_.decode_errors[ev->channel];
+        ++m_.decode_errors_total;
+      }
+    }
+    // A clean log ends exactly after its last event; anything else is a truncated event.
+    if (!ec && pos != size) m_.partial = true;
+  }
+
+ private:
+  template <class T>
+  static bool decode(T& msg, const void* data, int len) {
+    return msg.decode(data, 0, len) == len;
+  }
+
+  // Generated decoders throw (e.g. std::length_error) on a negative array length.
+  bool dispatch_guarded(const std::string& ch, const void* data, int len) {
+    try {
+      return dispatch(ch, data, len);
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+
+  // False when the event does not decode (or is inconsistent) for its channel.
+  bool dispatch(const std::string& ch, const void* data, int len) {
+    if (ch == "VEHICLE_STATE") {
+      detour::vehicle_state_t m{};
+      if (!decode(m, data, len)) return false;
+      r_.states.push_back({m.utime, vec3(m.position), vec3(m.velocity), Mode::kIdle});
+    } else if (ch == "SIM_STATUS") {
+      detour::sim_status_t m{};
+      if (!decode(m, data, len)) return false;
+      if (m.collided && !m_.collided) {
+        m_.collided = true;
+        m_.collision_point = vec3(m.collision_point);
+        m_.collision_object = m.collision_object;
+        r_.collision_utime = m.collision_utime > 0 ? m.collision_utime : m.utime;
+      }
+    } else if (ch == "MASTER_STATUS") {
+      detour::master_status_t m{};
+      if (!decode(m, data, len)) return false;
+      r_.statuses.push_back({m.utime, static_cast<Mode>(m.mode)});
+    } else if (ch == "DEPTH_IMAGE") {
+      detour::depth_image_t m{};
+      if (!decode(m, data, len) || m.fx <= 0 || m.fy <= 0) return false;
+      const double* q = m.sensor_orientation;
+      r_.frames.push_back({m.utime, m.width, m.height, m.fx, m.fy, m.cx, m.cy, m.min_range, m.max_range,
+                           vec3(m.sensor_position), Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized()});
+    } else if (ch == "LOCAL_MAP") {
+      detour::occupancy_grid_t m{};
+      if (!decode(m, data, len) || !grid_problem(m).empty()) return false;
+      keep_local_map(m);
+    } else if (ch == "SAFE_PATH") {
+      detour::path_t m{};
+      if (!decode(m, data, len)) return false;
+      r_.path_times.push_back({m.utime, m.planning_time_us});
+      PlannedPath p{m.utime, m.request_id, {}};
+      for (const auto& pt : m.points) p.points.push_back(vec3(pt.data()));
+      r_.paths.push_back(std::move(p));
+    } else if (ch == "SETPOINT") {
+      detour::setpoint_t m{};
+      if (!decode(m, data, len)) return false;
+      r_.setpoints.push_back({m.utime, vec3(m.position)});
+    } else if (ch == "MISSION") {
+      detour::mission_t m{};
+      if (!decode(m, data, len)) return false;
+      r_.mission = std::move(m);
+    } else if (ch == "CAMERA_TRIGGER") {
+      detour::camera_trigger_t m{};
+      if (!decode(m, data, len)) return false;
+      r_.triggers.push_back({m.utime, m.index, vec3(m.planned), vec3(m.actual), m.reflown != 0});
+    } else if (ch == "HEARTBEAT") {
+      detour::heartbeat_t m{};
+      if (!decode(m, data, len)) return false;
+      for (int i = 0; i < m.num_counters; ++i)
+        if (m.counter_names[i] == "cpu_s") m_.cpu_s[m.component] = m.counter_values[i];
+    } else if (ch == "RUN_EVENT") {
+      detour::run_event_t m{};
+      if (!decode(m, data, len)) return false;
+      r_.events.push_back({m.utime, m.event});
+    }
+    // Other channels are counted only.
+    return true;
+  }
+
+  void keep_local_map(const detour::occupancy_grid_t& m) {
+    if (opts_.max_local_maps <= 0) return;
+    std::pair<long, long> key(std::lround(m.target[0] * 2), std::lround(m.target[1] * 2));
+    auto& maps = r_.local_maps;
+    maps.erase(std::remove_if(maps.begin(), maps.end(), [&](const auto& e) { return e.first == key; }), maps.end());
+    maps.emplace_back(key, to_grid(m));
+    if (static_cast<int>(maps.size()) > opts_.max_local_maps) maps.erase(maps.begin());
+  }
+
+  const MetricsOptions& opts_;
+  RunMetrics& m_;
+  LogRecords& r_;
+};
+
+double seconds(int64_t us) { return static_cast<double>(us) * 1e-6; }
+
+// Index of the first frame (at or after `from`) in which a ray of the sparse grid hits an
+// obstacle within the camera's range; `obstacle` gets the obstacle index.
+std::optional<std::size_t> first_frame_seeing_obstacle(const std::vector<FrameRec>& frames, int64_t from,
+                                                       const sim::World& world, const MetricsOptions& o,
+                                                       int* obstacle) {
+  if (world.obstacles().empty()) return std::nullopt;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const FrameRec& fr = frames[f];
+    if (fr.utime < from) continue;
+    const Eigen::Matrix3d rot = fr.orientation.toRotationMatrix();
+    for (int j = 0; j < o.visibility_rays_y; ++j) {
+      double v = (j + 0.5) * fr.height / o.visibility_rays_y;
+      for (int i = 0; i < o.visibility_rays_x; ++i) {
+        double u = (i + 0.5) * fr.width / o.visibility_rays_x;
+        // z = 1 in the camera frame, so the ray parameter is the depth along the optical axis.
+        Eigen::Vector3d d = rot * Eigen::Vector3d((u - fr.cx) / fr.fx, (v - fr.cy) / fr.fy, 1.0);
+        int hit = -2;
+        double t = world.raycast(fr.position, d, fr.max_range, &hit);
+        if (hit >= 0 && t >= fr.min_range) {
+          *obstacle = hit;
+          return f;
+        }
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+template <class T>
+const T* first_at_or_after(const std::vector<T>& v, int64_t utime) {
+  auto it = std::lower_bound(v.begin(), v.end(), utime, [](const T& a, int64_t t) { return a.utime < t; });
+  return it == v.end() ? nullptr : &*it;
+}
+
+void compute(const LogRecords& r, const sim::World& world, const MetricsOptions& o, RunAnalysis& out) {
+  RunMetrics& m = out.metrics;
+  RunTrace& tr = out.trace;
+  m.d_safe_m = o.d_safe_m;
+  tr.samples = r.states;
+  auto& samples = tr.samples;
+
+  // Master mode in force at every sample.
+  std::size_t si = 0;
+  Mode mode = Mode::kIdle;
+  for (auto& s : samples) {
+    while (si < r.statuses.size() && r.statuses[si].utime <= s.utime) mode = r.statuses[si++].mode;
+    s.mode = mode;
+  }
+  auto mode_at = [&](int64_t t) {
+    auto it = std::upper_bound(r.statuses.begin(), r.statuses.end(), t,
+                               [](int64_t x, const StatusRec& s) { return x < s.utime; });
+    return it == r.statuses.begin() ? Mode::kIdle : std::prev(it)->mode;
+  };
+
+  // Mission window: the master leaving IDLE (else the supervisor's START_MISSION, else the log).
+  std::optional<int64_t> start, done;
+  for (const auto& s : r.statuses) {
+    if (!start && s.mode != Mode::kIdle) start = s.utime;
+    if (!done && s.mode == Mode::kDone) done = s.utime;
+  }
+  bool completed_event = false, collided_event = false;
+  for (const auto& e : r.events) {
+    if (!start && e.event == detour::run_event_t::EVENT_START_MISSION && e.utime > 0) start = e.utime;
+    if (e.event == detour::run_event_t::EVENT_COMPLETED) {
+      completed_event = true;
+      if (!done && e.utime > 0) done = e.utime;
+    }
+    if (e.event == detour::run_event_t::EVENT_COLLIDED) collided_event = true;
+  }
+  m.collided = m.collided || collided_event;
+  m.completed = !m.collided && (completed_event || done.has_value());
+  const int64_t log_end = samples.empty() ? 0 : samples.back().utime;
+  if (!start) start = samples.empty() ? 0 : samples.front().utime;
+  int64_t end = log_end;
+  if (done) end = std::min(end, *done);
+  if (r.collision_utime) end = std::min(end, *r.collision_utime);
+  tr.mission_start_utime = *start;
+  tr.mission_end_utime = end;
+  if (done) m.mission_time_s = seconds(*done - *start);
+  if (samples.size() >= 2) m.sim_duration_s = seconds(samples.back().utime - samples.front().utime);
+
+  // Kinematics and clearance over the samples inside the window.
+  double v_max = -1, dist = 0, inside = 0, min_clear = sim::kInf;
+  double rrt_speed_sum = 0;
+  int rrt_samples = 0, window_samples = 0;
+  const TrajectorySample* prev = nullptr;
+  bool prev_inside = false;
+  for (const auto& s : samples) {
+    if (s.mode == Mode::kAvoiding) rrt_speed_sum += s.speed_xy(), ++rrt_samples;
+    if (s.utime < *start || s.utime > end) continue;
+    ++window_samples;
+    v_max = std::max(v_max, s.speed_xy());
+    double c = world.clearance(s.position);
+    min_clear = std::min(min_clear, c);
+    if (prev) {
+      dist += (s.position - prev->position).norm();
+      if (prev_inside) inside += seconds(s.utime - prev->utime);
+    }
+    prev = &s;
+    prev_inside = c < o.d_safe_m;
+  }
+  if (window_samples > 0) {
+    m.v_max = v_max;
+    m.time_inside_dsafe_s = inside;
+    if (std::isfinite(min_clear)) {
+      m.min_clearance_m = min_clear;
+      m.min_clearance_airframe_m = min_clear - o.airframe_radius_m;
+    }
+  }
+  if (window_samples >= 2) m.distance_m = dist;
+  if (rrt_samples > 0) m.v_mean_rrt = rrt_speed_sum / rrt_samples;
+
+  // AVOIDING intervals: from each AVOIDING status to the next status (the last one to log end).
+  double avoiding = 0;
+  for (std::size_t i = 0; i < r.statuses.size(); ++i) {
+    if (r.statuses[i].mode != Mode::kAvoiding) continue;
+    int64_t a = r.statuses[i].utime;
+    int64_t b = i + 1 < r.statuses.size() ? r.statuses[i + 1].utime : std::max(a, log_end);
+    avoiding += seconds(b - a);
+  }
+  std::vector<double> plan_ms;
+  for (const auto& p : r.path_times) {
+    ++m.safe_paths;
+    if (mode_at(p.utime) == Mode::kAvoiding) ++m.safe_paths_avoiding;
+    plan_ms.push_back(p.planning_time_us * 1e-3);
+  }
+  if (avoiding > 0) {
+    m.avoiding_time_s = avoiding;
+    m.rrt_rate_hz = m.safe_paths_avoiding / avoiding;
+  }
+  m.planner_time_p50_ms = percentile(plan_ms, 0.50);
+  m.planner_time_p95_ms = percentile(plan_ms, 0.95);
+
+  // Photos.
+  if (r.mission) {
+    for (const auto& w : r.mission->waypoints) tr.mission_waypoints.push_back(vec3(w.data()));
+    for (const auto& p : r.mission->photo_positions) tr.photo_positions.push_back(vec3(p.data()));
+    m.photos_planned = r.mission->num_photos;
+    m.cruise_speed = r.mission->cruise_speed;
+  }
+  std::set<int> taken;
+  double err_max = -1;
+  for (const auto& t : r.triggers) {
+    ++m.camera_triggers;
+    taken.insert(t.index);
+    if (t.reflown) ++m.photos_reflown;
+    err_max = std::max(err_max, (t.actual - t.planned).norm());
+    tr.photos_taken.push_back(t.actual);
+  }
+  m.photos_taken = static_cast<int>(taken.size());
+  if (err_max >= 0) m.photo_error_max_m = err_max;
+  if (m.photos_planned) {
+    int hit = 0;
+    for (int i : taken) hit += (i >= 0 && i < *m.photos_planned);
+    m.photos_missed = *m.photos_planned - hit;
+  }
+
+  // Reaction to the first obstacle seen.
+  int obstacle = -1;
+  if (auto f = first_frame_seeing_obstacle(r.frames, *start, world, o, &obstacle)) {
+    const int64_t seen = r.frames[*f].utime;
+    auto& rl = m.reaction_latency;
+    rl.obstacle = world.obstacles()[obstacle].name;
+    rl.seen_s = seconds(seen - *start);
+    if (const PathRec* p = first_at_or_after(r.path_times, seen)) rl.to_path_ms = (p->utime - seen) * 1e-3;
+    if (!tr.mission_waypoints.empty()) {
+      for (const SetpointRec* s = first_at_or_after(r.setpoints, seen); s && s != r.setpoints.data() + r.setpoints.size();
+           ++s) {
+        if (distance_to_polyline_xy(s->position, tr.mission_waypoints) > o.turn_deviation_m) {
+          rl.to_turn_ms = (s->utime - seen) * 1e-3;
+          break;
+        }
+      }
+    }
+  }
+
+  tr.paths = r.paths;
+  for (const auto& e : r.local_maps) tr.local_maps.push_back(e.second);
+  tr.collision_point = m.collision_point;
+}
+
+// ---- JSON ----
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': o += "\\\""; break;
+      case '\\': o += "\\\\"; break;
+      case '\n': o += "\\n"; break;
+      case '\t': o += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          o += buf;
+        } else {
+          o += c;
+        }
+    }
+  }
+  return o + "\"";
+}
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+std::string json_number(const std::optional<double>& v) { return v ? json_number(*v) : "null"; }
+std::string json_int(const std::optional<int>& v) { return v ? std::to_string(*v) : "null"; }
+std::string json_bool(bool b) { return b ? "true" : "false"; }
+
+// Keys in insertion order, values as ready JSON text.
+class JsonObject {
+ public:
+  JsonObject& add(const std::string& key, std::string raw) {
+    fields_.emplace_back(key, std::move(raw));
+    return *this;
+  }
+  JsonObject& add(const std::string& key, const JsonObject& o) { return add(key, o.str()); }
+  std::string str() const {
+    std::string s = "{";
+    for (std::size_t i = 0; i < fields_.size(); ++i)
+      s += (i ? ", " : "") + json_string(fields_[i].first) + ": " + fields_[i].second;
+    return s + "}";
+  }
+  // One key per line at the top level; nested objects stay on one line.
+  std::string pretty() const {
+    std::string s = "{\n";
+    for (std::size_t i = 0; i < fields_.size(); ++i)
+      s += "  " + json_string(fields_[i].first) + ": " + fields_[i].second + (i + 1 < fields_.size() ? ",\n" : "\n");
+    return s + "}\n";
+  }
+
+ private:
+  std::vector<std::pair<std::string, std::string>> fields_;
+};
+
+template <class Map>
+JsonObject json_map(const Map& m) {
+  JsonObject o;
+  for (const auto& [k, v] : m) o.add(k, json_number(static_cast<double>(v)));
+  return o;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> RunTrace::mission_positions() const {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& s : samples)
+    if (s.utime >= mission_start_utime && s.utime <= mission_end_utime) out.push_back(s.position);
+  return out;
+}
+
+std::optional<double> percentile(std::vector<double> values, double q) {
+  if (values.empty()) return std::nullopt;
+  std::sort(values.begin(), values.end());
+  double pos = q * static_cast<double>(values.size() - 1);
+  auto lo = static_cast<std::size_t>(std::floor(pos));
+  std::size_t hi = std::min(lo + 1, values.size() - 1);
+  return values[lo] + (pos - static_cast<double>(lo)) * (values[hi] - values[lo]);
+}
+
+double distance_to_polyline_xy(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& line) {
+  if (line.empty()) return sim::kInf;
+  const Eigen::Vector2d q = p.head<2>();
+  double best = (q - line.front().head<2>()).norm();
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    Eigen::Vector2d a = line[i].head<2>(), ab = line[i + 1].head<2>() - a;
+    double len2 = ab.squaredNorm();
+    double t = len2 > 0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (q - (a + t * ab)).norm());
+  }
+  return best;
+}
+
+RunAnalysis analyse_log(const std::string& log_path, const sim::World& world, const MetricsOptions& options) {
+  RunAnalysis out;
+  LogRecords rec;
+  LogReader(options, out.metrics, rec).read(log_path);
+  sort_by_utime(rec.states);
+  sort_by_utime(rec.statuses);
+  sort_by_utime(rec.frames);
+  sort_by_utime(rec.path_times);
+  sort_by_utime(rec.paths);
+  sort_by_utime(rec.setpoints);
+  sort_by_utime(rec.events);
+  sort_by_utime(rec.triggers);
+  compute(rec, world, options, out);
+  return out;
+}
+
+RunMetrics compute_metrics(const std::string& log_path, const sim::World& world, const MetricsOptions& options) {
+  return analyse_log(log_path, world, options).metrics;
+}
+
+std::string metrics_json(const RunMetrics& m) {
+  const ReactionLatency& rl = m.reaction_latency;
+  JsonObject reaction;
+  reaction.add("obstacle", rl.obstacle ? json_string(*rl.obstacle) : "null")
+      .add("seen_s", json_number(rl.seen_s))
+      .add("to_path", json_number(rl.to_path_ms))
+      .add("to_turn", json_number(rl.to_turn_ms));
+  std::string point = "null";
+  if (m.collision_point) {
+    const auto& p = *m.collision_point;
+    point = "[" + json_number(p.x()) + ", " + json_number(p.y()) + ", " + json_number(p.z()) + "]";
+  }
+  JsonObject o;
+  o.add("completed", json_bool(m.completed))
+      .add("collided", json_bool(m.collided))
+      .add("partial", json_bool(m.partial))
+      .add("v_max", json_number(m.v_max))
+      .add("v_mean_rrt", json_number(m.v_mean_rrt))
+      .add("rrt_rate_hz", json_number(m.rrt_rate_hz))
+      .add("distance_m", json_number(m.distance_m))
+      .add("mission_time_s", json_number(m.mission_time_s))
+      .add("avoiding_time_s", json_number(m.avoiding_time_s))
+      .add("min_clearance_m", json_number(m.min_clearance_m))
+      .add("min_clearance_airframe_m", json_number(m.min_clearance_airframe_m))
+      .add("time_inside_dsafe_s", json_number(m.time_inside_dsafe_s))
+      .add("d_safe_m", json_number(m.d_safe_m))
+      .add("cruise_speed", json_number(m.cruise_speed))
+      .add("photos_planned", json_int(m.photos_planned))
+      .add("photos_taken", std::to_string(m.photos_taken))
+      .add("photos_missed", json_int(m.photos_missed))
+      .add("photos_reflown", std::to_string(m.photos_reflown))
+      .add("camera_triggers", std::to_string(m.camera_triggers))
+      .add("photo_error_max_m", json_number(m.photo_error_max_m))
+      .add("reaction_latency_ms", reaction)
+      .add("safe_paths", std::to_string(m.safe_paths))
+      .add("safe_paths_avoiding", std::to_string(m.safe_paths_avoiding))
+      .add("planner_time_p50_ms", json_number(m.planner_time_p50_ms))
+      .add("planner_time_p95_ms", json_number(m.planner_time_p95_ms))
+      .add("collision_object", m.collision_object ? json_string(*m.collision_object) : "null")
+      .add("collision_point", point)
+      .add("sim_duration_s", json_number(m.sim_duration_s))
+      .add("cpu_s", json_map(m.cpu_s))
+      .add("messages", json_map(m.messages))
+      .add("decode_errors", json_map(m.decode_errors))
+      .add("decode_errors_total", std::to_string(m.decode_errors_total));
+  return o.pretty();
+}
+
+void write_metrics_json(const RunMetrics& m, const std::string& path) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write '" + path + "'");
+  f << metrics_json(m);
+  if (!f) throw std::runtime_error("error writing '" + path + "'");
+}
+
+}  // namespace detour::supervisor

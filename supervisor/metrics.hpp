@@ -1,0 +1,145 @@
+// Run metrics from a recorded LCM log: the paper's table columns plus safety, photo, reaction,
+// planner and process figures, all on sim time (message utime) against the true world geometry.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mapper/grid2d.hpp"
+#include "sim/world.hpp"
+
+namespace detour::supervisor {
+
+// Section `metrics` of a scenario.
+struct MetricsOptions {
+  double d_safe_m = 3.0;             // clearance below this counts toward time_inside_dsafe_s
+  double airframe_radius_m = 0.36;   // circumscribed horizontal radius of the 0.5 × 0.5 m airframe
+  double turn_deviation_m = 0.3;     // a SETPOINT this far off the mission line "turns away"
+  int visibility_rays_x = 64;        // sparse ray grid per depth frame for "obstacle visible"
+  int visibility_rays_y = 24;
+  int max_local_maps = 8;            // local maps kept for the plots (last one per plan target)
+
+  template <class V>
+  void visit(V& v) {
+    v.param("d_safe_m", d_safe_m, 0.0, 100.0, "m", "safety distance for time_inside_dsafe_s");
+    v.param("airframe_radius_m", airframe_radius_m, 0.0, 10.0, "m",
+            "vehicle radius subtracted for min_clearance_airframe_m");
+    v.param("turn_deviation_m", turn_deviation_m, 0.01, 100.0, "m",
+            "setpoint distance from the mission line that counts as turning away (reaction latency)");
+    v.param("visibility_rays_x", visibility_rays_x, 1, 4096, "", "rays across a depth frame for the visibility test");
+    v.param("visibility_rays_y", visibility_rays_y, 1, 4096, "", "rays down a depth frame for the visibility test");
+    v.param("max_local_maps", max_local_maps, 0, 1000, "", "local maps kept for the trajectory plot");
+  }
+};
+
+// master_status_t::MODE_* (kept here so the analysis does not depend on generated headers).
+enum class Mode : int8_t { kIdle = 0, kMission = 1, kAvoiding = 2, kReturning = 3, kHolding = 4, kDone = 5 };
+
+// For the first obstacle the camera sees: sim-time latencies of the system's reaction.
+struct ReactionLatency {
+  std::optional<std::string> obstacle;  // name of the obstacle seen first
+  std::optional<double> seen_s;         // its first DEPTH_IMAGE, seconds after mission start
+  std::optional<double> to_path_ms;     // → first SAFE_PATH at or after that frame
+  std::optional<double> to_turn_ms;     // → first SETPOINT more than turn_deviation_m off the mission line
+};
+
+// Every figure is std::nullopt when the log lacks the data for it (written as JSON null).
+struct RunMetrics {
+  bool partial = false;     // the log ends in a broken event (killed run); read up to it
+  bool completed = false;   // RUN_EVENT COMPLETED or MASTER_STATUS DONE, and no collision
+  bool collided = false;    // SIM_STATUS collided or RUN_EVENT COLLIDED
+  std::optional<std::string> collision_object;
+  std::optional<Eigen::Vector3d> collision_point;
+
+  std::optional<double> v_max;                // max horizontal speed in the mission window [m/s]
+  std::optional<double> v_mean_rrt;           // mean horizontal speed while AVOIDING [m/s]
+  std::optional<double> rrt_rate_hz;          // SAFE_PATHs per sim second while AVOIDING
+  std::optional<double> distance_m;           // 3-D path length over the mission window
+  std::optional<double> mission_time_s;       // mission start → done
+  std::optional<double> avoiding_time_s;      // sim time spent in AVOIDING
+  std::optional<double> min_clearance_m;      // vehicle centre to the nearest obstacle surface
+  std::optional<double> min_clearance_airframe_m;  // min_clearance_m − airframe radius
+  std::optional<double> time_inside_dsafe_s;  // sim time with clearance < d_safe
+  double d_safe_m = 0.0;                      // the d_safe used
+
+  std::optional<double> cruise_speed;         // MISSION cruise speed [m/s]
+
+  std::optional<int> photos_planned;   // MISSION photo positions
+  int photos_taken = 0;                // distinct photo indices triggered
+  std::optional<int> photos_missed;    // planned indices never triggered
+  int photos_reflown = 0;              // triggers flagged reflown
+  int camera_triggers = 0;             // every CAMERA_TRIGGER
+  std::optional<double> photo_error_max_m;  // max |actual − planned| over triggers
+
+  ReactionLatency reaction_latency;
+
+  int safe_paths = 0;                   // SAFE_PATH messages in the log
+  int safe_paths_avoiding = 0;          // of those, received while AVOIDING
+  std::optional<double> planner_time_p50_ms;  // SAFE_PATH planning_time_us (wall clock)
+  std::optional<double> planner_time_p95_ms;
+
+  std::map<std::string, double> cpu_s;             // last HEARTBEAT "cpu_s" per component
+  std::map<std::string, int64_t> messages;         // events per channel
+  std::map<std::string, int64_t> decode_errors;    // undecodable events per channel (only > 0)
+  int64_t decode_errors_total = 0;
+  std::optional<double> sim_duration_s;            // first → last VEHICLE_STATE
+};
+
+struct TrajectorySample {
+  int64_t utime = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Mode mode = Mode::kIdle;  // master mode in force at this sample
+  double speed_xy() const { return velocity.head<2>().norm(); }
+};
+
+struct PlannedPath {
+  int64_t utime = 0;
+  int64_t request_id = 0;
+  std::vector<Eigen::Vector3d> points;
+};
+
+// What the plots need from a log, beside the metrics.
+struct RunTrace {
+  std::vector<TrajectorySample> samples;    // VEHICLE_STATE, sorted by utime
+  int64_t mission_start_utime = 0;
+  int64_t mission_end_utime = 0;            // done, collision, or the last sample
+  std::vector<PlannedPath> paths;           // SAFE_PATH, sorted by utime
+  std::vector<Grid2D> local_maps;           // last LOCAL_MAP per plan target, oldest first
+  std::vector<Eigen::Vector3d> mission_waypoints;
+  std::vector<Eigen::Vector3d> photo_positions;
+  std::vector<Eigen::Vector3d> photos_taken;  // actual trigger positions
+  std::optional<Eigen::Vector3d> collision_point;
+
+  // Positions inside the mission window (what the trajectory plots draw).
+  std::vector<Eigen::Vector3d> mission_positions() const;
+};
+
+struct RunAnalysis {
+  RunMetrics metrics;
+  RunTrace trace;
+};
+
+// Reads the whole log (up to the first broken event). Throws std::runtime_error when the file
+// cannot be opened.
+RunAnalysis analyse_log(const std::string& log_path, const sim::World& world, const MetricsOptions& options);
+RunMetrics compute_metrics(const std::string& log_path, const sim::World& world, const MetricsOptions& options);
+
+// metrics.json: every RunMetrics field, missing values as null; reaction_latency_ms is an
+// object {obstacle, seen_s, to_path, to_turn}.
+std::string metrics_json(const RunMetrics& m);
+void write_metrics_json(const RunMetrics& m, const std::string& path);
+
+// Percentile with linear interpolation between order statistics (numpy's default); nullopt
+// for an empty sample.
+std::optional<double> percentile(std::vector<double> values, double q);
+
+// Horizontal distance from p to the polyline through `line` (a single point: distance to it).
+double distance_to_polyline_xy(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& line);
+
+}  // namespace detour::supervisor

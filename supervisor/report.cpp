@@ -1,0 +1,193 @@
+// Markdown for one run (summary.md) and for a sweep (the paper's table, ours beside theirs).
+#include "supervisor/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <stdexcept>
+
+#include "supervisor/plots.hpp"
+
+namespace detour::supervisor {
+namespace {
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+std::string opt(const std::optional<double>& v, const char* f = "%.3f") { return v ? fmt(f, *v) : "–"; }
+std::string opt(const std::optional<int>& v) { return v ? std::to_string(*v) : "–"; }
+std::string yes_no(bool b) { return b ? "yes" : "no"; }
+
+// The paper's result table (paper.md), values as printed there.
+struct PaperRow {
+  int world;
+  double cruise;
+  const char* v_max;
+  const char* v_rrt;
+  const char* rate;
+  const char* distance;
+  const char* completed;
+};
+constexpr PaperRow kPaper[] = {
+    {1, 4, "3.81 ± 0.025", "0.94 ± 0.53", "459 ± 79.9", "86.6 ± 5.4", "10/10"},
+    {1, 6, "5.54 ± 0.04", "0.97 ± 0.55", "390 ± 110", "84.7 ± 2.8", "10/10"},
+    {2, 4, "3.89 ± 0.01", "1.98 ± 1.17", "222 ± 132.7", "117.4 ± 4.7", "10/10"},
+    {2, 6, "5.68 ± 0.004", "1.93 ± 1.45", "144 ± 61.4", "122.4 ± 10.5", "9/10"},
+};
+
+const PaperRow* paper_row(const std::string& world, double cruise) {
+  int w = world == "world1" || world == "1" ? 1 : world == "world2" || world == "2" ? 2 : 0;
+  for (const auto& r : kPaper)
+    if (r.world == w && std::abs(r.cruise - cruise) < 0.05) return &r;
+  return nullptr;
+}
+
+// "mean ± σ" over the runs that have the value; "(k/n)" when some lack it.
+std::string mean_sd(const std::vector<RunRow>& runs, const std::function<std::optional<double>(const RunMetrics&)>& get,
+                    const char* f) {
+  std::vector<double> v;
+  for (const auto& r : runs)
+    if (auto x = get(r.metrics)) v.push_back(*x);
+  if (v.empty()) return "–";
+  double mean = 0;
+  for (double x : v) mean += x;
+  mean /= static_cast<double>(v.size());
+  std::string s = fmt(f, mean);
+  if (v.size() > 1) {
+    double ss = 0;
+    for (double x : v) ss += (x - mean) * (x - mean);
+    s += " ± " + fmt(f, std::sqrt(ss / static_cast<double>(v.size() - 1)));
+  }
+  if (v.size() < runs.size()) s += " (" + std::to_string(v.size()) + "/" + std::to_string(runs.size()) + ")";
+  return s;
+}
+
+std::string outcome(const RunMetrics& m) {
+  std::string s;
+  if (m.completed) {
+    s = "completed";
+    if (m.mission_time_s) s += " in " + fmt("%.1f", *m.mission_time_s) + " s";
+  } else if (m.collided) {
+    s = "collided";
+    if (m.collision_object) s += " with " + *m.collision_object;
+    if (m.collision_point) {
+      const auto& p = *m.collision_point;
+      s += " at (" + fmt("%.2f", p.x()) + ", " + fmt("%.2f", p.y()) + ", " + fmt("%.2f", p.z()) + ")";
+    }
+  } else {
+    s = "not completed";
+  }
+  if (m.partial) s += " — log cut short (partial)";
+  if (m.decode_errors_total > 0) s += " — " + std::to_string(m.decode_errors_total) + " undecodable messages";
+  return s;
+}
+
+}  // namespace
+
+std::string summary_markdown(const RunMetrics& m, const RunInfo& info) {
+  const ReactionLatency& rl = m.reaction_latency;
+  struct Line {
+    std::string name, value, unit;
+  };
+  std::vector<Line> lines = {
+      {"completed", yes_no(m.completed), ""},
+      {"collided", yes_no(m.collided), ""},
+      {"cruise speed", opt(m.cruise_speed, "%.2f"), "m/s"},
+      {"V_max (horizontal)", opt(m.v_max), "m/s"},
+      {"mean speed during RRT* (AVOIDING)", opt(m.v_mean_rrt), "m/s"},
+      {"RRT* rate (SAFE_PATH while AVOIDING)", opt(m.rrt_rate_hz, "%.1f"), "Hz"},
+      {"time AVOIDING", opt(m.avoiding_time_s, "%.2f"), "s"},
+      {"travelled distance D_trv", opt(m.distance_m, "%.2f"), "m"},
+      {"mission time", opt(m.mission_time_s, "%.2f"), "s"},
+      {"min clearance (vehicle centre)", opt(m.min_clearance_m), "m"},
+      {"min clearance (airframe)", opt(m.min_clearance_airframe_m), "m"},
+      {"time inside d_safe = " + fmt("%g", m.d_safe_m) + " m", opt(m.time_inside_dsafe_s, "%.2f"), "s"},
+      {"photos planned", opt(m.photos_planned), ""},
+      {"photos taken", std::to_string(m.photos_taken), ""},
+      {"photos missed", opt(m.photos_missed), ""},
+      {"photos reflown", std::to_string(m.photos_reflown), ""},
+      {"max photo position error", opt(m.photo_error_max_m), "m"},
+      {"first obstacle seen", rl.obstacle ? *rl.obstacle : "–", ""},
+      {"seen after mission start", opt(rl.seen_s, "%.2f"), "s"},
+      {"reaction: seen → first SAFE_PATH", opt(rl.to_path_ms, "%.0f"), "ms (sim)"},
+      {"reaction: seen → setpoint off the line", opt(rl.to_turn_ms, "%.0f"), "ms (sim)"},
+      {"SAFE_PATH messages", std::to_string(m.safe_paths), ""},
+      {"planner time p50", opt(m.planner_time_p50_ms), "ms (wall)"},
+      {"planner time p95", opt(m.planner_time_p95_ms), "ms (wall)"},
+      {"sim duration of the log", opt(m.sim_duration_s, "%.2f"), "s"},
+      {"undecodable messages", std::to_string(m.decode_errors_total), ""},
+  };
+  for (const auto& [component, cpu] : m.cpu_s) lines.push_back({"CPU " + component, fmt("%.2f", cpu), "s"});
+
+  std::ostringstream o;
+  o << "# " << (info.title.empty() ? "Run" : info.title) << "\n\n";
+  o << "**Outcome:** " << outcome(m) << "\n\n";
+  o << "| metric | value | unit |\n|---|---|---|\n";
+  for (const auto& l : lines) o << "| " << l.name << " | " << l.value << " | " << l.unit << " |\n";
+  o << "\n## Messages\n\n| channel | messages | undecodable |\n|---|---|---|\n";
+  for (const auto& [ch, n] : m.messages) {
+    auto e = m.decode_errors.find(ch);
+    o << "| " << ch << " | " << n << " | " << (e == m.decode_errors.end() ? 0 : e->second) << " |\n";
+  }
+  if (!info.plots.empty()) {
+    o << "\n## Plots\n\n";
+    for (const auto& p : info.plots) o << "![" << p << "](" << p << ")\n\n";
+  }
+  return o.str();
+}
+
+std::string paper_table(const std::vector<RunRow>& rows) {
+  // Groups in (world, cruise) order.
+  std::vector<std::pair<std::string, double>> keys;
+  for (const auto& r : rows) {
+    std::pair<std::string, double> k(r.world, r.cruise);
+    if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+  }
+  std::sort(keys.begin(), keys.end());
+  std::ostringstream o;
+  o << "| world | cruise | runs | V_max (m/s) | paper | V̄ during RRT* (m/s) | paper | RRT* rate (Hz) | paper "
+       "| D_trv (m) | paper | completed | paper |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [world, cruise] : keys) {
+    std::vector<RunRow> runs;
+    for (const auto& r : rows)
+      if (r.world == world && r.cruise == cruise) runs.push_back(r);
+    int completed = 0;
+    for (const auto& r : runs) completed += r.metrics.completed;
+    const PaperRow* p = paper_row(world, cruise);
+    auto paper = [&](const char* PaperRow::*field) { return p ? std::string(p->*field) : std::string("–"); };
+    o << "| " << world << " | " << fmt("%g", cruise) << " m/s | " << runs.size() << " | "
+      << mean_sd(runs, [](const RunMetrics& m) { return m.v_max; }, "%.2f") << " | " << paper(&PaperRow::v_max)
+      << " | " << mean_sd(runs, [](const RunMetrics& m) { return m.v_mean_rrt; }, "%.2f") << " | "
+      << paper(&PaperRow::v_rrt) << " | " << mean_sd(runs, [](const RunMetrics& m) { return m.rrt_rate_hz; }, "%.0f")
+      << " | " << paper(&PaperRow::rate) << " | "
+      << mean_sd(runs, [](const RunMetrics& m) { return m.distance_m; }, "%.1f") << " | "
+      << paper(&PaperRow::distance) << " | " << completed << "/" << runs.size() << " | "
+      << paper(&PaperRow::completed) << " |\n";
+  }
+  return o.str();
+}
+
+RunAnalysis write_run_report(const std::string& run_dir, const sim::World& world, const MetricsOptions& options,
+                             RunInfo info) {
+  namespace fs = std::filesystem;
+  const fs::path dir(run_dir);
+  RunAnalysis a = analyse_log((dir / kLogFile).string(), world, options);
+  write_metrics_json(a.metrics, (dir / kMetricsFile).string());
+  const std::string title = info.title.empty() ? world.name() : info.title;
+  plot_trajectory(a.trace, world, (dir / kTrajectoryPlot).string(), title + " — trajectory");
+  plot_speed(a.trace, world, (dir / kSpeedPlot).string(), title + " — horizontal speed");
+  info.plots = {kTrajectoryPlot, kSpeedPlot};
+  std::ofstream f(dir / kSummaryFile);
+  f << summary_markdown(a.metrics, info);
+  if (!f) throw std::runtime_error("cannot write '" + (dir / kSummaryFile).string() + "'");
+  return a;
+}
+
+}  // namespace detour::supervisor

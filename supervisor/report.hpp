@@ -1,0 +1,48 @@
+// Run reports: summary.md for one run, the paper's result table for a sweep (ours beside the
+// paper's numbers), and the one call that turns a run folder's log into all its outputs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/world.hpp"
+#include "supervisor/metrics.hpp"
+
+namespace detour::supervisor {
+
+// What the summary names beside the metrics.
+struct RunInfo {
+  std::string title;               // heading, e.g. "world1, 4 m/s, seed 3"
+  std::vector<std::string> plots;  // PNG file names relative to the summary
+};
+
+// summary.md: outcome line, a table of every metric with its unit, links to the plots.
+std::string summary_markdown(const RunMetrics& m, const RunInfo& info);
+
+// One run of a sweep.
+struct RunRow {
+  std::string world;   // "world1", "world2", ... ("1" and "2" also match the paper)
+  double cruise = 0;   // [m/s]
+  int seed = 0;
+  RunMetrics metrics;
+};
+
+// The paper's table (world, cruise, V_max, V̄ during RRT*, RRT* rate, D_trv, completed k/n)
+// as mean ± σ (sample standard deviation) over the runs of each (world, cruise), with the
+// paper's value beside each of ours. A metric some runs lack is averaged over the runs that
+// have it, and the count is shown.
+std::string paper_table(const std::vector<RunRow>& rows);
+
+// Output names inside a run folder.
+inline constexpr const char* kLogFile = "bus.lcmlog";
+inline constexpr const char* kMetricsFile = "metrics.json";
+inline constexpr const char* kSummaryFile = "summary.md";
+inline constexpr const char* kTrajectoryPlot = "trajectory.png";
+inline constexpr const char* kSpeedPlot = "speed.png";
+
+// Reads RUN_DIR/bus.lcmlog and writes metrics.json, trajectory.png, speed.png and summary.md
+// into RUN_DIR (info.plots is filled in). Returns the analysis for sweeps.
+RunAnalysis write_run_report(const std::string& run_dir, const sim::World& world, const MetricsOptions& options,
+                             RunInfo info);
+
+}  // namespace detour::supervisor
