@@ -145,8 +145,10 @@ std::string format_summary(const std::string& source, const Traffic& traffic);
 // Reads a whole log into a Traffic.
 Traffic log_traffic(const std::string& path, TimeBase base, LogSummary* summary = nullptr);
 
-// Listens on every channel of bus for the given wall-clock time (or until *stop turns true).
-Traffic listen(Bus& bus, double seconds, TimeBase base, const std::atomic<bool>* stop = nullptr);
+// Listens on every channel of bus for the given wall-clock time (or until *stop turns true);
+// on_listening runs once the subscription is in place.
+Traffic listen(Bus& bus, double seconds, TimeBase base, const std::atomic<bool>* stop = nullptr,
+               const std::function<void()>& on_listening = {});
 
 // ---- dump / csv ----
 struct DumpOptions {

@@ -16,11 +16,9 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// Publishes 20 vehicle states, 5 heartbeats and 3 messages of an unknown type after a delay
-// that lets the listener subscribe first.
-void publish_some(std::chrono::milliseconds delay) {
+// Publishes 20 vehicle states, 5 heartbeats and 3 messages of an unknown type.
+void publish_some() {
   Bus bus;
-  std::this_thread::sleep_for(delay);
   for (int i = 0; i < 20; ++i) {
     vehicle_state_t v{};
     v.utime = 10'000 * i;
@@ -36,15 +34,21 @@ void publish_some(std::chrono::milliseconds delay) {
   for (int i = 0; i < 3; ++i) bus.publish_bytes("FOREIGN", foreign.data(), static_cast<int>(foreign.size()));
 }
 
+// listen() on its own bus while another thread publishes, starting once the subscription exists.
+Traffic listen_to_publisher(TimeBase base) {
+  Bus bus;
+  std::thread publisher;
+  Traffic t = listen(bus, 2.0, base, nullptr, [&] { publisher = std::thread(publish_some); });
+  publisher.join();
+  return t;
+}
+
 TEST(InspectLive, ListenCountsEveryChannel) {
   ASSERT_TRUE(in_isolated_network()) << "run through tools/isolate";
-  Bus bus;
-  std::thread publisher(publish_some, 200ms);
-  Traffic t = listen(bus, 1.5, TimeBase::kReceive);
-  publisher.join();
-  auto rows = t.rows();
+  auto rows = listen_to_publisher(TimeBase::kReceive).rows();
   ASSERT_EQ(rows.size(), 3u) << format_table(rows);
   EXPECT_EQ(rows[0].channel, "FOREIGN");
+  EXPECT_EQ(rows[0].type, "?");
   EXPECT_EQ(rows[0].count, 3);
   EXPECT_EQ(rows[0].undecodable, 3);
   EXPECT_EQ(rows[1].channel, "HEARTBEAT");
@@ -55,12 +59,8 @@ TEST(InspectLive, ListenCountsEveryChannel) {
   EXPECT_EQ(rows[2].undecodable, 0);
   EXPECT_GT(rows[2].hz, 0.0);
 
-  // The same traffic on sim time: utime steps of 10 ms are exactly 100 Hz, whatever the wall clock did.
-  Bus bus2;
-  std::thread again(publish_some, 200ms);
-  Traffic sim = listen(bus2, 1.5, TimeBase::kSim);
-  again.join();
-  EXPECT_NEAR(sim.rows().at(2).hz, 100.0, 1e-9);
+  // On sim time the utime steps of 10 ms are exactly 100 Hz, whatever the wall clock did.
+  EXPECT_NEAR(listen_to_publisher(TimeBase::kSim).rows().at(2).hz, 100.0, 1e-9);
 }
 
 TEST(InspectLive, StopFlagEndsListeningEarly) {
@@ -72,18 +72,23 @@ TEST(InspectLive, StopFlagEndsListeningEarly) {
 }
 
 TEST(InspectLive, ExecutablePrintsTheLiveTable) {
-  testing::RunResult r;
-  std::thread tool([&] { r = testing::run(std::string(DETOUR_INSPECT_EXE) + " --live --seconds 2"); });
-  publish_some(700ms);  // the tool needs a moment to start and subscribe
-  tool.join();
-  EXPECT_EQ(r.code, 0) << r.out;
-  EXPECT_EQ(r.out.rfind("live udpm://", 0), 0u) << r.out;
-  EXPECT_NE(r.out.find("| VEHICLE_STATE | vehicle_state_t |    20 |"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("| FOREIGN       | ?               |     3 |"), std::string::npos) << r.out;
+  FILE* p = ::popen((std::string(DETOUR_INSPECT_EXE) + " --live --seconds 2 2>&1").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char line[512] = "";
+  ASSERT_NE(std::fgets(line, sizeof line, p), nullptr);  // the tool says when it has subscribed
+  EXPECT_EQ(std::string(line).rfind("detour-inspect: listening on udpm://", 0), 0u) << line;
+  publish_some();
+  std::string out;
+  while (std::fgets(line, sizeof line, p)) out += line;
+  int status = ::pclose(p);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  EXPECT_EQ(out.rfind("live udpm://", 0), 0u) << out;
+  EXPECT_NE(out.find("| VEHICLE_STATE | vehicle_state_t |    20 |"), std::string::npos) << out;
+  EXPECT_NE(out.find("| FOREIGN       | ?               |     3 |"), std::string::npos) << out;
 
-  r = testing::run(std::string(DETOUR_INSPECT_EXE) + " --live --seconds 1 --lcm-url bogus://nowhere");
+  auto r = testing::run(std::string(DETOUR_INSPECT_EXE) + " --live --seconds 1 --lcm-url bogus://nowhere");
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_EQ(r.out, "detour-inspect: cannot start LCM on 'bogus://nowhere' (Error: LCM provider \"bogus\" not found)\n");
 }
 
 }  // namespace

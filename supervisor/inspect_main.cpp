@@ -190,7 +190,10 @@ int run(const Args& a) {
     detour::Bus& bus = *bus_ptr;
     std::signal(SIGINT, [](int) { g_stop = true; });
     std::signal(SIGTERM, [](int) { g_stop = true; });
-    Traffic t = listen(bus, a.seconds, base, &g_stop);
+    Traffic t = listen(bus, a.seconds, base, &g_stop, [&] {
+      std::cerr << "detour-inspect: listening on " << a.lcm_url << " for " << a.seconds << " s (Ctrl-C stops early)"
+                << std::endl;
+    });
     std::cout << format_summary("live " + a.lcm_url, t) << "\n\n" << format_table(t.rows());
     return 0;
   }

@@ -520,5 +520,17 @@ TEST_F(InspectLog, ExecutableTableDumpCsvAndExitCodes) {
   EXPECT_NE(r.out.find("detour-inspect: " + cut + ": truncated: the last "), std::string::npos) << r.out;
 }
 
+TEST(InspectSpy, RefusesClearlyWithoutADisplay) {
+  std::string spy = source_dir() + "/tools/spy";
+  auto r = testing::run("env -u DISPLAY " + spy);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.out.rfind("spy: no display: DISPLAY is unset", 0), 0u) << r.out;
+  r = testing::run("env DISPLAY=localhost:10.0 " + spy);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("reached over TCP"), std::string::npos) << r.out;
+  EXPECT_EQ(testing::run(spy + " --help").code, 0);
+  EXPECT_EQ(testing::run(spy + " --frobnicate").code, 2);
+}
+
 }  // namespace
 }  // namespace detour::inspect
