@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 namespace detour::mapper {
 
@@ -35,6 +36,9 @@ namespace {
 
 constexpr int kDepth = 16;
 constexpr int kKeyCenter = 32768;
+// [m] distances this close to a decision count as ties: far above float rounding at 10 m
+// (1e-6 m), far below a voxel.
+constexpr double kTie = 1e-5;
 
 uint64_t spread3(uint64_t x) {
   x &= 0xffff;
@@ -75,14 +79,16 @@ struct Slot {
 
 class Descent {
  public:
-  Descent(BandOcTree* tree, ProjectedMap* proj, const DepthFrame& f, const std::vector<BandIntegrator::Ray>& rays,
+  Descent(BandOcTree* tree, ProjectedMap* proj, const DepthFrame& f, double cap, const std::vector<BandIntegrator::Ray>& rays,
           const BandIntegrator::Pyramid& pyr, const std::vector<uint64_t>& ends, int z0, int z1, float max_len,
           IntegrationCounts* counts)
-      : tree_(tree), proj_(proj), rays_(rays), pyr_(pyr), ends_(ends), z0_(z0), z1_(z1), max_len_(max_len),
-        counts_(counts), w_(f.width), h_(f.height), fx_(f.fx), fy_(f.fy), cx_(f.cx), cy_(f.cy) {
+      : tree_(tree), proj_(proj), frame_(f), cap_(cap), rays_(rays), pyr_(pyr), ends_(ends), z0_(z0), z1_(z1),
+        max_len_(max_len), counts_(counts), w_(f.width), h_(f.height), fx_(f.fx), fy_(f.fy), cx_(f.cx), cy_(f.cy) {
     res_ = tree->getResolution();
-    origin_ = f.position.cast<float>().cast<double>();
-    rt_ = f.orientation.normalized().toRotationMatrix().transpose();
+    origin_f_ = f.position.cast<float>();
+    origin_ = origin_f_.cast<double>();
+    r_ = f.orientation.normalized().toRotationMatrix();
+    rt_ = r_.transpose();
     lattice_r_ = 0.95 * std::min(fx_, fy_) * res_ / std::sqrt(2.0);
     hit_ = tree->getProbHitLog();
     miss_ = tree->getProbMissLog();
@@ -173,8 +179,8 @@ class Descent {
     return it != ends_.end() && *it < hi;
   }
 
-  // Does pixel i's ray cross the voxel [lo, lo + res) and leave it within its length?
-  bool ray_exits(std::size_t i, const Eigen::Vector3d& lo) const {
+  // Does pixel i's ray cross voxel k = [lo, lo + res) and leave it within its length?
+  bool ray_exits(std::size_t i, const Eigen::Vector3d& lo, const int k[3]) const {
     const BandIntegrator::Ray& r = rays_[i];
     const double d[3] = {r.x, r.y, r.z};
     double tin = -1e300, tout = 1e300;
@@ -189,23 +195,65 @@ class Descent {
       tin = std::max(tin, t0);
       tout = std::min(tout, t1);
     }
-    return tin < tout && tout > 0 && tout <= r.len;
+    if (!(tin < tout) || tout <= 0) return false;
+    // The ray ends on (or within rounding of) the voxel's exit face, as when an obstacle face
+    // lies on a voxel boundary: let OctoMap's own arithmetic decide.
+    if (std::abs(tout - r.len) <= kTie && tout - tin > kTie) return dda_includes(i, k);
+    return tout <= r.len;
+  }
+
+  // Whether computeRayKeys(origin, end) of pixel i's insertPointCloud ray lists voxel k, for a
+  // voxel the ray is known to cross: replays the DDA's accumulation of tMax along each axis.
+  bool dda_includes(std::size_t i, const int k[3]) const {
+    ++counts_->tie_replays;
+    const PixelRay p = deproject(frame_, r_, origin_f_, static_cast<int>(i % w_), static_cast<int>(i / w_));
+    if (p.kind == PixelRay::kInvalid) return false;
+    const Eigen::Vector3f q = p.kind == PixelRay::kReturn ? p.point : no_return_point(origin_f_, p, cap_);
+    const octomap::point3d o(origin_f_.x(), origin_f_.y(), origin_f_.z());
+    octomap::point3d end(q.x(), q.y(), q.z());
+    if (!((end - o).norm() <= cap_)) end = o + (end - o).normalized() * static_cast<float>(cap_);
+    octomap::OcTreeKey ko, ke;
+    if (!tree_->coordToKeyChecked(o, ko) || !tree_->coordToKeyChecked(end, ke) || ko == ke) return false;
+    const octomap::OcTreeKey kv(k[0], k[1], k[2]);
+    if (kv == ke) return false;
+    if (kv == ko) return true;
+    octomap::point3d direction = end - o;
+    const float length = static_cast<float>(direction.norm());
+    direction /= length;
+    double t_exit = std::numeric_limits<double>::max();
+    for (int a = 0; a < 3; ++a) {
+      const int step = direction(a) > 0.0 ? 1 : (direction(a) < 0.0 ? -1 : 0);
+      if (step == 0) {
+        if (kv[a] != ko[a]) return false;
+        continue;
+      }
+      const int n = (static_cast<int>(kv[a]) - static_cast<int>(ko[a])) * step;
+      if (n < 0) return false;
+      double border = tree_->keyToCoord(ko[a]);
+      border += static_cast<float>(step * res_ * 0.5);
+      double t = (border - o(a)) / direction(a);
+      const double delta = res_ / std::fabs(direction(a));
+      for (int j = 0; j < n; ++j) t += delta;
+      t_exit = std::min(t_exit, t);
+    }
+    return !(t_exit > length);
   }
 
   bool voxel_free(int kx, int ky, int kz, const Geom& g) {
     ++counts_->leaf_tests;
+    const int k[3] = {kx, ky, kz};
     const Eigen::Vector3d lo((kx - kKeyCenter) * res_, (ky - kKeyCenter) * res_, (kz - kKeyCenter) * res_);
     // The pixel at the voxel centre crosses it whenever the voxel covers a pixel: try it first.
     const Eigen::Vector3d c = rt_ * (lo + Eigen::Vector3d::Constant(0.5 * res_) - origin_);
     if (c.z() > 1e-9) {
       const long u = std::lround(fx_ * c.x() / c.z() + cx_), v = std::lround(fy_ * c.y() / c.z() + cy_);
-      if (u >= 0 && v >= 0 && u < w_ && v < h_ && ray_exits(static_cast<std::size_t>(v) * w_ + u, lo)) return true;
+      if (u >= 0 && v >= 0 && u < w_ && v < h_ && ray_exits(static_cast<std::size_t>(v) * w_ + u, lo, k)) return true;
     }
-    const float near = static_cast<float>(g.r_near);
+    const float near = static_cast<float>(g.r_near - kTie);
     for (int v = g.v0; v <= g.v1; ++v) {
       std::size_t i = static_cast<std::size_t>(v) * w_ + g.u0;
       for (int u = g.u0; u <= g.u1; ++u, ++i)
-        if (rays_[i].len >= near && ray_exits(i, lo)) return true;
+        if (rays_[i].len >= near && ray_exits(i, lo, k)) return true;
     }
     return false;
   }
@@ -296,12 +344,12 @@ class Descent {
     if (!geometry(level, kx, ky, kz, &g)) return false;
     float min_len, max_len;
     pyr_.query(g.u0, g.u1, g.v0, g.v1, &min_len, &max_len);
-    if (max_len < g.r_near) return false;
+    if (max_len < g.r_near - kTie) return false;
     const bool ends = has_endpoint(level, kx, ky, kz);
     if (!ends && uniform(s, level) && s.value <= cmin_) return false;  // clamped free stays so
     const bool in_band = kz >= z0_ && kz + n - 1 <= z1_;
     if (in_band && !ends && !g.straddle && g.umin >= 0 && g.vmin >= 0 && g.umax <= w_ - 1 && g.vmax <= h_ - 1 &&
-        min_len >= g.r_far && g.r_far <= lattice_r_)
+        min_len >= g.r_far + kTie && g.r_far <= lattice_r_)
       return miss_all(s, level, kx, ky, kz);
     if (level == 0) {
       if (ends) return update_uniform(s, 0, kx, ky, kz, hit_);
@@ -320,6 +368,8 @@ class Descent {
 
   BandOcTree* tree_;
   ProjectedMap* proj_;
+  const DepthFrame& frame_;
+  double cap_;
   const std::vector<BandIntegrator::Ray>& rays_;
   const BandIntegrator::Pyramid& pyr_;
   const std::vector<uint64_t>& ends_;
@@ -329,8 +379,9 @@ class Descent {
   int w_, h_;
   double fx_, fy_, cx_, cy_;
   double res_, lattice_r_;
+  Eigen::Vector3f origin_f_;
   Eigen::Vector3d origin_;
-  Eigen::Matrix3d rt_;
+  Eigen::Matrix3d r_, rt_;
   float hit_, miss_, cmin_, cmax_, occ_;
 };
 
@@ -389,6 +440,7 @@ IntegrationCounts BandIntegrator::integrate(const DepthFrame& f, int band_z0, in
   const float cap_f = static_cast<float>(cap);
   const Eigen::Matrix3d r = f.orientation.normalized().toRotationMatrix();
   const Eigen::Vector3f origin = f.position.cast<float>();
+  const octomap::point3d origin_o(origin.x(), origin.y(), origin.z());
   const std::size_t n = static_cast<std::size_t>(f.width) * f.height;
   rays_.resize(n);
   ends_.clear();
@@ -405,7 +457,8 @@ IntegrationCounts BandIntegrator::integrate(const DepthFrame& f, int band_z0, in
       } else if (p.kind == PixelRay::kNoReturn) {
         ++counts.no_return;
         if (clear_no_return) ray.len = cap_f;
-      } else if (static_cast<double>(p.range) > cap) {  // as insertPointCloud's maxrange test
+      } else if (!((octomap::point3d(p.point.x(), p.point.y(), p.point.z()) - origin_o).norm() <= cap)) {
+        // (insertPointCloud's own maxrange test, to the last bit)
         ++counts.beyond_range;
         ray.len = cap_f;
       } else {
@@ -437,7 +490,7 @@ IntegrationCounts BandIntegrator::integrate(const DepthFrame& f, int band_z0, in
   const octomap::OcTreeKey ko = tree_->coordToKey(octomap::point3d(origin.x(), origin.y(), origin.z()));
   projection_->ensure(std::max(0, ko[0] - reach), std::min(2 * kKeyCenter - 1, ko[0] + reach),
                       std::max(0, ko[1] - reach), std::min(2 * kKeyCenter - 1, ko[1] + reach));
-  Descent d(tree_, projection_, f, rays_, pyramid_, ends_, band_z0, band_z1, max_len, &counts);
+  Descent d(tree_, projection_, f, cap, rays_, pyramid_, ends_, band_z0, band_z1, max_len, &counts);
   d.run();
   return counts;
 }

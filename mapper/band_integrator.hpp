@@ -32,6 +32,7 @@ struct IntegrationCounts {
   int endpoint_voxels = 0;  // distinct occupied voxels of this frame
   long cubes = 0;           // octree cubes examined
   long leaf_tests = 0;      // voxels decided pixel by pixel
+  long tie_replays = 0;     // ray ends on a voxel face: OctoMap's DDA arithmetic replayed
   long updates = 0;         // node values changed (a pruned block counts once)
 };
 

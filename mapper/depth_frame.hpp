@@ -67,4 +67,11 @@ inline PixelRay deproject(const DepthFrame& f, const Eigen::Matrix3d& r, const E
   return out;
 }
 
+// A pixel without return stands for a return just beyond the range cap `cap_m` along its ray,
+// so that OctoMap's maxrange rule clears the ray up to the cap (the point octomap_server's
+// cloud would hold for it).
+inline Eigen::Vector3f no_return_point(const Eigen::Vector3f& origin, const PixelRay& p, double cap_m) {
+  return origin + p.dir * static_cast<float>(cap_m + 1.0);
+}
+
 }  // namespace detour::mapper

@@ -71,7 +71,6 @@ octomap::Pointcloud peer_cloud(const DepthFrame& f, double max_range, bool clear
   octomap::Pointcloud cloud;
   const Eigen::Matrix3d r = f.orientation.normalized().toRotationMatrix();
   const Eigen::Vector3f origin = f.position.cast<float>();
-  const float beyond = static_cast<float>(std::min(max_range, f.max_range) + 1.0);
   cloud.reserve(f.depth_m.size());
   for (int v = 0; v < f.height; ++v)
     for (int u = 0; u < f.width; ++u) {
@@ -79,7 +78,7 @@ octomap::Pointcloud peer_cloud(const DepthFrame& f, double max_range, bool clear
       if (p.kind == PixelRay::kReturn) {
         cloud.push_back(p.point.x(), p.point.y(), p.point.z());
       } else if (p.kind == PixelRay::kNoReturn && clear_no_return) {
-        const Eigen::Vector3f q = origin + p.dir * beyond;
+        const Eigen::Vector3f q = no_return_point(origin, p, std::min(max_range, f.max_range));
         cloud.push_back(q.x(), q.y(), q.z());
       }
     }
