@@ -117,8 +117,8 @@ std::vector<Eigen::Vector2d> Master::current_path() const {
   return std::vector<Eigen::Vector2d>(path_->nodes.begin() + static_cast<long>(path_->cur), path_->nodes.end());
 }
 
-void Master::set_mode(double t, Mode m, const std::string& reason) {
-  if (m == mode_ && !(m == Mode::kHolding && reason != reason_)) return;
+void Master::set_mode(double t, Mode m, const std::string& reason, bool force) {
+  if (m == mode_ && !force && !(m == Mode::kHolding && reason != reason_)) return;
   mode_ = m;
   reason_ = reason;
   history_.push_back({t, m, reason});
@@ -382,6 +382,22 @@ SetpointOut Master::detour_step(double t) {
                              (unreachable ? " (its position is no longer free)" : " (timeout)"));
     }
   }
+  if (target_.inc >= 0) {
+    // More of the obstacle was seen and covers the target: move on to the next free waypoint.
+    const Eigen::Vector3d& p = target_.position;
+    if (map_->value_at(p.x(), p.y(), cell::kUnknown) >= rules_.rim_value) {
+      const int j = next_free_inc(target_.inc + 1);
+      cause_ = "target incremental waypoint " + std::to_string(target_.inc) +
+               " is no longer free; detour to incremental waypoint " + std::to_string(j);
+      target_ = Target{inc_[j].position, j, -1};
+      path_.reset();
+      incoming_.reset();
+      deactivate_request();
+      send_request(t, true);
+      set_mode(t, Mode::kAvoiding, cause_, true);  // a new target is worth a status even in the same mode
+      cause_.clear();
+    }
+  }
   auto reason = [&](const std::string& what) { return cause_.empty() ? what : cause_ + "; " + what; };
   const Eigen::Vector2d p2 = pos2(), t2 = target_.position.head<2>();
   consume_incoming();
@@ -416,7 +432,7 @@ SetpointOut Master::detour_step(double t) {
   }
   set_mode(t, Mode::kAvoiding, reason("waiting for a path"));
   cause_.clear();
-  path_cost_ = kInf;
+  path_cost_ = -1.0;  // none
   // No valid path: stop if the braking distance ahead is blocked, else creep up to the block and wait.
   const double v = speed_h();
   const double brake = braking_distance(v, opts_.brake_accel, opts_.brake_jerk) + opts_.brake_margin_m;

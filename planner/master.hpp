@@ -106,7 +106,7 @@ struct MasterStatusOut {
   int num_waypoints = 0;   // incremental waypoints in the mission
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
   double deviation = 0.0;  // horizontal distance from the mission line [m]
-  double path_cost = 0.0;  // cost of what is being followed [m]
+  double path_cost = 0.0;  // cost of what is being followed [m]; -1 while waiting for a path
   int64_t request_id = 0;  // active plan request, 0 when none
   std::string reason;      // why the last mode change happened
   std::string activity;    // what the master does right now (braking, following plan 7, ...)
@@ -216,7 +216,8 @@ class Master {
   double mission_yaw() const;
   double yaw_for(const Eigen::Vector3d& setpoint) const;
   SetpointOut setpoint_at(const Eigen::Vector3d& p) const;
-  void set_mode(double t, Mode m, const std::string& reason);
+  // Records a mode change with its reason; in the same mode only when forced (or a new hold reason).
+  void set_mode(double t, Mode m, const std::string& reason, bool force = false);
   bool reached(const Eigen::Vector3d& p, double tol) const;
   Eigen::Vector3d pos() const { return vehicle_->position; }
   Eigen::Vector2d pos2() const { return vehicle_->position.head<2>(); }

@@ -466,5 +466,36 @@ TEST(MasterLoopTest, ForwardCameraFacingFlightDirectionStillFinishes) {
   EXPECT_GT(*std::max_element(rm.yaw_errors.begin(), rm.yaw_errors.end()), 0.5) << "it did fly sideways";
 }
 
+TEST(MasterLoopTest, PapersWorldsWithAForwardCamera) {
+  // world1: four pillars (2 m x 1 m); world2: the U opening toward the start (shared/paper.md).
+  auto pillar = [](double x, double y) { return Box{x - 1.0, x + 1.0, y - 0.5, y + 0.5}; };
+  const std::vector<std::vector<Box>> worlds = {
+      {pillar(17.5, 0), pillar(35.5, 0), pillar(26, 6), pillar(26, -6)},
+      {{34.0, 34.2, -21.0, 20.8}, {22.0, 39.2, 20.8, 21.0}, {22.0, 39.2, -21.2, -21.0}, {22.0, 27.0, 21.0, 22.0},
+       {22.0, 27.0, -22.2, -21.2}}};
+  for (std::size_t w = 0; w < worlds.size(); ++w) {
+    for (double cruise : {4.0, 6.0}) {
+      SCOPED_TRACE("world" + std::to_string(w + 1) + " at " + std::to_string(cruise));
+      testkit::LoopConfig c;
+      c.mission = line_mission(cruise);
+      c.boxes = worlds[w];
+      c.frame = Grid2D(-10.0, -30.0, 0.2, 350, 300);
+      c.fov_deg = 87.0;
+      const auto r = testkit::run_loop(c);
+      ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+      EXPECT_EQ(r.steps_occupied, 0);
+      EXPECT_EQ(r.steps_safety, 0);
+      expect_photos_accounted(r, 1.0);
+      if (w == 0) {
+        // The first pillar is seen from the front only: the first target (x = 21) turns out to be
+        // inside its inflation and the master moves the detour on to the next free waypoint.
+        bool moved = false;
+        for (const auto& h : r.history) moved |= h.reason.find("no longer free") != std::string::npos;
+        EXPECT_TRUE(moved);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace detour

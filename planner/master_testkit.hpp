@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <optional>
 #include <queue>
@@ -101,18 +102,29 @@ class RevealedWorld {
   double d_safe_, rim_;
 };
 
-// 8-connected A* over cells the planner may use (below the rim; near the start anything not
-// occupied, so a drone inside the inflation can leave), shortcut by line of sight. Empty: no path.
-inline std::vector<Eigen::Vector2d> astar_path(const Grid2D& g, const Eigen::Vector2d& start,
+// 8-connected A* over cells the planner may use (below the rim), shortcut by line of sight. Like the
+// real planner, a start inside the inflation is moved to the nearest free cell (the path begins
+// there; the master gets out along its first segment). Empty: no path.
+inline std::vector<Eigen::Vector2d> astar_path(const Grid2D& g, const Eigen::Vector2d& start_in,
                                                const Eigen::Vector2d& goal) {
-  const int sx = g.cell_x(start.x()), sy = g.cell_y(start.y()), gx = g.cell_x(goal.x()), gy = g.cell_y(goal.y());
+  auto passable = [&](int ix, int iy) { return g.inside(ix, iy) && g.at(ix, iy) < cell::kOuterRim; };
+  Eigen::Vector2d start = start_in;
+  int sx = g.cell_x(start.x()), sy = g.cell_y(start.y());
+  const int gx = g.cell_x(goal.x()), gy = g.cell_y(goal.y());
   if (!g.inside(sx, sy) || !g.inside(gx, gy)) return {};
-  auto passable = [&](int ix, int iy) {
-    if (!g.inside(ix, iy)) return false;
-    const int v = g.at(ix, iy);
-    if (v < cell::kOuterRim) return true;
-    return v < cell::kOccupied && std::hypot(ix - sx, iy - sy) * g.resolution < 1.5;
-  };
+  if (!passable(sx, sy)) {
+    const int r = static_cast<int>(std::ceil(3.0 / g.resolution));
+    double best = 1e300;
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx)
+        if (passable(sx + dx, sy + dy) && std::hypot(dx, dy) < best) {
+          best = std::hypot(dx, dy);
+          start = {g.center_x(sx + dx), g.center_y(sy + dy)};
+        }
+    if (best == 1e300) return {};
+    sx = g.cell_x(start.x());
+    sy = g.cell_y(start.y());
+  }
   if (!passable(gx, gy)) return {};
   const std::size_t n = g.cells.size();
   std::vector<double> cost(n, 1e300);
@@ -148,14 +160,14 @@ inline std::vector<Eigen::Vector2d> astar_path(const Grid2D& g, const Eigen::Vec
   std::reverse(cells.begin(), cells.end());
   cells.front() = start;
   cells.back() = goal;
-  // Line-of-sight shortcut with the planner's rule: the rim blocks, except where the path starts.
+  // Line-of-sight shortcut with the planner's rule: the rim blocks.
   MapRules planner_rules;
   planner_rules.blocked_value = cell::kOuterRim;
   std::vector<Eigen::Vector2d> out = {cells.front()};
   std::size_t a = 0;
   while (a + 1 < cells.size()) {
     std::size_t b = a + 1;
-    while (b + 1 < cells.size() && !scan_segment(g, cells[a], cells[b + 1], planner_rules, a == 0).blocked) ++b;
+    while (b + 1 < cells.size() && !scan_segment(g, cells[a], cells[b + 1], planner_rules).blocked) ++b;
     out.push_back(cells[b]);
     a = b;
   }
@@ -210,6 +222,8 @@ struct LoopResult {
   std::vector<double> yaw_errors;  // |vehicle yaw - flight direction| while moving fast
   std::vector<double> yaws;        // vehicle yaw every step
   int paths_accepted = 0, paths_rejected = 0;
+  std::vector<double> step_us;  // wall time of each Master::step (benchmark only; tests never assert on it)
+  double avoid_time = 0.0, avoid_distance = 0.0;  // while avoiding or returning
 };
 
 inline LoopResult run_loop(const LoopConfig& cfg) {
@@ -244,7 +258,9 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
       if (!pts.empty()) master.on_path({request->request_id, ++plan_id, pts, polyline_length(pts), 0});
       next_plan_t = t + cfg.plan_period;
     }
+    const auto w0 = std::chrono::steady_clock::now();
     Master::Output out = master.step(t);
+    res.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - w0).count());
     for (const auto& r : out.plan_requests) {
       if (r.active && r.request_id != last_request_id) {
         ++res.requests;
@@ -277,6 +293,10 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
     const Eigen::Vector3d before = p;
     p += v * cfg.dt;
     res.distance += (p - before).norm();
+    if (out.status.mode == Mode::kAvoiding || out.status.mode == Mode::kReturning) {
+      res.avoid_time += cfg.dt;
+      res.avoid_distance += (p - before).norm();
+    }
     res.max_speed = std::max(res.max_speed, v.head<2>().norm());
     res.trajectory.push_back(p);
     res.yaws.push_back(yaw);
