@@ -15,6 +15,10 @@ foreach(t inspect_test inspect_live_test)
       DETOUR_SOURCE_DIR_FALLBACK="${DETOUR_SOURCE_DIR}")
   endif()
 endforeach()
+if(DETOUR_BUILD_BENCHMARKS)
+  add_executable(inspect_bench inspect_bench.cpp)
+  target_link_libraries(inspect_bench PRIVATE detour_inspect)
+endif()
 
 # ---- run metrics, plots and reports (detour_metrics), detour-report ----
 add_library(detour_metrics metrics.cpp plots.cpp report.cpp)

@@ -511,6 +511,7 @@ LogSummary read_log(const std::string& path, const std::function<bool(const LogE
   uint8_t head[kHeader];
   if (sum.file_bytes > 0 && (sum.file_bytes < 4 || !read_at(0, head, 4) || uint32_t(be32(head)) != kSync))
     throw InputError(path + ": not an LCM log (no event sync word at the start)");
+  in.seekg(0);
 
   // Next sync word at or after from, or -1.
   auto find_sync = [&](int64_t from) -> int64_t {
@@ -529,9 +530,10 @@ LogSummary read_log(const std::string& path, const std::function<bool(const LogE
   std::vector<uint8_t> data;
   int64_t pos = 0;
   while (pos < sum.file_bytes) {
+    // The stream stays at pos on the normal path: seeking would drop ifstream's buffer.
     int64_t avail = std::min(kHeader, sum.file_bytes - pos);
     std::memset(head, 0, sizeof head);
-    read_at(pos, head, avail);
+    if (!in.read(reinterpret_cast<char*>(head), avail)) read_at(pos, head, avail);
     bool sync = avail >= 4 && uint32_t(be32(head)) == kSync;
     if (sync && avail < kHeader) {
       sum.truncated = true;
@@ -550,12 +552,12 @@ LogSummary read_log(const std::string& path, const std::function<bool(const LogE
       }
       sum.skipped_bytes += next - pos;
       pos = next;
+      in.clear();
+      in.seekg(pos);
       continue;
     }
     channel.resize(static_cast<std::size_t>(chan_len));
     data.resize(static_cast<std::size_t>(data_len));
-    in.clear();
-    in.seekg(pos + kHeader);
     if (!in.read(channel.data(), chan_len) || !in.read(reinterpret_cast<char*>(data.data()), data_len)) {
       sum.truncated = true;
       break;
