@@ -106,7 +106,7 @@ ProcessArgs parse_process_args(int argc, char** argv, const std::string& name, c
 
 const std::vector<std::string>& scenario_sections() {
   static const std::vector<std::string> names = {"name", "seed", "sim", "world", "vehicle", "camera", "mapper",
-                                                 "planner", "master", "mission", "supervisor", "faults", "probe"};
+                                                 "planner", "master", "mission", "supervisor", "metrics", "faults", "probe"};
   return names;
 }
 

@@ -1,0 +1,161 @@
+// detour-mapper: integrates DEPTH_IMAGE frames into the OctoMap band, publishes PROJECTED_MAP and,
+// for the drone and the current target, LOCAL_MAP; grows the map on MAP_REQUEST maximize_map.
+#include <cmath>
+#include <cstring>
+
+#include <detour/depth_image_t.hpp>
+#include <detour/map_request_t.hpp>
+#include <detour/mapper_config_t.hpp>
+#include <detour/master_status_t.hpp>
+#include <detour/occupancy_grid_t.hpp>
+#include <detour/plan_request_t.hpp>
+#include <detour/vehicle_state_t.hpp>
+
+#include "components/grid_msg.hpp"
+#include "components/runtime.hpp"
+#include "mapper/mapper.hpp"
+
+namespace detour {
+namespace {
+
+// "" and the frame filled, or why the message cannot be a frame.
+std::string to_frame(const depth_image_t& m, mapper::DepthFrame* f) {
+  if (m.width <= 0 || m.height <= 0 || static_cast<int64_t>(m.width) * m.height > 16'000'000) return "bad size";
+  const std::size_t n = static_cast<std::size_t>(m.width) * m.height;
+  std::size_t bpp = m.encoding == depth_image_t::ENCODING_UINT16_MM ? 2 : m.encoding == depth_image_t::ENCODING_FLOAT32_M ? 4 : 0;
+  if (bpp == 0) return "unknown encoding";
+  if (static_cast<std::size_t>(m.data_size) != n * bpp) return "data size does not match width x height";
+  f->width = m.width;
+  f->height = m.height;
+  f->fx = m.fx;
+  f->fy = m.fy;
+  f->cx = m.cx;
+  f->cy = m.cy;
+  f->min_range = m.min_range;
+  f->max_range = m.max_range;
+  f->position = Eigen::Vector3d(m.sensor_position[0], m.sensor_position[1], m.sensor_position[2]);
+  f->orientation = Eigen::Quaterniond(m.sensor_orientation[0], m.sensor_orientation[1], m.sensor_orientation[2],
+                                      m.sensor_orientation[3]);
+  if (std::abs(f->orientation.norm() - 1.0) > 1e-3) return "orientation is not a unit quaternion";
+  f->stamp_s = m.utime * 1e-6;
+  f->depth_m.resize(n);
+  if (bpp == 2) {
+    for (std::size_t i = 0; i < n; ++i) f->depth_m[i] = (m.data[2 * i] | (m.data[2 * i + 1] << 8)) * 0.001f;
+  } else {
+    std::memcpy(f->depth_m.data(), m.data.data(), n * 4);
+  }
+  return mapper::validate(*f);
+}
+
+class MapperProcess {
+ public:
+  explicit MapperProcess(Component& c) : c_(c) {
+    auto opts = config::load<mapper::MapperOptions>(c.config(), "mapper");
+    mapper_ = std::make_unique<mapper::Mapper>(opts);
+    c.bus().subscribe<depth_image_t>("DEPTH_IMAGE", std::function<void(const depth_image_t&)>(
+                                                        [this](const depth_image_t& m) { on_frame(m); }));
+    c.bus().subscribe<vehicle_state_t>("VEHICLE_STATE", std::function<void(const vehicle_state_t&)>(
+                                                            [this](const vehicle_state_t& m) {
+                                                              Eigen::Vector2d p(m.position[0], m.position[1]);
+                                                              if (p.allFinite()) drone_ = p;
+                                                            }));
+    c.bus().subscribe<plan_request_t>("PLAN_REQUEST", std::function<void(const plan_request_t&)>(
+                                                          [this](const plan_request_t& m) {
+                                                            Eigen::Vector2d t(m.target[0], m.target[1]);
+                                                            if (!t.allFinite() || m.request_id < request_id_) return;
+                                                            request_id_ = m.request_id;
+                                                            request_active_ = m.active;
+                                                            if (m.active) request_target_ = t;
+                                                          }));
+    c.bus().subscribe<master_status_t>("MASTER_STATUS", std::function<void(const master_status_t&)>(
+                                                            [this](const master_status_t& m) {
+                                                              Eigen::Vector2d t(m.target[0], m.target[1]);
+                                                              if (t.allFinite()) master_target_ = t;
+                                                            }));
+    c.bus().subscribe<map_request_t>("MAP_REQUEST", std::function<void(const map_request_t&)>(
+                                                        [this](const map_request_t& m) {
+                                                          if (m.clear_map) mapper_->clear();
+                                                          if (m.reset) mapper_->reset_growth();
+                                                          if (m.maximize_map) {
+                                                            bool grown = mapper_->maximize_map();
+                                                            c_.set_counter("maximize_requests", ++maximize_requests_);
+                                                            c_.set_counter("d_corner_m", mapper_->d_corner());
+                                                            (void)grown;
+                                                          }
+                                                        }));
+    c.bus().subscribe<mapper_config_t>("MAPPER_CONFIG", std::function<void(const mapper_config_t&)>(
+                                                            [this](const mapper_config_t& m) {
+                                                              std::string why = mapper_->set_band(m.band_min_z, m.band_max_z);
+                                                              if (!why.empty()) c_.set_counter("rejected_configs", ++rejected_configs_);
+                                                            }));
+    c.set_state(Component::State::kReady);
+  }
+
+ private:
+  void on_frame(const depth_image_t& m) {
+    std::string why = to_frame(m, &frame_);
+    mapper::IntegrateResult r;
+    if (why.empty()) {
+      r = mapper_->integrate(frame_);
+      why = r.reason;
+    }
+    if (!why.empty()) {
+      c_.set_counter("rejected_frames", ++rejected_frames_);
+      return;
+    }
+    ++frames_;
+    last_frame_utime_ = m.utime;
+    c_.set_counter("frames", static_cast<double>(frames_));
+    c_.set_counter("integrate_ms", r.time_ms);
+    publish_local_map(m.utime);
+    if (frames_ % kProjectedEvery == 1) publish_projected(m.utime);
+    // OcTree::memoryUsage walks the tree: once a second is plenty for the heartbeat.
+    if (frames_ % 30 == 1) c_.set_counter("octree_bytes", static_cast<double>(mapper_->memory_bytes()));
+  }
+
+  void publish_local_map(int64_t source_utime) {
+    if (!drone_) return;
+    Eigen::Vector2d target = request_active_ && request_target_ ? *request_target_
+                             : master_target_                   ? *master_target_
+                                                                : *drone_;
+    auto t0 = std::chrono::steady_clock::now();
+    Grid2D g = mapper_->local_map(*drone_, target);
+    occupancy_grid_t msg = to_message(g);
+    msg.utime = c_.clock().now_us();
+    msg.source_utime = source_utime;
+    msg.d_corner = mapper_->d_corner();
+    msg.d_safe = mapper_->options().d_safe_m;
+    msg.target[0] = target.x();
+    msg.target[1] = target.y();
+    c_.bus().publish("LOCAL_MAP", msg);
+    c_.set_counter("local_map_ms", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+
+  void publish_projected(int64_t source_utime) {
+    occupancy_grid_t msg = to_message(mapper_->projected());
+    msg.utime = c_.clock().now_us();
+    msg.source_utime = source_utime;
+    c_.bus().publish("PROJECTED_MAP", msg);
+  }
+
+  // PROJECTED_MAP goes out with every 10th frame (3 Hz at 30 frames/s): it is for viewers and the
+  // log, the planner works on LOCAL_MAP, which follows every frame.
+  static constexpr int64_t kProjectedEvery = 10;
+  Component& c_;
+  std::unique_ptr<mapper::Mapper> mapper_;
+  mapper::DepthFrame frame_;
+  std::optional<Eigen::Vector2d> drone_, request_target_, master_target_;
+  int64_t request_id_ = 0;
+  bool request_active_ = false;
+  int64_t frames_ = 0, last_frame_utime_ = 0;
+  double rejected_frames_ = 0, maximize_requests_ = 0, rejected_configs_ = 0;
+};
+
+}  // namespace
+}  // namespace detour
+
+int main(int argc, char** argv) {
+  std::unique_ptr<detour::MapperProcess> p;
+  return detour::component_main(argc, argv, "mapper", "OctoMap mapper: depth frames to the local 2-D map.",
+                                [&](detour::Component& c) { p = std::make_unique<detour::MapperProcess>(c); });
+}

@@ -1,0 +1,162 @@
+// detour-master: flies the mission. Streams SETPOINT, asks for plans (PLAN_REQUEST) when the line
+// is blocked or the drone is off course, follows SAFE_PATH, triggers photos, reports MASTER_STATUS.
+#include <cmath>
+
+#include <detour/camera_trigger_t.hpp>
+#include <detour/master_status_t.hpp>
+#include <detour/mission_t.hpp>
+#include <detour/occupancy_grid_t.hpp>
+#include <detour/path_t.hpp>
+#include <detour/plan_request_t.hpp>
+#include <detour/run_event_t.hpp>
+#include <detour/setpoint_t.hpp>
+#include <detour/vehicle_state_t.hpp>
+
+#include "components/grid_msg.hpp"
+#include "components/runtime.hpp"
+#include "planner/master.hpp"
+#include "planner/mission.hpp"
+
+namespace detour {
+namespace {
+
+void to_array(const Eigen::Vector3d& v, double* out) {
+  out[0] = v.x();
+  out[1] = v.y();
+  out[2] = v.z();
+}
+
+class MasterProcess {
+ public:
+  explicit MasterProcess(Component& c) : c_(c) {
+    opts_ = config::load<MasterOptions>(c.config(), "master");
+    mission_ = build_mission(load_mission(c.config()));
+    master_ = std::make_unique<Master>(opts_, mission_);
+    c.bus().subscribe<vehicle_state_t>("VEHICLE_STATE", std::function<void(const vehicle_state_t&)>(
+                                                            [this](const vehicle_state_t& m) { on_vehicle(m); }));
+    c.bus().subscribe<occupancy_grid_t>("LOCAL_MAP", std::function<void(const occupancy_grid_t&)>(
+                                                         [this](const occupancy_grid_t& m) {
+                                                           if (!grid_problem(m).empty()) {
+                                                             c_.set_counter("bad_maps", ++bad_maps_);
+                                                             return;
+                                                           }
+                                                           master_->on_local_map(to_grid(m), c_.clock().now_s());
+                                                         }));
+    c.bus().subscribe<path_t>("SAFE_PATH", std::function<void(const path_t&)>([this](const path_t& m) { on_path(m); }));
+    c.bus().subscribe<run_event_t>("RUN_EVENT", std::function<void(const run_event_t&)>([this](const run_event_t& e) {
+      if (e.event == run_event_t::EVENT_START_MISSION && !started_ && c_.clock().valid()) {
+        master_->start(c_.clock().now_s());
+        started_ = true;
+      }
+    }));
+    c.loop().every(1.0 / kRateHz, [this] { tick(); });
+    c.loop().every(1.0, [this] { publish_mission(); });
+    c.set_state(Component::State::kReady);
+  }
+
+ private:
+  static constexpr double kRateHz = 30.0;  // setpoint stream (PX4 wants >= 2 Hz offboard; the issue >= 20 Hz)
+
+  void on_vehicle(const vehicle_state_t& m) {
+    VehicleIn v;
+    v.t = m.utime * 1e-6;
+    v.position = Eigen::Vector3d(m.position[0], m.position[1], m.position[2]);
+    v.velocity = Eigen::Vector3d(m.velocity[0], m.velocity[1], m.velocity[2]);
+    v.yaw = m.yaw;
+    if (!v.position.allFinite() || !v.velocity.allFinite()) return;
+    master_->on_vehicle(v);
+  }
+
+  void on_path(const path_t& m) {
+    PathMsg p;
+    p.request_id = m.request_id;
+    p.plan_id = m.plan_id;
+    p.length = m.length;
+    p.status = m.status;
+    for (const auto& q : m.points) {
+      Eigen::Vector2d pt(q[0], q[1]);
+      if (!pt.allFinite()) return;
+      p.points.push_back(pt);
+    }
+    master_->on_path(p);
+  }
+
+  void tick() {
+    const double t = c_.clock().now_s();
+    Master::Output out = master_->step(t);
+    const int64_t now = c_.clock().now_us();
+    if (out.setpoint) {
+      setpoint_t sp{};
+      sp.utime = now;
+      to_array(out.setpoint->position, sp.position);
+      sp.yaw = out.setpoint->yaw;
+      sp.max_speed = out.setpoint->max_speed;
+      sp.has_velocity = out.setpoint->has_velocity;
+      to_array(out.setpoint->velocity, sp.velocity);
+      c_.bus().publish("SETPOINT", sp);
+    }
+    for (const auto& r : out.plan_requests) {
+      plan_request_t m{};
+      m.utime = now;
+      m.request_id = r.request_id;
+      m.active = r.active;
+      to_array(r.start, m.start);
+      to_array(r.target, m.target);
+      c_.bus().publish("PLAN_REQUEST", m);
+    }
+    for (const auto& tr : out.triggers) {
+      camera_trigger_t m{};
+      m.utime = now;
+      m.index = tr.index;
+      to_array(tr.planned, m.planned);
+      to_array(tr.actual, m.actual);
+      m.reflown = tr.reflown;
+      c_.bus().publish("CAMERA_TRIGGER", m);
+      c_.set_counter("photos", ++photos_);
+    }
+    // Status at 10 Hz, and at once on every change.
+    if (out.status_changed || ++ticks_ % 3 == 0) {
+      master_status_t s{};
+      s.utime = now;
+      s.mode = static_cast<int8_t>(out.status.mode);
+      s.waypoint_index = out.status.waypoint_index;
+      s.num_waypoints = out.status.num_waypoints;
+      to_array(out.status.target, s.target);
+      s.deviation = out.status.deviation;
+      s.path_cost = out.status.path_cost;
+      s.request_id = out.status.request_id;
+      s.reason = out.status.reason;
+      c_.bus().publish("MASTER_STATUS", s);
+    }
+    c_.set_counter("paths_accepted", master_->paths_accepted());
+    c_.set_counter("paths_rejected", master_->paths_rejected());
+  }
+
+  void publish_mission() {
+    mission_t m{};
+    m.utime = c_.clock().now_us();
+    for (const auto& w : mission_.waypoints) m.waypoints.push_back({w.x(), w.y(), w.z()});
+    for (const auto& p : mission_.photos) m.photo_positions.push_back({p.x(), p.y(), p.z()});
+    m.num_waypoints = static_cast<int32_t>(m.waypoints.size());
+    m.num_photos = static_cast<int32_t>(m.photo_positions.size());
+    m.cruise_speed = mission_.cruise_speed;
+    c_.bus().publish("MISSION", m);
+  }
+
+  Component& c_;
+  MasterOptions opts_;
+  Mission mission_;
+  std::unique_ptr<Master> master_;
+  bool started_ = false;
+  int64_t ticks_ = 0;
+  double bad_maps_ = 0, photos_ = 0;
+};
+
+}  // namespace
+}  // namespace detour
+
+int main(int argc, char** argv) {
+  std::unique_ptr<detour::MasterProcess> p;
+  return detour::component_main(argc, argv, "master", "Mission master: flies the survey, detours, returns.",
+                                [&](detour::Component& c) { p = std::make_unique<detour::MasterProcess>(c); });
+}
