@@ -772,7 +772,7 @@ ExtractResult write_csv(const std::string& path, const std::string& channel,
     throw InputError(path + ": no channel '" + channel + "' (channels: " + channel_list(seen) + ")");
   if (!type)
     throw InputError(path + ": channel '" + channel + "' has " + std::to_string(seen[channel]) +
-                     " messages but none of a known type");
+                     (seen[channel] == 1 ? " message" : " messages") + " but none of a known type");
   return res;
 }
 

@@ -30,6 +30,10 @@ constexpr const char* kUsage = R"(usage:
       one CSV row per message of channel X (fixed arrays as name_0, name_1, ...; variable
       arrays by their length field only) to FILE or stdout
 
+columns: Hz = 1 / mean inter-arrival time over the channel's span; jitter = standard deviation
+of the inter-arrival times [ms]; KB/s = Hz x mean message size / 1024 (as lcm-spy); undecodable =
+unknown fingerprint, failed decode or bytes left over. "-" when a channel has fewer than 2 messages.
+
 options:
   --sim-time     rates from the messages' utime (sim time) instead of the receive time
   --seconds N    live: listening time [s]
@@ -98,7 +102,9 @@ Args parse(int argc, char** argv) {
       a.seconds = parse_number(arg, take(), 0);
       if (a.seconds <= 0) throw UsageError("--seconds: must be > 0");
     } else if (arg == "--limit") {
-      a.limit = static_cast<int64_t>(parse_number(arg, take(), 0));
+      std::string v = take();
+      a.limit = static_cast<int64_t>(parse_number(arg, v, 0));
+      if (static_cast<double>(a.limit) != std::strtod(v.c_str(), nullptr)) throw UsageError("--limit: expected a whole number, got '" + v + "'");
     } else if (arg == "--lcm-url") {
       a.lcm_url = take();
     } else if (arg == "--channel") {
