@@ -79,10 +79,10 @@ struct Slot {
 
 class Descent {
  public:
-  Descent(BandOcTree* tree, ProjectedMap* proj, const DepthFrame& f, double cap, const std::vector<BandIntegrator::Ray>& rays,
+  Descent(BandOcTree* tree, ProjectedMap* proj, const DepthFrame& f, const Deprojector& deproj, double cap, const std::vector<BandIntegrator::Ray>& rays,
           const BandIntegrator::Pyramid& pyr, const std::vector<uint64_t>& ends, int z0, int z1, float max_len,
           IntegrationCounts* counts)
-      : tree_(tree), proj_(proj), frame_(f), cap_(cap), rays_(rays), pyr_(pyr), ends_(ends), z0_(z0), z1_(z1),
+      : tree_(tree), proj_(proj), deproj_(deproj), cap_(cap), rays_(rays), pyr_(pyr), ends_(ends), z0_(z0), z1_(z1),
         max_len_(max_len), counts_(counts), w_(f.width), h_(f.height), fx_(f.fx), fy_(f.fy), cx_(f.cx), cy_(f.cy) {
     res_ = tree->getResolution();
     origin_f_ = f.position.cast<float>();
@@ -90,6 +90,10 @@ class Descent {
     r_ = f.orientation.normalized().toRotationMatrix();
     rt_ = r_.transpose();
     lattice_r_ = 0.95 * std::min(fx_, fy_) * res_ / std::sqrt(2.0);
+    planes_[0] = {fx_, 0, cx_};
+    planes_[1] = {-fx_, 0, (w_ - 1) - cx_};
+    planes_[2] = {0, fy_, cy_};
+    planes_[3] = {0, -fy_, (h_ - 1) - cy_};
     hit_ = tree->getProbHitLog();
     miss_ = tree->getProbMissLog();
     cmin_ = tree->getClampingThresMinLog();
@@ -135,30 +139,32 @@ class Descent {
     if (g->r_near > max_len_) return false;
     g->r_far = std::sqrt(far2);
     const Eigen::Vector3d c0 = rt_ * (lo - origin_);
-    const Eigen::Vector3d ex = rt_.col(0) * s, ey = rt_.col(1) * s, ez = rt_.col(2) * s;
-    // Frustum side planes through the origin (pixel-centre extremes), camera frame.
-    const double planes[4][3] = {{fx_, 0, cx_}, {-fx_, 0, (w_ - 1) - cx_}, {0, fy_, cy_}, {0, -fy_, (h_ - 1) - cy_}};
-    bool outside[4] = {true, true, true, true};
-    bool any_behind = false;
-    double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
-    for (int i = 0; i < 8; ++i) {
-      Eigen::Vector3d c = c0;
-      if (i & 1) c += ex;
-      if (i & 2) c += ey;
-      if (i & 4) c += ez;
-      for (int p = 0; p < 4; ++p)
-        if (planes[p][0] * c.x() + planes[p][1] * c.y() + planes[p][2] * c.z() >= -1e-9) outside[p] = false;
-      if (c.z() <= 1e-6) {
-        any_behind = true;
-        continue;
-      }
-      const double u = fx_ * c.x() / c.z() + cx_, v = fy_ * c.y() / c.z() + cy_;
-      umin = std::min(umin, u);
-      umax = std::max(umax, u);
-      vmin = std::min(vmin, v);
-      vmax = std::max(vmax, v);
+    const Eigen::Vector3d e[3] = {rt_.col(0) * s, rt_.col(1) * s, rt_.col(2) * s};
+    // Outside a frustum side plane (through the origin, pixel-centre extremes) when even the
+    // corner farthest along its normal is behind it.
+    for (const Eigen::Vector3d& n : planes_) {
+      double best = n.dot(c0);
+      for (const Eigen::Vector3d& ea : e) best += std::max(0.0, n.dot(ea));
+      if (best < -1e-9) return false;
     }
-    if (outside[0] || outside[1] || outside[2] || outside[3]) return false;
+    double min_z = c0.z();
+    for (const Eigen::Vector3d& ea : e) min_z += std::min(0.0, ea.z());
+    const bool any_behind = min_z <= 1e-6;
+    double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
+    if (!any_behind) {
+      for (int i = 0; i < 8; ++i) {
+        Eigen::Vector3d c = c0;
+        if (i & 1) c += e[0];
+        if (i & 2) c += e[1];
+        if (i & 4) c += e[2];
+        const double iz = 1.0 / c.z();
+        const double u = fx_ * c.x() * iz + cx_, v = fy_ * c.y() * iz + cy_;
+        umin = std::min(umin, u);
+        umax = std::max(umax, u);
+        vmin = std::min(vmin, v);
+        vmax = std::max(vmax, v);
+      }
+    }
     g->straddle = any_behind;
     if (any_behind) {
       g->u0 = 0, g->u1 = w_ - 1, g->v0 = 0, g->v1 = h_ - 1;
@@ -206,7 +212,7 @@ class Descent {
   // voxel the ray is known to cross: replays the DDA's accumulation of tMax along each axis.
   bool dda_includes(std::size_t i, const int k[3]) const {
     ++counts_->tie_replays;
-    const PixelRay p = deproject(frame_, r_, origin_f_, static_cast<int>(i % w_), static_cast<int>(i / w_));
+    const PixelRay p = deproj_.at(static_cast<int>(i % w_), static_cast<int>(i / w_));
     if (p.kind == PixelRay::kInvalid) return false;
     const Eigen::Vector3f q = p.kind == PixelRay::kReturn ? p.point : no_return_point(origin_f_, p, cap_);
     const octomap::point3d o(origin_f_.x(), origin_f_.y(), origin_f_.z());
@@ -368,7 +374,7 @@ class Descent {
 
   BandOcTree* tree_;
   ProjectedMap* proj_;
-  const DepthFrame& frame_;
+  const Deprojector& deproj_;
   double cap_;
   const std::vector<BandIntegrator::Ray>& rays_;
   const BandIntegrator::Pyramid& pyr_;
@@ -382,6 +388,7 @@ class Descent {
   Eigen::Vector3f origin_f_;
   Eigen::Vector3d origin_;
   Eigen::Matrix3d r_, rt_;
+  Eigen::Vector3d planes_[4];  // frustum side planes, camera frame, normals inward
   float hit_, miss_, cmin_, cmax_, occ_;
 };
 
@@ -438,18 +445,18 @@ IntegrationCounts BandIntegrator::integrate(const DepthFrame& f, int band_z0, in
   IntegrationCounts counts;
   const double cap = std::min(max_range_m, f.max_range);
   const float cap_f = static_cast<float>(cap);
-  const Eigen::Matrix3d r = f.orientation.normalized().toRotationMatrix();
-  const Eigen::Vector3f origin = f.position.cast<float>();
-  const octomap::point3d origin_o(origin.x(), origin.y(), origin.z());
+  const Deprojector dp(f);
+  const Eigen::Vector3f origin = dp.origin();
   const std::size_t n = static_cast<std::size_t>(f.width) * f.height;
   rays_.resize(n);
   ends_.clear();
   float max_len = 0;
   uint64_t last = ~uint64_t{0};
   for (int v = 0; v < f.height; ++v) {
+    const Eigen::Vector3d row = dp.row(v);
     for (int u = 0; u < f.width; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * f.width + u;
-      const PixelRay p = deproject(f, r, origin, u, v);
+      const PixelRay p = dp.at(u, v, row);
       Ray& ray = rays_[i];
       ray = {p.dir.x(), p.dir.y(), p.dir.z(), 0.0f};
       if (p.kind == PixelRay::kInvalid) {
@@ -457,13 +464,12 @@ IntegrationCounts BandIntegrator::integrate(const DepthFrame& f, int band_z0, in
       } else if (p.kind == PixelRay::kNoReturn) {
         ++counts.no_return;
         if (clear_no_return) ray.len = cap_f;
-      } else if (!((octomap::point3d(p.point.x(), p.point.y(), p.point.z()) - origin_o).norm() <= cap)) {
-        // (insertPointCloud's own maxrange test, to the last bit)
+      } else if (!(p.range <= cap)) {  // insertPointCloud's maxrange test, to the last bit
         ++counts.beyond_range;
         ray.len = cap_f;
       } else {
         ++counts.returns;
-        ray.len = p.range;
+        ray.len = static_cast<float>(p.range);
         octomap::OcTreeKey key;
         if (tree_->coordToKeyChecked(octomap::point3d(p.point.x(), p.point.y(), p.point.z()), key) &&
             key[2] >= band_z0 && key[2] <= band_z1) {
@@ -490,7 +496,7 @@ IntegrationCounts BandIntegrator::integrate(const DepthFrame& f, int band_z0, in
   const octomap::OcTreeKey ko = tree_->coordToKey(octomap::point3d(origin.x(), origin.y(), origin.z()));
   projection_->ensure(std::max(0, ko[0] - reach), std::min(2 * kKeyCenter - 1, ko[0] + reach),
                       std::max(0, ko[1] - reach), std::min(2 * kKeyCenter - 1, ko[1] + reach));
-  Descent d(tree_, projection_, f, cap, rays_, pyramid_, ends_, band_z0, band_z1, max_len, &counts);
+  Descent d(tree_, projection_, f, dp, cap, rays_, pyramid_, ends_, band_z0, band_z1, max_len, &counts);
   d.run();
   return counts;
 }

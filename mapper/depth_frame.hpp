@@ -40,32 +40,50 @@ struct PixelRay {
   Kind kind = kInvalid;
   Eigen::Vector3f point = Eigen::Vector3f::Zero();  // the return (kind == kReturn)
   Eigen::Vector3f dir = Eigen::Vector3f::UnitZ();   // unit direction from the origin
-  float range = 0;                                   // |point - origin| (kReturn)
+  double range = 0;  // |point - origin| as octomath computes it (float sums, double root)
 };
 
-// Deprojects pixel i of a valid frame. origin must be f.position.cast<float>() and
-// r = f.orientation.normalized().toRotationMatrix(); kInvalid: not finite, negative, or a
-// return closer than min_range (such pixels are ignored entirely).
-inline PixelRay deproject(const DepthFrame& f, const Eigen::Matrix3d& r, const Eigen::Vector3f& origin, int u,
-                          int v) {
-  PixelRay out;
-  const float d = f.depth_m[static_cast<std::size_t>(v) * f.width + u];
-  const Eigen::Vector3d cam((u - f.cx) / f.fx, (v - f.cy) / f.fy, 1.0);
-  if (!(d >= 0.0f) || !std::isfinite(d)) return out;
-  if (d == 0.0f) {
-    out.kind = PixelRay::kNoReturn;
-    out.dir = (r * cam).normalized().cast<float>();
+// Deprojects the pixels of one valid frame. kInvalid: not finite, negative, or a return closer
+// than min_range (such pixels are ignored entirely).
+class Deprojector {
+ public:
+  explicit Deprojector(const DepthFrame& f)
+      : f_(f), r_(f.orientation.normalized().toRotationMatrix()), origin_(f.position.cast<float>()) {
+    col_.resize(f.width);
+    for (int u = 0; u < f.width; ++u) col_[u] = r_.col(0) * ((u - f.cx) / f.fx);
+  }
+  const Eigen::Vector3f& origin() const { return origin_; }
+  // Camera-frame ray ((u - cx)/fx, (v - cy)/fy, 1) in the world frame, not normalised.
+  Eigen::Vector3d ray(int u, int v) const { return col_[u] + row(v); }
+  Eigen::Vector3d row(int v) const { return r_.col(1) * ((v - f_.cy) / f_.fy) + r_.col(2); }
+
+  PixelRay at(int u, int v) const { return at(u, v, row(v)); }
+  // `row_ray` = row(v), hoisted out of a loop over u.
+  PixelRay at(int u, int v, const Eigen::Vector3d& row_ray) const {
+    PixelRay out;
+    const float d = f_.depth_m[static_cast<std::size_t>(v) * f_.width + u];
+    const Eigen::Vector3d ray = col_[u] + row_ray;
+    if (!(d >= 0.0f) || !std::isfinite(d)) return out;
+    if (d == 0.0f) {
+      out.kind = PixelRay::kNoReturn;
+      out.dir = ray.normalized().cast<float>();
+      return out;
+    }
+    out.point = (f_.position + ray * static_cast<double>(d)).cast<float>();
+    const Eigen::Vector3f diff = out.point - origin_;
+    out.range = std::sqrt(static_cast<double>(diff.x() * diff.x() + diff.y() * diff.y() + diff.z() * diff.z()));
+    if (!(out.range >= f_.min_range) || out.range == 0.0) return out;
+    out.kind = PixelRay::kReturn;
+    out.dir = diff * static_cast<float>(1.0 / out.range);
     return out;
   }
-  const Eigen::Vector3d pw = f.position + r * (cam * static_cast<double>(d));
-  out.point = pw.cast<float>();
-  const Eigen::Vector3f diff = out.point - origin;
-  out.range = diff.norm();
-  if (!(out.range >= static_cast<float>(f.min_range)) || out.range == 0.0f) return out;
-  out.kind = PixelRay::kReturn;
-  out.dir = diff / out.range;
-  return out;
-}
+
+ private:
+  const DepthFrame& f_;
+  Eigen::Matrix3d r_;
+  Eigen::Vector3f origin_;
+  std::vector<Eigen::Vector3d> col_;
+};
 
 // A pixel without return stands for a return just beyond the range cap `cap_m` along its ray,
 // so that OctoMap's maxrange rule clears the ray up to the cap (the point octomap_server's

@@ -69,12 +69,12 @@ Scene pillars_and_wall() {
 
 octomap::Pointcloud peer_cloud(const DepthFrame& f, double max_range, bool clear_no_return) {
   octomap::Pointcloud cloud;
-  const Eigen::Matrix3d r = f.orientation.normalized().toRotationMatrix();
-  const Eigen::Vector3f origin = f.position.cast<float>();
+  const Deprojector dp(f);
+  const Eigen::Vector3f origin = dp.origin();
   cloud.reserve(f.depth_m.size());
   for (int v = 0; v < f.height; ++v)
     for (int u = 0; u < f.width; ++u) {
-      const PixelRay p = deproject(f, r, origin, u, v);
+      const PixelRay p = dp.at(u, v);
       if (p.kind == PixelRay::kReturn) {
         cloud.push_back(p.point.x(), p.point.y(), p.point.z());
       } else if (p.kind == PixelRay::kNoReturn && clear_no_return) {
