@@ -10,11 +10,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
-#include <limits>
 #include <set>
-#include <sstream>
 #include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
 
 #include <detour/camera_trigger_t.hpp>
 #include <detour/depth_image_t.hpp>
@@ -541,6 +540,77 @@ void write_metrics_json(const RunMetrics& m, const std::string& path) {
   if (!f) throw std::runtime_error("cannot write '" + path + "'");
   f << metrics_json(m);
   if (!f) throw std::runtime_error("error writing '" + path + "'");
+}
+
+RunMetrics read_metrics_json(const std::string& path) {
+  YAML::Node j;
+  try {
+    j = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error("cannot read metrics '" + path + "': " + e.what());
+  }
+  if (!j.IsMap()) throw std::runtime_error("cannot read metrics '" + path + "': not a JSON object");
+  auto num = [](const YAML::Node& n) -> std::optional<double> {
+    if (!n || !n.IsScalar()) return std::nullopt;
+    try {
+      return n.as<double>();
+    } catch (const YAML::Exception&) {
+      return std::nullopt;
+    }
+  };
+  auto integer = [&](const YAML::Node& n) -> std::optional<int> {
+    auto v = num(n);
+    return v ? std::optional<int>(static_cast<int>(std::lround(*v))) : std::nullopt;
+  };
+  auto text = [](const YAML::Node& n) -> std::optional<std::string> {
+    return n && n.IsScalar() && n.Tag() != "tag:yaml.org,2002:null" ? std::optional(n.Scalar()) : std::nullopt;
+  };
+  auto flag = [](const YAML::Node& n) { return n && n.IsScalar() && n.Scalar() == "true"; };
+  auto counts = [&](const YAML::Node& n, auto& out) {
+    if (!n || !n.IsMap()) return;
+    for (const auto& kv : n)
+      if (auto v = num(kv.second)) out[kv.first.as<std::string>()] = static_cast<std::decay_t<decltype(out.begin()->second)>>(*v);
+  };
+  RunMetrics m;
+  m.partial = flag(j["partial"]);
+  m.completed = flag(j["completed"]);
+  m.collided = flag(j["collided"]);
+  m.collision_object = text(j["collision_object"]);
+  if (const YAML::Node p = j["collision_point"]; p && p.IsSequence() && p.size() == 3)
+    m.collision_point = Eigen::Vector3d(p[0].as<double>(), p[1].as<double>(), p[2].as<double>());
+  m.v_max = num(j["v_max"]);
+  m.v_mean_rrt = num(j["v_mean_rrt"]);
+  m.rrt_rate_hz = num(j["rrt_rate_hz"]);
+  m.distance_m = num(j["distance_m"]);
+  m.mission_time_s = num(j["mission_time_s"]);
+  m.avoiding_time_s = num(j["avoiding_time_s"]);
+  m.min_clearance_m = num(j["min_clearance_m"]);
+  m.min_clearance_airframe_m = num(j["min_clearance_airframe_m"]);
+  m.time_inside_dsafe_s = num(j["time_inside_dsafe_s"]);
+  m.d_safe_m = num(j["d_safe_m"]).value_or(0.0);
+  m.cruise_speed = num(j["cruise_speed"]);
+  m.photos_planned = integer(j["photos_planned"]);
+  m.photos_taken = integer(j["photos_taken"]).value_or(0);
+  m.photos_missed = integer(j["photos_missed"]);
+  m.photos_reflown = integer(j["photos_reflown"]).value_or(0);
+  m.camera_triggers = integer(j["camera_triggers"]).value_or(0);
+  m.photo_error_max_m = num(j["photo_error_max_m"]);
+  if (const YAML::Node r = j["reaction_latency_ms"]; r && r.IsMap()) {
+    m.reaction_latency.obstacle = text(r["obstacle"]);
+    m.reaction_latency.seen_s = num(r["seen_s"]);
+    m.reaction_latency.to_path_ms = num(r["to_path"]);
+    m.reaction_latency.to_turn_ms = num(r["to_turn"]);
+  }
+  m.safe_paths = integer(j["safe_paths"]).value_or(0);
+  m.safe_paths_avoiding = integer(j["safe_paths_avoiding"]).value_or(0);
+  m.planner_time_p50_ms = num(j["planner_time_p50_ms"]);
+  m.planner_time_p95_ms = num(j["planner_time_p95_ms"]);
+  m.sim_duration_s = num(j["sim_duration_s"]);
+  counts(j["cpu_s"], m.cpu_s);
+  counts(j["messages"], m.messages);
+  counts(j["decode_errors"], m.decode_errors);
+  m.decode_errors_total = integer(j["decode_errors_total"]).value_or(0);
+  return m;
 }
 
 }  // namespace detour::supervisor

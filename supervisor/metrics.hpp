@@ -134,6 +134,9 @@ RunMetrics compute_metrics(const std::string& log_path, const sim::World& world,
 // object {obstacle, seen_s, to_path, to_turn}.
 std::string metrics_json(const RunMetrics& m);
 void write_metrics_json(const RunMetrics& m, const std::string& path);
+// Reads a metrics.json back (what sweeps aggregate); unknown keys are ignored, missing ones stay
+// unset. Throws std::runtime_error naming the file when it is not readable JSON.
+RunMetrics read_metrics_json(const std::string& path);
 
 // Percentile with linear interpolation between order statistics (numpy's default); nullopt
 // for an empty sample.

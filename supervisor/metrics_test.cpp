@@ -201,6 +201,19 @@ TEST_F(MetricsTest, JsonRoundTripsTheValues) {
   EXPECT_EQ(j["decode_errors"]["VEHICLE_STATE"].as<int>(), 1);
 }
 
+TEST_F(MetricsTest, ReadBackGivesTheSameJson) {
+  testing::SyntheticOptions crash;
+  crash.collide = true;
+  for (const auto& o : {testing::SyntheticOptions{}, crash}) {
+    RunMetrics m = compute_metrics(log("run.lcmlog", o), world_, opts_);
+    std::string path = (dir_ / "metrics.json").string();
+    write_metrics_json(m, path);
+    EXPECT_EQ(metrics_json(read_metrics_json(path)), metrics_json(m));
+  }
+  std::ofstream(dir_ / "broken.json") << "{\"v_max\": [";
+  EXPECT_THROW(read_metrics_json((dir_ / "broken.json").string()), std::runtime_error);
+}
+
 TEST_F(MetricsTest, UnopenableLogThrows) {
   EXPECT_THROW(compute_metrics((dir_ / "missing.lcmlog").string(), world_, opts_), std::runtime_error);
 }

@@ -20,7 +20,7 @@ const cv::Scalar kWhite(255, 255, 255), kBlack(0, 0, 0), kGridColor(225, 225, 22
 const cv::Scalar kObstacleColor(70, 70, 70), kPathColor(235, 170, 90), kTrajectoryColor(160, 60, 20);
 const cv::Scalar kMissionColor(150, 150, 150), kStartColor(40, 170, 40), kGoalColor(30, 30, 220), kPhotoColor(0, 140, 255);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
-constexpr int kLeft = 90, kRight = 270, kTop = 60, kBottom = 70;  // margins [px]
+constexpr int kLeft = 90, kRight = 300, kTop = 60, kBottom = 70;  // margins [px]
 
 std::string fmt(const char* f, double v) {
   char buf[64];
@@ -219,8 +219,8 @@ Eigen::AlignedBox2d scene_box(const sim::World& world, const std::vector<const T
 
 // Start, goal, planned photo positions and the collision point, plus their legend entries.
 void mission_marks(TopView& view, const RunTrace& tr, std::vector<LegendEntry>& legend) {
-  for (const auto& p : tr.photo_positions) view.marker(p, kPhotoColor, LegendEntry::kRing, 7);
-  for (const auto& p : tr.photos_taken) view.marker(p, kPhotoColor, LegendEntry::kDot, 3);
+  for (const auto& p : tr.photo_positions) view.marker(p, kPhotoColor, LegendEntry::kRing, 9);
+  for (const auto& p : tr.photos_taken) view.marker(p, kPhotoColor, LegendEntry::kDot, 5);
   if (!tr.photo_positions.empty()) legend.push_back({"photo planned", kPhotoColor, LegendEntry::kRing});
   if (!tr.photos_taken.empty()) legend.push_back({"photo taken", kPhotoColor, LegendEntry::kDot});
   Trajectory pos = tr.mission_positions();
@@ -236,6 +236,19 @@ void mission_marks(TopView& view, const RunTrace& tr, std::vector<LegendEntry>& 
     view.marker(*tr.collision_point, cv::Scalar(0, 0, 255), LegendEntry::kCross, 10);
     legend.push_back({"collision", cv::Scalar(0, 0, 255), LegendEntry::kCross});
   }
+}
+
+// The planner republishes continuously (hundreds of paths a second): draw the last path of each
+// request and an even sample of the rest, so the figure shows the paths rather than a smear.
+std::vector<const PlannedPath*> paths_to_draw(const std::vector<PlannedPath>& paths) {
+  constexpr std::size_t kSample = 40;
+  std::vector<const PlannedPath*> out;
+  const std::size_t stride = std::max<std::size_t>(1, paths.size() / kSample);
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    bool last_of_request = i + 1 == paths.size() || paths[i + 1].request_id != paths[i].request_id;
+    if (last_of_request || i % stride == 0) out.push_back(&paths[i]);
+  }
+  return out;
 }
 
 std::vector<const Trajectory*> trace_sets(const RunTrace& tr, const Trajectory& pos, std::vector<Trajectory>& keep) {
@@ -262,9 +275,11 @@ void plot_trajectory(const RunTrace& tr, const sim::World& world, const std::str
   legend.push_back({"obstacle (true)", kObstacleColor, LegendEntry::kFill});
   view.polyline(tr.mission_waypoints, kMissionColor, 1);
   if (tr.mission_waypoints.size() >= 2) legend.push_back({"mission line", kMissionColor, LegendEntry::kThinLine});
-  for (const auto& p : tr.paths) view.polyline(p.points, kPathColor, 1);
-  if (!tr.paths.empty()) legend.push_back({"RRT* paths (" + std::to_string(tr.paths.size()) + ")", kPathColor,
-                                           LegendEntry::kThinLine});
+  std::vector<const PlannedPath*> shown = paths_to_draw(tr.paths);
+  for (const PlannedPath* p : shown) view.polyline(p->points, kPathColor, 1);
+  if (!tr.paths.empty())
+    legend.push_back({"RRT* paths (" + std::to_string(shown.size()) + "/" + std::to_string(tr.paths.size()) + ")",
+                      kPathColor, LegendEntry::kThinLine});
   view.polyline(pos, kTrajectoryColor, 3);
   legend.push_back({"trajectory", kTrajectoryColor, LegendEntry::kLine});
   mission_marks(view, tr, legend);
@@ -307,11 +322,11 @@ void plot_speed(const RunTrace& tr, const sim::World& world, const std::string& 
     cv::line(view.img(), {bar.x, bar.br().y - y}, {bar.br().x, bar.br().y - y},
              color_of(v_top * y / std::max(1, bar.height - 1)), 1);
   cv::rectangle(view.img(), bar, kAxisColor, 1);
-  for (int k = 0; k <= 4; ++k) {
-    double v = v_top * k / 4.0;
-    int y = bar.br().y - static_cast<int>(std::lround((bar.height - 1) * k / 4.0));
+  const double tick = v_top <= 3 ? 0.5 : v_top <= 8 ? 1.0 : 2.0;  // v_top is a whole number
+  for (double v = 0; v <= v_top + 1e-9; v += tick) {
+    int y = bar.br().y - static_cast<int>(std::lround((bar.height - 1) * v / v_top));
     cv::line(view.img(), {bar.br().x, y}, {bar.br().x + 6, y}, kBlack, 1);
-    text(view.img(), fmt("%.1f", v), {bar.br().x + 10, y + 5}, 0.5);
+    text(view.img(), fmt("%g", v), {bar.br().x + 10, y + 5}, 0.5);
   }
   text(view.img(), "speed [m/s]", {bar.x - 10, bar.y - 14}, 0.55);
   view.save(png_path);

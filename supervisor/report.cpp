@@ -84,7 +84,7 @@ std::string outcome(const RunMetrics& m) {
     s = "not completed";
   }
   if (m.partial) s += " — log cut short (partial)";
-  if (m.decode_errors_total > 0) s += " — " + std::to_string(m.decode_errors_total) + " undecodable messages";
+  if (m.decode_errors_total > 0) s += " — undecodable messages: " + std::to_string(m.decode_errors_total);
   return s;
 }
 

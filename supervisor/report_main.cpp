@@ -22,7 +22,8 @@ constexpr const char* kUsage =
     "trajectory.png and speed.png into RUN_DIR.\n"
     "manifest.json keys used: config.world (the resolved world section) or world_file (a YAML file\n"
     "with a `world:` section, relative to RUN_DIR or the working directory); config.metrics\n"
-    "(metrics options); title, else scenario/seed, for the heading. --world overrides the manifest.\n";
+    "(metrics options); title, else scenario/seed/outcome, for the heading. --world overrides the\n"
+    "manifest. Exit status: 0 written, 1 error, 2 usage.\n";
 
 std::string resolve(const fs::path& run_dir, const std::string& file) {
   fs::path p(file);
@@ -91,10 +92,11 @@ int main(int argc, char** argv) {
 
     supervisor::RunInfo info;
     info.title = title.empty() ? scalar(root, "title") : title;
-    if (info.title.empty()) {
-      std::string scenario = scalar(root, "scenario"), seed = scalar(root, "seed");
-      info.title = scenario.empty() ? dir.filename().string() : scenario;
+    if (info.title.empty()) {  // as detour-supervisor titles it
+      std::string scenario = scalar(root, "scenario"), seed = scalar(root, "seed"), outcome = scalar(root, "outcome");
+      info.title = scenario.empty() ? fs::absolute(dir).filename().string() : fs::path(scenario).stem().string();
       if (!seed.empty()) info.title += ", seed " + seed;
+      if (!outcome.empty()) info.title += ", outcome " + outcome;
     }
     sim::World world(spec);
     supervisor::RunAnalysis a = supervisor::write_run_report(dir.string(), world, options, info);
