@@ -279,9 +279,9 @@ void compute(const LogRecords& r, const sim::World& world, const MetricsOptions&
   const TrajectorySample* prev = nullptr;
   bool prev_inside = false;
   for (const auto& s : samples) {
-    if (s.mode == Mode::kAvoiding) rrt_speed_sum += s.speed_xy(), ++rrt_samples;
     if (s.utime < *start || s.utime > end) continue;
     ++window_samples;
+    if (s.mode == Mode::kAvoiding) rrt_speed_sum += s.speed_xy(), ++rrt_samples;
     v_max = std::max(v_max, s.speed_xy());
     double c = world.clearance(s.position);
     min_clear = std::min(min_clear, c);
@@ -303,18 +303,18 @@ void compute(const LogRecords& r, const sim::World& world, const MetricsOptions&
   if (window_samples >= 2) m.distance_m = dist;
   if (rrt_samples > 0) m.v_mean_rrt = rrt_speed_sum / rrt_samples;
 
-  // AVOIDING intervals: from each AVOIDING status to the next status (the last one to log end).
+  // AVOIDING intervals inside the window: from each AVOIDING status to the next status.
   double avoiding = 0;
   for (std::size_t i = 0; i < r.statuses.size(); ++i) {
     if (r.statuses[i].mode != Mode::kAvoiding) continue;
-    int64_t a = r.statuses[i].utime;
-    int64_t b = i + 1 < r.statuses.size() ? r.statuses[i + 1].utime : std::max(a, log_end);
-    avoiding += seconds(b - a);
+    int64_t a = std::max(r.statuses[i].utime, *start);
+    int64_t b = std::min(i + 1 < r.statuses.size() ? r.statuses[i + 1].utime : log_end, end);
+    if (b > a) avoiding += seconds(b - a);
   }
   std::vector<double> plan_ms;
   for (const auto& p : r.path_times) {
     ++m.safe_paths;
-    if (mode_at(p.utime) == Mode::kAvoiding) ++m.safe_paths_avoiding;
+    if (p.utime >= *start && p.utime <= end && mode_at(p.utime) == Mode::kAvoiding) ++m.safe_paths_avoiding;
     plan_ms.push_back(p.planning_time_us * 1e-3);
   }
   if (avoiding > 0) {

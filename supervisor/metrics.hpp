@@ -56,11 +56,14 @@ struct RunMetrics {
   std::optional<std::string> collision_object;
   std::optional<Eigen::Vector3d> collision_point;
 
-  std::optional<double> v_max;                // max horizontal speed in the mission window [m/s]
-  std::optional<double> v_mean_rrt;           // mean horizontal speed while AVOIDING [m/s]
+  // The mission window runs from the master leaving IDLE (else RUN_EVENT START_MISSION, else the
+  // first sample) to the first of DONE / RUN_EVENT COMPLETED, the collision, and the last sample.
+  // Every figure below but mission_time_s and the counts is taken inside it.
+  std::optional<double> v_max;                // max horizontal speed [m/s]
+  std::optional<double> v_mean_rrt;           // mean horizontal speed over samples while AVOIDING [m/s]
   std::optional<double> rrt_rate_hz;          // SAFE_PATHs per sim second while AVOIDING
-  std::optional<double> distance_m;           // 3-D path length over the mission window
-  std::optional<double> mission_time_s;       // mission start → done
+  std::optional<double> distance_m;           // 3-D path length of the vehicle centre [m]
+  std::optional<double> mission_time_s;       // mission start → done (null when never done)
   std::optional<double> avoiding_time_s;      // sim time spent in AVOIDING
   std::optional<double> min_clearance_m;      // vehicle centre to the nearest obstacle surface
   std::optional<double> min_clearance_airframe_m;  // min_clearance_m − airframe radius

@@ -121,6 +121,10 @@ TEST_F(MetricsTest, CollisionEndsTheWindowAndFailsTheRun) {
   EXPECT_DOUBLE_EQ(m.collision_point->y(), 0.5);
   // Distance up to 8 s: 10 + 5 + 6 m (two seconds at 3 m/s).
   EXPECT_NEAR(*m.distance_m, 21.0, 1e-6);
+  // AVOIDING counts only up to the collision: 3.5 → 8 s, SAFE_PATHs at 3.6 … 8.0 s (inclusive).
+  EXPECT_NEAR(*m.avoiding_time_s, 4.5, 1e-9);
+  EXPECT_EQ(m.safe_paths_avoiding, 23);
+  EXPECT_NEAR(*m.rrt_rate_hz, 23 / 4.5, 1e-9);
 }
 
 TEST_F(MetricsTest, TruncatedLogIsReadAsPartial) {
