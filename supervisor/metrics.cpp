@@ -48,7 +48,6 @@ struct FrameRec {
   Eigen::Vector3d position;
   Eigen::Quaterniond orientation;
 };
-struct PathRec { int64_t utime; int64_t planning_time_us; };
 struct SetpointRec { int64_t utime; Eigen::Vector3d position; };
 struct EventRec { int64_t utime; int8_t event; };
 struct TriggerRec { int64_t utime; int index; Eigen::Vector3d planned, actual; bool reflown; };
@@ -57,7 +56,6 @@ struct LogRecords {
   std::vector<TrajectorySample> states;
   std::vector<StatusRec> statuses;
   std::vector<FrameRec> frames;
-  std::vector<PathRec> path_times;
   std::vector<PlannedPath> paths;
   std::vector<SetpointRec> setpoints;
   std::vector<EventRec> events;
@@ -145,8 +143,7 @@ class LogReader {
     } else if (ch == "SAFE_PATH") {
       detour::path_t m{};
       if (!decode(m, data, len)) return false;
-      r_.path_times.push_back({m.utime, m.planning_time_us});
-      PlannedPath p{m.utime, m.request_id, {}};
+      PlannedPath p{m.utime, m.request_id, m.planning_time_us, {}};
       for (const auto& pt : m.points) p.points.push_back(vec3(pt.data()));
       r_.paths.push_back(std::move(p));
     } else if (ch == "SETPOINT") {
@@ -220,22 +217,23 @@ std::optional<std::size_t> first_frame_seeing_obstacle(const std::vector<FrameRe
 }
 
 template <class T>
-const T* first_at_or_after(const std::vector<T>& v, int64_t utime) {
-  auto it = std::lower_bound(v.begin(), v.end(), utime, [](const T& a, int64_t t) { return a.utime < t; });
-  return it == v.end() ? nullptr : &*it;
+typename std::vector<T>::const_iterator first_at_or_after(const std::vector<T>& v, int64_t utime) {
+  return std::lower_bound(v.begin(), v.end(), utime, [](const T& a, int64_t t) { return a.utime < t; });
 }
 
-void compute(const LogRecords& r, const sim::World& world, const MetricsOptions& o, RunAnalysis& out) {
+// Consumes the records (the samples and paths move into the trace).
+void compute(LogRecords& r, const sim::World& world, const MetricsOptions& o, RunAnalysis& out) {
   RunMetrics& m = out.metrics;
   RunTrace& tr = out.trace;
   m.d_safe_m = o.d_safe_m;
-  tr.samples = r.states;
-  auto& samples = tr.samples;
+  tr.samples = std::move(r.states);
+  tr.paths = std::move(r.paths);
+  const auto& samples = tr.samples;
 
   // Master mode in force at every sample.
   std::size_t si = 0;
   Mode mode = Mode::kIdle;
-  for (auto& s : samples) {
+  for (auto& s : tr.samples) {
     while (si < r.statuses.size() && r.statuses[si].utime <= s.utime) mode = r.statuses[si++].mode;
     s.mode = mode;
   }
@@ -312,7 +310,7 @@ void compute(const LogRecords& r, const sim::World& world, const MetricsOptions&
     if (b > a) avoiding += seconds(b - a);
   }
   std::vector<double> plan_ms;
-  for (const auto& p : r.path_times) {
+  for (const auto& p : tr.paths) {
     ++m.safe_paths;
     if (p.utime >= *start && p.utime <= end && mode_at(p.utime) == Mode::kAvoiding) ++m.safe_paths_avoiding;
     plan_ms.push_back(p.planning_time_us * 1e-3);
@@ -355,19 +353,13 @@ void compute(const LogRecords& r, const sim::World& world, const MetricsOptions&
     auto& rl = m.reaction_latency;
     rl.obstacle = world.obstacles()[obstacle].name;
     rl.seen_s = seconds(seen - *start);
-    if (const PathRec* p = first_at_or_after(r.path_times, seen)) rl.to_path_ms = (p->utime - seen) * 1e-3;
-    if (!tr.mission_waypoints.empty()) {
-      for (const SetpointRec* s = first_at_or_after(r.setpoints, seen); s && s != r.setpoints.data() + r.setpoints.size();
-           ++s) {
-        if (distance_to_polyline_xy(s->position, tr.mission_waypoints) > o.turn_deviation_m) {
-          rl.to_turn_ms = (s->utime - seen) * 1e-3;
-          break;
-        }
-      }
-    }
+    if (auto p = first_at_or_after(tr.paths, seen); p != tr.paths.end()) rl.to_path_ms = (p->utime - seen) * 1e-3;
+    auto turn = std::find_if(first_at_or_after(r.setpoints, seen), r.setpoints.cend(), [&](const SetpointRec& s) {
+      return distance_to_polyline_xy(s.position, tr.mission_waypoints) > o.turn_deviation_m;
+    });
+    if (!tr.mission_waypoints.empty() && turn != r.setpoints.end()) rl.to_turn_ms = (turn->utime - seen) * 1e-3;
   }
 
-  tr.paths = r.paths;
   for (const auto& e : r.local_maps) tr.local_maps.push_back(e.second);
   tr.collision_point = m.collision_point;
 }
@@ -474,7 +466,6 @@ RunAnalysis analyse_log(const std::string& log_path, const sim::World& world, co
   sort_by_utime(rec.states);
   sort_by_utime(rec.statuses);
   sort_by_utime(rec.frames);
-  sort_by_utime(rec.path_times);
   sort_by_utime(rec.paths);
   sort_by_utime(rec.setpoints);
   sort_by_utime(rec.events);

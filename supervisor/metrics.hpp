@@ -104,6 +104,7 @@ struct TrajectorySample {
 struct PlannedPath {
   int64_t utime = 0;
   int64_t request_id = 0;
+  int64_t planning_time_us = 0;  // wall clock
   std::vector<Eigen::Vector3d> points;
 };
 
