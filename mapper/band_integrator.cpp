@@ -90,6 +90,9 @@ class Descent {
     r_ = f.orientation.normalized().toRotationMatrix();
     rt_ = r_.transpose();
     lattice_r_ = 0.95 * std::min(fx_, fy_) * res_ / std::sqrt(2.0);
+    dz_min_ = 1.0;
+    for (int u : {0, w_ - 1})
+      for (int v : {0, h_ - 1}) dz_min_ = std::min(dz_min_, 1.0 / Eigen::Vector3d((u - cx_) / fx_, (v - cy_) / fy_, 1.0).norm());
     planes_[0] = {fx_, 0, cx_};
     planes_[1] = {-fx_, 0, (w_ - 1) - cx_};
     planes_[2] = {0, fy_, cy_};
@@ -149,33 +152,51 @@ class Descent {
     }
     double min_z = c0.z();
     for (const Eigen::Vector3d& ea : e) min_z += std::min(0.0, ea.z());
-    const bool any_behind = min_z <= 1e-6;
-    double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
-    if (!any_behind) {
-      for (int i = 0; i < 8; ++i) {
-        Eigen::Vector3d c = c0;
-        if (i & 1) c += e[0];
-        if (i & 2) c += e[1];
-        if (i & 4) c += e[2];
-        const double iz = 1.0 / c.z();
-        const double u = fx_ * c.x() * iz + cx_, v = fy_ * c.y() * iz + cy_;
-        umin = std::min(umin, u);
-        umax = std::max(umax, u);
-        vmin = std::min(vmin, v);
-        vmax = std::max(vmax, v);
-      }
-    }
-    g->straddle = any_behind;
-    if (any_behind) {
+    // Points of the cube a ray can reach lie at least r_near from the origin, hence at camera
+    // depth >= r_near * dz_min: clip the cube there (only matters when it reaches behind).
+    const double clip_z = min_z > 1e-6 ? 0.0 : g->r_near * dz_min_ * (1.0 - 1e-9);
+    g->straddle = min_z <= 1e-6;
+    if (g->straddle && clip_z <= 1e-9) {  // the origin is in (or on) the cube: any pixel
       g->u0 = 0, g->u1 = w_ - 1, g->v0 = 0, g->v1 = h_ - 1;
-    } else {
-      g->umin = umin, g->umax = umax, g->vmin = vmin, g->vmax = vmax;
-      g->u0 = std::max(0, static_cast<int>(std::ceil(umin)));
-      g->u1 = std::min(w_ - 1, static_cast<int>(std::floor(umax)));
-      g->v0 = std::max(0, static_cast<int>(std::ceil(vmin)));
-      g->v1 = std::min(h_ - 1, static_cast<int>(std::floor(vmax)));
-      if (g->u0 > g->u1 || g->v0 > g->v1) return false;
+      return true;
     }
+    double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
+    auto add = [&](const Eigen::Vector3d& c) {
+      const double iz = 1.0 / c.z();
+      const double u = fx_ * c.x() * iz + cx_, v = fy_ * c.y() * iz + cy_;
+      umin = std::min(umin, u);
+      umax = std::max(umax, u);
+      vmin = std::min(vmin, v);
+      vmax = std::max(vmax, v);
+    };
+    Eigen::Vector3d corner[8];
+    for (int i = 0; i < 8; ++i) {
+      corner[i] = c0;
+      if (i & 1) corner[i] += e[0];
+      if (i & 2) corner[i] += e[1];
+      if (i & 4) corner[i] += e[2];
+      if (corner[i].z() >= clip_z) add(corner[i]);
+    }
+    if (g->straddle) {
+      for (int i = 0; i < 8; ++i)
+        for (int bit = 1; bit < 8; bit <<= 1) {
+          if (i & bit) continue;
+          const Eigen::Vector3d& a = corner[i];
+          const Eigen::Vector3d& b = corner[i | bit];
+          if ((a.z() - clip_z) * (b.z() - clip_z) < 0) {
+            Eigen::Vector3d c = a + (b - a) * ((clip_z - a.z()) / (b.z() - a.z()));
+            c.z() = clip_z;
+            add(c);
+          }
+        }
+      if (umin > umax) return false;  // nothing of the cube that deep
+    }
+    g->umin = umin, g->umax = umax, g->vmin = vmin, g->vmax = vmax;
+    g->u0 = std::max(0, static_cast<int>(std::ceil(umin)));
+    g->u1 = std::min(w_ - 1, static_cast<int>(std::floor(umax)));
+    g->v0 = std::max(0, static_cast<int>(std::ceil(vmin)));
+    g->v1 = std::min(h_ - 1, static_cast<int>(std::floor(vmax)));
+    if (g->u0 > g->u1 || g->v0 > g->v1) return false;
     return true;
   }
 
@@ -385,6 +406,7 @@ class Descent {
   int w_, h_;
   double fx_, fy_, cx_, cy_;
   double res_, lattice_r_;
+  double dz_min_;  // smallest optical-axis component of a unit pixel ray
   Eigen::Vector3f origin_f_;
   Eigen::Vector3d origin_;
   Eigen::Matrix3d r_, rt_;

@@ -29,6 +29,25 @@ TEST(LocalMap, SquareInflationAndRim) {
   EXPECT_EQ(at_offset(lm, 16, 16), cell::kFree);
 }
 
+TEST(LocalMap, RimWidthIsConfigurable) {
+  LocalMapParams p;
+  p.rim_width_m = 0.0;  // no rim: the whole band is safety zone
+  Grid2D lm = make_local_map(one_obstacle(), {7.0, 10.0}, {13.0, 10.0}, 6.0, p);
+  EXPECT_EQ(at_offset(lm, 15, 0), cell::kSafety);
+  EXPECT_EQ(at_offset(lm, 16, 0), cell::kFree);
+  p.rim_width_m = 3.0;  // all rim
+  lm = make_local_map(one_obstacle(), {7.0, 10.0}, {13.0, 10.0}, 6.0, p);
+  EXPECT_EQ(at_offset(lm, 1, 0), cell::kOuterRim);
+  EXPECT_EQ(at_offset(lm, 15, 0), cell::kOuterRim);
+  p.d_safe_m = 1.0;
+  p.rim_width_m = 0.4;  // 5 cells of inflation, the outer 2 rim
+  lm = make_local_map(one_obstacle(), {7.0, 10.0}, {13.0, 10.0}, 6.0, p);
+  EXPECT_EQ(at_offset(lm, 3, 0), cell::kSafety);
+  EXPECT_EQ(at_offset(lm, 4, 0), cell::kOuterRim);
+  EXPECT_EQ(at_offset(lm, 5, -5), cell::kOuterRim);
+  EXPECT_EQ(at_offset(lm, 6, 0), cell::kFree);
+}
+
 TEST(LocalMap, RoundInflation) {
   LocalMapParams p;
   p.round = true;
