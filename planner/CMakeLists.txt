@@ -8,9 +8,12 @@ target_link_libraries(detour_planner PUBLIC Eigen3::Eigen detour_config)
 detour_test(planner_test SOURCES rrt_star_test.cpp path_check_test.cpp optimum_test.cpp LIBS detour_planner)
 
 if(DETOUR_BUILD_BENCHMARKS)
+  # OMPL_LIBRARIES also lists boost's unversioned .so names, which only boost's -dev packages
+  # install; libompl.so (its first entry) already pulls them in, so link that alone.
+  list(GET OMPL_LIBRARIES 0 DETOUR_OMPL_LIBRARY)
   add_executable(planner_bench planner_bench.cpp)
   target_include_directories(planner_bench PRIVATE ${OMPL_INCLUDE_DIRS})
-  target_link_libraries(planner_bench PRIVATE detour_planner ${OMPL_LIBRARIES})
+  target_link_libraries(planner_bench PRIVATE detour_planner ${DETOUR_OMPL_LIBRARY})
 endif()
 if(TARGET planner_test)
   target_compile_definitions(planner_test PRIVATE DETOUR_SOURCE_DIR_DEFAULT="${DETOUR_SOURCE_DIR}")

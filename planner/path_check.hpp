@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "mapper/grid2d.hpp"
 #include "planner/grid_line.hpp"
@@ -19,9 +20,14 @@ struct GridRule {
 };
 
 // Answers "may the vehicle be here / move straight from a to b" on one grid. Holds a pointer:
-// the grid must outlive the checker and not be resized while it is in use.
+// the grid must outlive the checker and its cells must not change until the next reset().
+// Segment checks skip 8 × 8-cell blocks that hold no blocked cell (summarised lazily, on first
+// touch), so a check in open space costs a few block steps instead of one step per cell.
+// Not thread-safe (the block summaries are filled in by const calls).
 class GridChecker {
  public:
+  static constexpr int kBlock = 8;  // cells per block side
+
   GridChecker() = default;
   GridChecker(const Grid2D& grid, GridRule rule) { reset(grid, rule); }
   void reset(const Grid2D& grid, GridRule rule);
@@ -33,7 +39,9 @@ class GridChecker {
   bool point_free(double x, double y) const { return cell_free(grid_->cell_x(x), grid_->cell_y(y)); }
   bool point_free(const Eigen::Vector2d& p) const { return point_free(p.x(), p.y()); }
   // True when no cell the segment touches (grid_line's supercover, corners included) is blocked.
-  bool segment_free(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
+  bool segment_free(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
+  // The same, visiting every cell (no block skipping): the reference for tests.
+  bool segment_free_cellwise(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
     const Grid2D& g = *grid_;
     const uint8_t* lut = blocked_lut_.data();
     return for_each_cell_on_segment(g, a.x(), a.y(), b.x(), b.y(), [&](int ix, int iy) {
@@ -45,9 +53,16 @@ class GridChecker {
   std::optional<Eigen::Vector2d> nearest_free(const Eigen::Vector2d& p) const;
 
  private:
+  enum : uint8_t { kUnseen = 0, kClear = 1, kDirty = 2 };
+  uint8_t block_state(int bx, int by) const;
+
   const Grid2D* grid_ = nullptr;
   GridRule rule_;
   std::array<uint8_t, 256> blocked_lut_{};  // indexed by the cell value as uint8
+  Grid2D coarse_;                           // block geometry only (no cells), for the block walk
+  int bw_ = 0, bh_ = 0;
+  bool swar_ = false;                       // rule expressible as a bytewise range test
+  mutable std::vector<uint8_t> blocks_;
 };
 
 // Calls f(ix, iy) for every cell at Chebyshev distance exactly r from (cx, cy) (unclipped),

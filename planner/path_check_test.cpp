@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <random>
 #include <set>
 
@@ -91,6 +92,39 @@ TEST(GridChecker, SegmentFreeMatchesTheCellsTraversed) {
   }
   EXPECT_GT(free_count, 100);  // both outcomes occur
   EXPECT_LT(free_count, 2900);
+}
+
+TEST(GridChecker, BlockSkippingAgreesWithTheCellwiseWalk) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  int blocked = 0, total = 0;
+  for (int t = 0; t < 40; ++t) {
+    // Sparse obstacles of varied values, widths that are not multiples of the block size.
+    Grid2D g(-1.3, 4.1, 0.2, 61 + t % 9, 45 + t % 7, cell::kFree);
+    for (int k = 0; k < 6; ++k) {
+      const int cx = static_cast<int>(u(rng) * g.width), cy = static_cast<int>(u(rng) * g.height);
+      const int8_t v = std::array<int8_t, 5>{29, 30, 80, 100, cell::kUnknown}[k % 5];
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx)
+          if (g.inside(cx + dx, cy + dy)) g.at(cx + dx, cy + dy) = v;
+    }
+    for (const GridRule rule : {GridRule{}, GridRule{cell::kOuterRim, false}, GridRule{81, true}}) {
+      GridChecker c(g, rule);
+      std::uniform_real_distribution<double> ux(g.origin_x, g.max_x()), uy(g.origin_y, g.max_y());
+      for (int k = 0; k < 400; ++k) {
+        Eigen::Vector2d a(ux(rng), uy(rng)), b(ux(rng), uy(rng));
+        if (k % 5 == 1) b.y() = a.y();
+        if (k % 5 == 2) b.x() = a.x();
+        if (k % 7 == 3) a = {g.origin_x + 1.6 * (1 + k % 4), g.origin_y + 1.6 * (1 + k % 3)};  // block corner
+        const bool want = c.segment_free_cellwise(a, b);
+        ASSERT_EQ(c.segment_free(a, b), want) << "grid " << t << " segment " << k;
+        blocked += !want;
+        ++total;
+      }
+    }
+  }
+  EXPECT_GT(blocked, total / 10);
+  EXPECT_LT(blocked, total * 9 / 10);
 }
 
 TEST(GridChecker, NearestFreeIsTheClosestFreeCentre) {

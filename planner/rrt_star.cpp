@@ -425,15 +425,19 @@ void RrtStar::try_goal(int k) {
 void RrtStar::after_improvement() {
   if (!(nodes_[1].cost < best_cost_ - 1e-9)) return;
   if (first_solution_us_ < 0) first_solution_us_ = elapsed_us();
+  best_cost_ = nodes_[1].cost;
+  if (on_improve_) on_improve_(elapsed_us(), best_cost_);
   if (opt_.shortcut) {
     std::vector<Vec> p = tree_path();
     if (p.size() >= 3) {
       tighten_path(check_, p);
       if (path_length(p) < nodes_[1].cost - 1e-9) inject_chain(p, true);
     }
+    if (nodes_[1].cost < best_cost_ - 1e-9) {
+      best_cost_ = nodes_[1].cost;
+      if (on_improve_) on_improve_(elapsed_us(), best_cost_);
+    }
   }
-  best_cost_ = nodes_[1].cost;
-  if (on_improve_) on_improve_(elapsed_us(), best_cost_);
 }
 
 void RrtStar::iterate() {
