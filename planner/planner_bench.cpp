@@ -104,6 +104,28 @@ std::vector<Run> run_detour(const PlannerProblem& p, const RrtOptions& o, const 
   return runs;
 }
 
+// Warm replans as the planner process does them: a plan, then the vehicle 0.5 m further along the
+// path and replan() on the unchanged map, stopping at its first path. Returns (µs, cost/optimum).
+std::pair<std::vector<double>, std::vector<double>> run_detour_replan(const PlannerProblem& p, const RrtOptions& o,
+                                                                      const Options& bo) {
+  std::vector<double> times, ratios;
+  RrtOptions first = o;
+  first.stop_at_first_solution = true;
+  for (int s = 0; s < bo.seeds; ++s) {
+    RrtStar planner(o);
+    const PlanResult r = planner.plan(p.grid, p.start, p.goal, static_cast<uint64_t>(s) + 1);
+    if (!r.solved()) continue;
+    const Eigen::Vector2d moved = r.path[0] + (r.path[1] - r.path[0]).normalized() * 0.5;
+    planner.set_options(first);
+    const int64_t t0 = now_ns();
+    const PlanResult again = planner.replan(p.grid, moved, p.goal, static_cast<uint64_t>(s) + 1001);
+    times.push_back(again.solved() ? (now_ns() - t0) / 1e3 : kInf);
+    const OptimumResult opt = shortest_path(GridChecker(p.grid, o.rule()), moved, p.goal);
+    ratios.push_back(again.solved() ? again.cost / opt.length : kInf);
+  }
+  return {times, ratios};
+}
+
 // ---- OMPL ----
 class GridMotionValidator : public ob::MotionValidator {
  public:
@@ -302,6 +324,7 @@ int main(int argc, char** argv) {
   std::printf("| problem | planner | succ ≤10 ms | succ ≤100 ms | first (median) | first (p90) | ≤5 %% (median) | "
               "cost/opt 1 ms | 5 ms | 20 ms | 100 ms | end |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   bool first_problem = true;
+  std::vector<std::string> replan_rows;
   for (const PlannerProblem& p : benchmark_problems()) {
     GridChecker check(p.grid, detour_opts.rule());
     const int64_t t0 = now_ns();
@@ -331,6 +354,9 @@ int main(int argc, char** argv) {
     std::printf("| %s | OMPL RRTConnect | | | %s | %s | | | | | | |\n", p.name.c_str(), us(connect_med).c_str(),
                 us(quantile(connect, 0.9)).c_str());
     const Summary &d = rows[0], &a = rows[1], &o5 = rows[2], &o2 = rows[3];
+    const auto [replan_us, replan_ratio] = run_detour_replan(p, detour_opts, bo);
+    replan_rows.push_back("| " + p.name + " | " + us(quantile(replan_us, 0.5)) + " | " + us(quantile(replan_us, 0.9)) +
+                          " | " + num(quantile(replan_ratio, 0.5)) + " | " + num(quantile(replan_ratio, 0.9)) + " |");
     std::fprintf(stderr, "%s: optimum %.3f m (%d corners, %.1f ms); first-solution speed-up vs RRTstar gb 0.05: %.1f×\n",
                  p.name.c_str(), opt.length, opt.corner_vertices, opt_ms, o5.first_med / d.first_med);
     json << (first_problem ? "" : ",\n") << "  \"" << p.name << "\": {\n"
@@ -363,6 +389,10 @@ int main(int argc, char** argv) {
     first_problem = false;
     std::fflush(stdout);
   }
+  std::printf("\nWarm replans (planner process style): after a plan, the vehicle 0.5 m along the path, replan() on "
+              "the same map with the still-valid path as the tree's seed, stopping at the first path.\n\n"
+              "| problem | time to a path (median) | (p90) | cost/opt (median) | (p90) |\n|---|---|---|---|---|\n");
+  for (const std::string& r : replan_rows) std::printf("%s\n", r.c_str());
   json << "\n}\n";
   std::filesystem::path out(bo.out);
   if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());

@@ -15,6 +15,9 @@ namespace {
 using Vec = Eigen::Vector2d;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kBruteForceNearest = 48;  // below this many nodes a linear scan beats the buckets
+// Bucket side: about the near radius, so a near query scans ~9 buckets; rebuilt as the shrinking
+// radius halves (O(n) each time, so O(n) amortised).
+constexpr double kMinBucket = 0.5, kMaxBucket = 4.0;
 
 int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
@@ -49,6 +52,8 @@ std::string RrtOptions::variant() const {
   std::string s = "rrt* step " + fmt("%g", step_m) + " m, goal bias " + fmt("%g", goal_bias) + ", near r ";
   s += near_radius == "fixed" ? fmt("%g m", near_radius_m)
                               : "min(" + fmt("%g", step_m) + ", " + fmt("%g", gamma_m) + "·(log n/n)^½) m";
+  const double gc = goal_connect_m > 0.0 ? goal_connect_m : step_m;
+  if (gc != step_m) s += ", goal edge ≤ " + fmt("%g", gc) + " m";
   if (informed) s += ", informed";
   if (shortcut) s += ", shortcut";
   if (stop_at_first_solution) s += ", first solution";
@@ -61,6 +66,7 @@ RrtOptions authors_rrt_options() {
   o.step_m = 6.0;
   o.path_resolution_m = 1.5;
   o.goal_bias = 0.2;
+  o.goal_connect_m = 0.0;
   o.max_iterations = 500;
   o.time_budget_ms = 0.0;
   o.stop_at_first_solution = false;
@@ -180,9 +186,12 @@ void tighten_path(const GridChecker& check, std::vector<Vec>& path, int rounds) 
 
 // ---- the tree ---------------------------------------------------------------------------
 
-RrtStar::RrtStar(RrtOptions options) : opt_(std::move(options)), best_cost_(kInf) {}
+RrtStar::RrtStar(RrtOptions options) : opt_(std::move(options)), best_cost_(kInf), variant_(opt_.variant()) {}
 
-void RrtStar::set_options(const RrtOptions& o) { opt_ = o; }
+void RrtStar::set_options(const RrtOptions& o) {
+  opt_ = o;
+  variant_ = opt_.variant();
+}
 
 uint64_t RrtStar::next_u64() {
   // xoshiro256**: fast, and the same sequence on every platform for a given seed.
@@ -242,6 +251,15 @@ void RrtStar::reparent(int c, int p, double cost) {
   }
 }
 
+void RrtStar::rebucket(double size_m) {
+  const Grid2D& g = *grid_;
+  bucket_m_ = std::max(size_m, 2.0 * g.resolution);
+  bw_ = std::max(1, static_cast<int>(std::ceil(g.width * g.resolution / bucket_m_)));
+  bh_ = std::max(1, static_cast<int>(std::ceil(g.height * g.resolution / bucket_m_)));
+  bucket_head_.assign(static_cast<std::size_t>(bw_) * bh_, -1);
+  for (int i = 0; i < static_cast<int>(nodes_.size()); ++i) bucket_insert(i);
+}
+
 void RrtStar::bucket_insert(int i) {
   if (i == 1) return;  // the goal is never a parent, so never a query result
   const Grid2D& g = *grid_;
@@ -299,7 +317,7 @@ void RrtStar::near(const Vec& p, double r, std::vector<int>& out) const {
 }
 
 double RrtStar::near_radius() const {
-  if (opt_.near_radius == "fixed") return opt_.near_radius_m;
+  if (fixed_radius_) return opt_.near_radius_m;
   const double n = static_cast<double>(nodes_.size());
   return std::min(opt_.step_m, opt_.gamma_m * std::sqrt(std::log(n + 1.0) / (n + 1.0)));
 }
@@ -349,11 +367,9 @@ bool RrtStar::begin(const Grid2D& grid, const Vec& start, const Vec& goal, uint6
   goal_moved_ = fg && *fg != goal;
   if (!fs || !fg) return false;
 
-  bucket_m_ = std::clamp(std::min(opt_.step_m, opt_.near_radius == "fixed" ? opt_.near_radius_m : opt_.step_m) * 0.5,
-                         2.0 * grid.resolution, 4.0);
-  bw_ = std::max(1, static_cast<int>(std::ceil(grid.width * grid.resolution / bucket_m_)));
-  bh_ = std::max(1, static_cast<int>(std::ceil(grid.height * grid.resolution / bucket_m_)));
-  bucket_head_.assign(static_cast<std::size_t>(bw_) * bh_, -1);
+  fixed_radius_ = opt_.near_radius == "fixed";
+  rebucket(std::clamp(std::min(opt_.step_m, fixed_radius_ ? opt_.near_radius_m : opt_.step_m) * 0.5,
+                      kMinBucket, kMaxBucket));
   add_node(start_, -1, 0.0);
   nodes_.push_back({goal_, kInf, -1, -1, -1, -1, -1});
   ready_ = true;
@@ -374,7 +390,10 @@ bool RrtStar::begin(const Grid2D& grid, const Vec& start, const Vec& goal, uint6
     chain.erase(chain.begin() + 1, chain.begin() + far);
     warm_used_ = inject_chain(chain, false) || nodes_.size() > 2;
   }
+  // The warm path was tightened when it was found; only its first edge is new.
+  tighten_next_ = !warm_used_;
   after_improvement();
+  tighten_next_ = true;
   return true;
 }
 
@@ -417,7 +436,7 @@ void RrtStar::rewire_around(int k, const std::vector<int>& cand) {
 void RrtStar::try_goal(int k) {
   const Vec d = goal_ - nodes_[k].p;
   const double l = d.norm();
-  if (l > opt_.step_m) return;
+  if (l > (opt_.goal_connect_m > 0.0 ? opt_.goal_connect_m : opt_.step_m)) return;
   const double nc = nodes_[k].cost + l;
   if (nc < nodes_[1].cost - 1e-12 && check_.segment_free(nodes_[k].p, goal_)) reparent(1, k, nc);
 }
@@ -427,7 +446,7 @@ void RrtStar::after_improvement() {
   if (first_solution_us_ < 0) first_solution_us_ = elapsed_us();
   best_cost_ = nodes_[1].cost;
   if (on_improve_) on_improve_(elapsed_us(), best_cost_);
-  if (opt_.shortcut) {
+  if (opt_.shortcut && tighten_next_) {
     std::vector<Vec> p = tree_path();
     if (p.size() >= 3) {
       tighten_path(check_, p);
@@ -453,7 +472,9 @@ void RrtStar::iterate() {
   if (!check_.point_free(pnew) || !check_.segment_free(pn, pnew)) return;
 
   const bool at_goal = (pnew - goal_).squaredNorm() < 1e-18;
-  near(pnew, std::max(near_radius(), 1e-9), near_);
+  const double radius = std::max(near_radius(), 1e-9);
+  if (radius < 0.5 * bucket_m_ && bucket_m_ > kMinBucket) rebucket(std::max(radius, kMinBucket));
+  near(pnew, radius, near_);
   // Cheapest parent: try candidates in order of cost through them; the nearest is known free.
   const double via_nearest = nodes_[ni].cost + edge;
   order_.clear();
@@ -499,7 +520,7 @@ PlanResult RrtStar::result() const {
   r.target_moved = goal_moved_;
   r.start = start_;
   r.goal = goal_;
-  r.variant = opt_.variant() + (warm_used_ ? ", warm start" : "");
+  r.variant = warm_used_ ? variant_ + ", warm start" : variant_;
   if (!ready_) {
     r.status = PlanResult::Status::kNoFreeCell;
     return r;

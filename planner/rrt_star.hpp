@@ -18,11 +18,12 @@ namespace detour {
 // paper's settings instead (see load_rrt_options), and keys given beside it still apply.
 struct RrtOptions {
   std::string preset = "detour";       // base values: "detour" or "authors" (the paper's RRT*)
-  double step_m = 8.0;                 // max extension per iteration (authors: expand 6 m)
+  double step_m = 10.0;                // max extension per iteration (authors: expand 6 m)
   double path_resolution_m = 0.0;      // returned path resampled to this spacing; 0 = vertices only (authors 1.5)
   double goal_bias = 0.1;              // fraction of samples that are the goal (authors 0.2)
+  double goal_connect_m = 1000.0;      // new nodes this close to the goal try a straight edge to it; 0 = step_m
   int max_iterations = 0;              // iterations per plan(); 0 = no cap (authors 500)
-  double time_budget_ms = 5.0;         // wall-clock budget per plan(); 0 = none
+  double time_budget_ms = 1.0;         // wall-clock budget per plan(); 0 = none
   bool stop_at_first_solution = false; // return as soon as any path exists
   std::string near_radius = "shrinking";  // "fixed" (near_radius_m) or "shrinking" (gamma_m)
   double near_radius_m = 7.0;          // fixed near radius (authors 7 m)
@@ -32,7 +33,7 @@ struct RrtOptions {
   bool warm_start = true;              // replan(): seed the tree with the still-valid part of the last path
   int blocked_from = 30;               // cell values >= this may not be entered (30: outer rim and up)
   bool unknown_is_free = true;         // unknown (-1) cells count as free
-  double max_rate_hz = 100.0;          // process: publish at most this often while a request is active
+  double max_rate_hz = 500.0;          // process: publish at most this often while a request is active
   int max_failures_before_maximize = 3;  // process: consecutive plans without a path before maximize_map
   double no_solution_ms_before_maximize = 500.0;  // process: or this long without any path
 
@@ -46,6 +47,8 @@ struct RrtOptions {
             "spacing of the points of the returned path (0: tree vertices only); segments are always "
             "checked over every cell they pass");
     v.param("goal_bias", goal_bias, 0.0, 1.0, "", "fraction of samples that are the goal");
+    v.param("goal_connect_m", goal_connect_m, 0.0, 10000.0, "m",
+            "a new node within this distance of the goal tries a straight edge to it (0: step_m, as the authors)");
     v.param("max_iterations", max_iterations, 0, 100000000, "", "iteration cap per plan (0: none)");
     v.param("time_budget_ms", time_budget_ms, 0.0, 60000.0, "ms", "wall-clock budget per plan (0: none)");
     v.param("stop_at_first_solution", stop_at_first_solution, "return as soon as a first path exists");
@@ -98,6 +101,16 @@ const char* to_string(PlanResult::Status s);
 
 // The planner. Keeps its buffers between calls, so one object serves every replan without
 // allocating. The grid passed to plan()/begin() must stay alive and unchanged until the next call.
+// Same seed, map, endpoints and options give the same path when the iteration cap stops the
+// search (time_budget_ms 0); a time budget makes the iteration count, hence the path, depend on
+// the machine's speed.
+//
+// Reusing state across replans: keep one RrtStar; call plan() for a new request and replan()
+// while it stays active. replan() rebuilds the tree on the new map but first inserts the last
+// path (re-anchored at the new start, vertices the start already sees past dropped) up to its
+// first blocked edge, so an unchanged map has a path before the first iteration, and a changed
+// one keeps the still-valid prefix as tree branches. The old tree itself is not kept: its edges
+// would all need re-checking on the new map, which costs more than regrowing it.
 class RrtStar {
  public:
   explicit RrtStar(RrtOptions options = {});
@@ -141,6 +154,7 @@ class RrtStar {
   void unlink(int child);
   void reparent(int child, int parent, double cost);
   void bucket_insert(int i);
+  void rebucket(double size_m);
   int nearest(const Eigen::Vector2d& p) const;
   void near(const Eigen::Vector2d& p, double r, std::vector<int>& out) const;
   double near_radius() const;
@@ -159,7 +173,7 @@ class RrtStar {
   GridChecker check_;
   const Grid2D* grid_ = nullptr;
   Eigen::Vector2d start_{0, 0}, goal_{0, 0};
-  bool start_moved_ = false, goal_moved_ = false, ready_ = false;
+  bool start_moved_ = false, goal_moved_ = false, ready_ = false, fixed_radius_ = false;
   std::vector<Node> nodes_;
   // Uniform buckets over the grid for nearest and near queries.
   double bucket_m_ = 2.0;
@@ -174,8 +188,10 @@ class RrtStar {
   int iterations_ = 0;
   double best_cost_;      // goal cost at the last improvement event
   bool warm_used_ = false;
+  bool tighten_next_ = true;  // after_improvement() may tighten the new best path
   std::vector<Eigen::Vector2d> last_path_;
   std::function<void(int64_t, double)> on_improve_;
+  std::string variant_;  // opt_.variant(), formatted once
 };
 
 // One-shot convenience: RrtStar(options).plan(...).

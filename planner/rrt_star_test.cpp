@@ -98,6 +98,10 @@ TEST(RrtOptions, ShippedConfigLoads) {
   auto doc = config::Document::load_file(std::string(src) + "/config/planner.yaml");
   RrtOptions o = load_rrt_options(doc.section("planner"));
   EXPECT_NO_THROW(config::validate(o, "planner"));
+  // The file documents the defaults, and every key.
+  RrtOptions defaults;
+  EXPECT_EQ(YAML::Dump(config::dump(o)), YAML::Dump(config::dump(defaults)));
+  EXPECT_EQ(doc.section("planner").keys().size(), config::describe(defaults).size());
 }
 
 TEST(RrtStar, PathsOnRandomMapsAreCollisionFreeAndCostIsLength) {
@@ -149,6 +153,28 @@ TEST(RrtStar, RewiringNeverRaisesACostAndTheTreeStaysConsistent) {
         ASSERT_TRUE(dense_free(w.grid, p.node_point(p.node_parent(i)), p.node_point(i)));
     }
   }
+}
+
+TEST(RrtStar, LongRunsStayConsistentAndConvergeToTheOptimum) {
+  // Enough iterations for the shrinking radius to rebuild the buckets several times.
+  const PlannerProblem p = local_problem();
+  RrtOptions o = test_options();
+  o.max_iterations = 20000;
+  RrtStar planner(o);
+  const PlanResult r = planner.plan(p.grid, p.start, p.goal, 8);
+  ASSERT_TRUE(r.solved());
+  ASSERT_EQ(planner.check_tree(), "");
+  EXPECT_GT(planner.node_count(), 10000);
+  for (int i = 2; i < planner.node_count(); ++i)
+    ASSERT_TRUE(dense_free(p.grid, planner.node_point(planner.node_parent(i)), planner.node_point(i))) << i;
+  const auto opt = shortest_path(GridChecker(p.grid, {}), p.start, p.goal);
+  EXPECT_LT(r.cost, opt.length * 1.01);
+  // Without shortcutting, plain RRT* gets close too, only slower.
+  o.shortcut = false;
+  o.informed = false;
+  const PlanResult plain = plan(p.grid, p.start, p.goal, o, 8);
+  ASSERT_TRUE(plain.solved());
+  EXPECT_LT(plain.cost, opt.length * 1.10);
 }
 
 TEST(RrtStar, NoSolutionIsAStatusWithinTheBudget) {
