@@ -48,12 +48,13 @@ set(DETOUR_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(DETOUR_ISOLATE ${CMAKE_CURRENT_SOURCE_DIR}/tools/isolate)
 
 # detour_test(NAME SOURCES ... LIBS ... [ISOLATED] [LABELS ...] [TIMEOUT s])
-# ISOLATED runs every test case in its own private network namespace (tools/isolate).
+# ISOLATED runs every test case in its own private network namespace (tools/isolate);
+# SERIAL runs its cases alone (whole flights: they need the two cores to keep real time).
 function(detour_test name)
   if(NOT DETOUR_BUILD_TESTS)
     return()
   endif()
-  cmake_parse_arguments(T "ISOLATED" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "ISOLATED;SERIAL" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
@@ -66,9 +67,16 @@ function(detour_test name)
   if(T_ISOLATED)
     set_target_properties(${name} PROPERTIES CROSSCOMPILING_EMULATOR ${DETOUR_ISOLATE})
   endif()
+  set(serial FALSE)
+  if(T_SERIAL)
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
-    ENVIRONMENT "DETOUR_SOURCE_DIR=${DETOUR_SOURCE_DIR};DETOUR_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
+    PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT} RUN_SERIAL ${serial}
+    ENVIRONMENT "DETOUR_SOURCE_DIR=${DETOUR_SOURCE_DIR}")
+  # The bin folder travels as a definition: an ENVIRONMENT list would be split by gtest_discover_tests.
+  target_compile_definitions(${name} PRIVATE DETOUR_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+    DETOUR_TEST_SOURCE_DIR="${DETOUR_SOURCE_DIR}")
 endfunction()
 
 add_subdirectory(lcmtypes)

@@ -11,6 +11,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -144,7 +145,12 @@ struct Manifest {
   bool partial = true;
   std::string config_json;
   double wall_s = 0;
-  std::vector<std::string> events;  // faults, respawns
+  struct Event {
+    double wall_s;  // wall clock, seconds since the epoch
+    double run_s;   // seconds since the run started
+    std::string kind, component, detail;  // kind: fault | respawn
+  };
+  std::vector<Event> events;
 
   void write(const fs::path& dir) const {
     utsname u{};
@@ -165,7 +171,13 @@ struct Manifest {
       << "  \"detail\": " << inspect::json_escape(detail) << ",\n"
       << "  \"wall_time_s\": " << wall_s << ",\n"
       << "  \"events\": [";
-    for (std::size_t i = 0; i < events.size(); ++i) o << (i ? ", " : "") << inspect::json_escape(events[i]);
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      const Event& e = events[i];
+      o << (i ? ",\n    " : "\n    ") << std::fixed << std::setprecision(3) << "{\"wall_s\": " << e.wall_s
+        << ", \"run_s\": " << e.run_s << ", \"kind\": " << inspect::json_escape(e.kind)
+        << ", \"component\": " << inspect::json_escape(e.component) << ", \"detail\": " << inspect::json_escape(e.detail)
+        << "}";
+    }
     o << "],\n  \"config\": " << config_json << "\n}\n";
     fs::path tmp = dir / "manifest.json.tmp";
     std::ofstream(tmp) << o.str();
@@ -346,7 +358,7 @@ class Run {
           spawn(name);
           ++c.respawns;
           say("respawned " + name + " (" + std::to_string(c.respawns) + "/" + std::to_string(opts_.max_respawns) + ")");
-          manifest_.events.push_back("respawned " + name + " at t_wall=" + std::to_string(now_s()));
+          manifest_.events.push_back({wall_utime() * 1e-6, now_s(), "respawn", name, ""});
           publish_event(run_event_t::EVENT_FAULT, name, "respawned");
         }
         continue;
@@ -358,7 +370,7 @@ class Run {
       if (why.empty()) continue;
       std::string detail = name + " " + why;
       say("fault: " + detail);
-      manifest_.events.push_back("fault: " + detail + " at t_wall=" + std::to_string(now_s()));
+      manifest_.events.push_back({wall_utime() * 1e-6, now_s(), "fault", name, why});
       publish_event(run_event_t::EVENT_FAULT, name, detail);
       bool may_respawn = running && std::find(opts_.respawn.begin(), opts_.respawn.end(), name) != opts_.respawn.end() &&
                          c.respawns < opts_.max_respawns;

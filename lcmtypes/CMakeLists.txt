@@ -14,6 +14,9 @@ add_library(detour_lcmtypes INTERFACE)
 add_dependencies(detour_lcmtypes detour_lcmtypes_gen)
 target_include_directories(detour_lcmtypes SYSTEM INTERFACE ${GEN_DIR})
 target_link_libraries(detour_lcmtypes INTERFACE lcm::lcm)
+# lcm-gen 1.3.1 type-puns double <-> int64 through pointer casts; without this GCC may optimise
+# decoded doubles away (seen in Release: every decoded position read back as 0).
+target_compile_options(detour_lcmtypes INTERFACE -fno-strict-aliasing)
 
 find_package(Java QUIET COMPONENTS Development)
 find_file(LCM_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)

@@ -11,7 +11,7 @@ namespace {
 
 std::string source_dir() {
   const char* d = std::getenv("DETOUR_SOURCE_DIR");
-  return d ? d : ".";
+  return d ? d : DETOUR_TEST_SOURCE_DIR;
 }
 
 CameraOptions small_camera() {
@@ -67,9 +67,13 @@ TEST(Simulator, StaleSetpointsMakeItHold) {
   run_for(*sim, 0.6);  // the stream goes silent
   EXPECT_TRUE(sim->holding());
   double x_at_hold = sim->state().position.x();
-  run_for(*sim, 5.0);
-  // It stops near where the stream ended instead of flying on to x = 10.
-  EXPECT_LT(sim->state().position.x(), x_at_hold + 4.5);
+  double max_x = 0;
+  for (int i = 0; i < 10 * 250; ++i) {
+    sim->step();
+    max_x = std::max(max_x, sim->state().position.x());
+  }
+  // It stops near where the stream ended (within its braking distance) instead of flying on to x = 10.
+  EXPECT_LT(max_x, x_at_hold + 4.5);
   EXPECT_LT(sim->state().velocity.norm(), 0.2);
   EXPECT_LT(sim->state().position.x(), 9.0);
 }

@@ -6,3 +6,14 @@ detour_test(bus_test SOURCES bus_test.cpp LIBS detour_runtime ISOLATED LABELS in
 if(TARGET bus_test)
   add_dependencies(bus_test bus-probe)
 endif()
+
+# Whole flights: the supervisor with every process, in the test's own namespace.
+set(FLIGHT_DEPS detour-supervisor detour-sim detour-mapper detour-planner detour-master)
+detour_test(e2e_test SOURCES e2e_test.cpp LIBS detour_runtime yaml-cpp ISOLATED SERIAL LABELS e2e TIMEOUT 450)
+if(TARGET e2e_test)
+  add_dependencies(e2e_test ${FLIGHT_DEPS})
+endif()
+detour_test(supervisor_test SOURCES supervisor_test.cpp LIBS detour_runtime yaml-cpp ISOLATED SERIAL LABELS integration TIMEOUT 450)
+if(TARGET supervisor_test)
+  add_dependencies(supervisor_test ${FLIGHT_DEPS})
+endif()

@@ -24,7 +24,7 @@ namespace {
 
 std::string bin(const std::string& name) {
   const char* d = std::getenv("DETOUR_BIN_DIR");
-  return std::string(d ? d : "build/bin") + "/" + name;
+  return std::string(d ? d : DETOUR_TEST_BIN_DIR) + "/" + name;
 }
 
 // Spins the bus until pred() or the timeout; returns pred().

@@ -1,0 +1,48 @@
+// End-to-end flights: sim, mapper, planner and master fly the paper's worlds under the supervisor,
+// judged from the recorded bus: mission completed, no collision, at least 1.5 m (half of d_safe)
+// from the true obstacle surfaces (the simulator's clearance function, computed by the metrics).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iostream>
+
+#include "test/flight_util.hpp"
+
+namespace detour::test {
+namespace {
+
+struct Flight {
+  std::string world;
+  double speed;
+};
+
+class E2E : public ::testing::TestWithParam<Flight> {};
+
+TEST_P(E2E, CompletesWithoutCollisionKeepingHalfTheSafetyDistance) {
+  const Flight f = GetParam();
+  const std::string out = fresh_dir(f.world + "-" + std::to_string(static_cast<int>(f.speed)));
+  const std::string v = std::to_string(f.speed);
+  ChildProcess run = start_run(scenario(f.world), out,
+                               {"mission.cruise_speed=" + v, "vehicle.MPC_XY_CRUISE=" + v,
+                                "supervisor.record_depth_images=false"});
+  auto st = run.wait(400.0);
+  ASSERT_TRUE(st.has_value()) << "supervisor still running after 400 s\n" << read_file(out + ".log");
+  YAML::Node m = read_json(out + "/metrics.json");
+  std::cout << f.world << " at " << f.speed << " m/s: min clearance " << m["min_clearance_m"].as<double>()
+            << " m, travelled " << m["distance_m"].as<double>() << " m, mission time "
+            << (m["mission_time_s"].IsNull() ? -1.0 : m["mission_time_s"].as<double>()) << " s, V_max "
+            << m["v_max"].as<double>() << " m/s" << std::endl;
+  EXPECT_TRUE(m["completed"].as<bool>()) << read_file(out + ".log");
+  EXPECT_FALSE(m["collided"].as<bool>());
+  EXPECT_GE(m["min_clearance_m"].as<double>(), 1.5);
+  EXPECT_EQ(st->code, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(PaperWorlds, E2E,
+                         ::testing::Values(Flight{"world1", 4.0}, Flight{"world2", 6.0}),
+                         [](const auto& info) {
+                           return info.param.world + "_" + std::to_string(static_cast<int>(info.param.speed)) + "ms";
+                         });
+
+}  // namespace
+}  // namespace detour::test

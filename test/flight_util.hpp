@@ -1,0 +1,54 @@
+// Helpers for tests that fly whole scenarios through detour-supervisor inside the test's own
+// network namespace (the test binary runs under tools/isolate).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "components/child_process.hpp"
+
+namespace detour::test {
+
+inline std::string source_dir() {
+  const char* d = std::getenv("DETOUR_SOURCE_DIR");
+  return d ? d : DETOUR_TEST_SOURCE_DIR;
+}
+inline std::string bin_dir() {
+  const char* d = std::getenv("DETOUR_BIN_DIR");
+  return d ? d : DETOUR_TEST_BIN_DIR;
+}
+inline std::string scenario(const std::string& name) { return source_dir() + "/config/scenarios/" + name + ".yaml"; }
+
+inline std::string fresh_dir(const std::string& name) {
+  namespace fs = std::filesystem;
+  fs::path d = fs::temp_directory_path() / ("detour-test-" + std::to_string(::getpid()) + "-" + name);
+  fs::remove_all(d);
+  return d.string();
+}
+
+// Starts `detour-supervisor run SCENARIO --out DIR --set ...`; its output goes to DIR.log.
+inline ChildProcess start_run(const std::string& scenario_file, const std::string& out,
+                              const std::vector<std::string>& sets = {}) {
+  std::vector<std::string> argv{bin_dir() + "/detour-supervisor", "run", scenario_file, "--out", out};
+  for (const auto& s : sets) {
+    argv.push_back("--set");
+    argv.push_back(s);
+  }
+  SpawnOptions so;
+  so.log_file = out + ".log";
+  return ChildProcess::spawn(argv, so);
+}
+
+// metrics.json and manifest.json are JSON, which yaml-cpp reads.
+inline YAML::Node read_json(const std::string& file) { return YAML::LoadFile(file); }
+
+inline std::string read_file(const std::string& file) {
+  std::ifstream in(file);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+}  // namespace detour::test

@@ -1,0 +1,133 @@
+// The supervisor as users run it: a run writes every file; a killed planner is detected within 1 s
+// and respawned without a collision; SIGINT leaves no child alive; a sweep writes its results and,
+// restarted, skips the runs it has.
+#include <signal.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "components/runtime.hpp"
+#include "test/flight_util.hpp"
+
+namespace fs = std::filesystem;
+
+namespace detour::test {
+namespace {
+
+// Pids of processes whose command line contains `needle`.
+std::vector<pid_t> pids_with(const std::string& needle) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmd = read_file(e.path().string() + "/cmdline");
+    for (char& c : cmd)
+      if (c == '\0') c = ' ';
+    if (cmd.find(needle) != std::string::npos && std::stoi(name) != ::getpid()) out.push_back(std::stoi(name));
+  }
+  return out;
+}
+
+bool wait_for_text(const std::string& file, const std::string& text, double timeout_s) {
+  auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (read_file(file).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+TEST(Supervisor, RunWritesEveryFile) {
+  const std::string out = fresh_dir("files");
+  ChildProcess run = start_run(scenario("short"), out);
+  auto st = run.wait(200.0);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 0) << read_file(out + ".log");
+  for (const char* f : {"manifest.json", "scenario.yaml", "bus.lcmlog", "metrics.json", "summary.md", "trajectory.png",
+                        "speed.png", "sim.log", "mapper.log", "planner.log", "master.log"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  YAML::Node man = read_json(out + "/manifest.json");
+  EXPECT_FALSE(man["partial"].as<bool>());
+  EXPECT_EQ(man["outcome"].as<std::string>(), "completed");
+  EXPECT_FALSE(man["git_revision"].as<std::string>().empty());
+  EXPECT_TRUE(man["message_types"]["vehicle_state_t"].IsDefined());
+  EXPECT_EQ(man["config"]["mission"]["waypoints"][1][0].as<double>(), 12.0);
+  EXPECT_GT(fs::file_size(fs::path(out) / "trajectory.png"), 10000u);
+}
+
+TEST(Supervisor, KilledPlannerIsDetectedWithinOneSecondAndRespawned) {
+  const std::string out = fresh_dir("kill");
+  ChildProcess run = start_run(scenario("world1"), out, {"supervisor.record_depth_images=false"});
+  ASSERT_TRUE(wait_for_text(out + ".log", "mission started", 60.0)) << read_file(out + ".log");
+  // Kill it in the middle of the first detour (the first pillar is at x = 17.5).
+  std::this_thread::sleep_for(std::chrono::seconds(5));
+  auto planners = pids_with("detour-planner --config " + out);
+  ASSERT_EQ(planners.size(), 1u);
+  const double t_kill = wall_utime() * 1e-6;
+  ::kill(planners[0], SIGKILL);
+  auto st = run.wait(400.0);
+  ASSERT_TRUE(st.has_value());
+  YAML::Node man = read_json(out + "/manifest.json");
+  bool fault = false, respawn = false;
+  for (const auto& e : man["events"]) {
+    if (e["component"].as<std::string>() != "planner") continue;
+    if (e["kind"].as<std::string>() == "fault") {
+      fault = true;
+      EXPECT_LT(e["wall_s"].as<double>() - t_kill, 1.0) << "detection took too long";
+    }
+    if (e["kind"].as<std::string>() == "respawn") respawn = true;
+  }
+  EXPECT_TRUE(fault);
+  EXPECT_TRUE(respawn);
+  YAML::Node m = read_json(out + "/metrics.json");
+  EXPECT_FALSE(m["collided"].as<bool>());
+  EXPECT_TRUE(m["completed"].as<bool>()) << read_file(out + ".log");
+}
+
+TEST(Supervisor, SigintLeavesNoChildAlive) {
+  const std::string out = fresh_dir("sigint");
+  ChildProcess run = start_run(scenario("world1"), out);
+  ASSERT_TRUE(wait_for_text(out + ".log", "mission started", 60.0)) << read_file(out + ".log");
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  EXPECT_EQ(pids_with("--config " + out).size(), 4u);  // sim, mapper, planner, master
+  ::kill(run.pid(), SIGINT);
+  auto st = run.wait(60.0);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 130);
+  EXPECT_TRUE(pids_with("--config " + out).empty());
+  EXPECT_TRUE(pids_with(out + "/bus.lcmlog").empty());  // the recorder
+  YAML::Node man = read_json(out + "/manifest.json");
+  EXPECT_EQ(man["outcome"].as<std::string>(), "interrupted");
+  EXPECT_TRUE(man["partial"].as<bool>());
+}
+
+TEST(Supervisor, SweepWritesResultsAndResumes) {
+  const std::string dir = fresh_dir("sweep");
+  fs::create_directories(dir);
+  const std::string file = dir + "/two.yaml";
+  std::ofstream(file) << "sweep:\n  name: two short runs\n  scenarios: [" << scenario("short")
+                      << "]\n  speeds: [4]\n  seeds: 2\n  set: [supervisor.record_depth_images=false]\n";
+  auto sweep = [&](const std::string& log) {
+    SpawnOptions so;
+    so.log_file = log;
+    ChildProcess p = ChildProcess::spawn({bin_dir() + "/detour-supervisor", "sweep", file, "--out", dir + "/out"}, so);
+    auto st = p.wait(400.0);
+    return st && st->exited ? st->code : -1;
+  };
+  ASSERT_EQ(sweep(dir + "/first.log"), 0) << read_file(dir + "/first.log");
+  std::string csv = read_file(dir + "/out/results.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3) << csv;
+  std::string table = read_file(dir + "/out/table.md");
+  EXPECT_NE(table.find("short"), std::string::npos) << table;
+  EXPECT_NE(table.find("Wall time"), std::string::npos) << table;
+  ASSERT_EQ(sweep(dir + "/second.log"), 0);
+  EXPECT_NE(read_file(dir + "/second.log").find("2 already done, 0 to run"), std::string::npos)
+      << read_file(dir + "/second.log");
+}
+
+}  // namespace
+}  // namespace detour::test
