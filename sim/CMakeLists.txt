@@ -38,3 +38,8 @@ if(DETOUR_BUILD_BENCHMARKS)
   add_executable(vehicle_bench vehicle_bench.cpp)
   target_link_libraries(vehicle_bench PRIVATE detour_sim_vehicle)
 endif()
+
+# ---- the whole simulated flight (detour_sim) ----
+add_library(detour_sim simulator.cpp)
+target_link_libraries(detour_sim PUBLIC detour_sim_world detour_sim_vehicle)
+detour_test(simulator_test SOURCES simulator_test.cpp LIBS detour_sim)

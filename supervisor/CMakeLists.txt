@@ -38,3 +38,9 @@ if(DETOUR_BUILD_BENCHMARKS)
   target_link_libraries(metrics_bench PRIVATE detour_metrics)
   target_compile_definitions(metrics_bench PRIVATE DETOUR_BENCH_DEFAULT_OUT="${CMAKE_BINARY_DIR}/bench/metrics.json")
 endif()
+
+# ---- supervisor: runs and sweeps (detour_sweep), detour-supervisor ----
+add_library(detour_sweep sweep.cpp)
+target_include_directories(detour_sweep PUBLIC ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_sweep PUBLIC detour_metrics detour_runtime)
+target_compile_definitions(detour_sweep PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")
