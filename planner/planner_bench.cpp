@@ -2,6 +2,7 @@
 // same grids, with the same validity rule and segment check, in one run; the exact optimum is
 // the yardstick. Markdown on stdout, JSON to --out (default build/bench/planner.json).
 #include <ompl/base/MotionValidator.h>
+#include <ompl/config.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
@@ -35,6 +36,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const std::vector<double> kCheckpointsMs{1, 5, 20, 100};
+// Debian's ompl/config.h leaves OMPL_VERSION empty; the numeric parts are set.
+const std::string kOmplVersion = std::to_string(OMPL_MAJOR_VERSION) + "." + std::to_string(OMPL_MINOR_VERSION) + "." +
+                                 std::to_string(OMPL_PATCH_VERSION);
 
 int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
@@ -316,13 +320,15 @@ int main(int argc, char** argv) {
   std::printf("# planner_bench\n\n%d seeds per planner and problem; 0.2 m grid, obstacles inflated round by 3 m; "
               "time to 5 %% capped at %.0f ms (not reached counts as the cap). Times are wall-clock (steady_clock; "
               "thread CPU clocks cost µs here) from the planner's start; cost/opt is the median over seeds, — while fewer than half "
-              "have a path.\n\n",
+              "have a path. Runs last 100 ms, longer (to the cap) until they reach 5 %%; detour runs one RrtStar "
+              "object over all seeds (cold start each), OMPL a fresh planner per run (ompl::RNG::setSeed(1) once, so "
+              "its runs repeat run to run).\n\n",
               bo.seeds, bo.cap_ms);
   std::printf("detour: %s. OMPL %s RRTstar: range 2 m, its default rewiring; the same GridChecker as state "
               "validity checker and motion validator.\n\n",
-              detour_opts.variant().c_str(), OMPL_VERSION);
+              detour_opts.variant().c_str(), kOmplVersion.c_str());
   std::printf("| problem | planner | succ ≤10 ms | succ ≤100 ms | first (median) | first (p90) | ≤5 %% (median) | "
-              "cost/opt 1 ms | 5 ms | 20 ms | 100 ms | end |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "cost/opt 1 ms | 5 ms | 20 ms | 100 ms | at stop |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   bool first_problem = true;
   std::vector<std::string> replan_rows;
   for (const PlannerProblem& p : benchmark_problems()) {
@@ -362,6 +368,7 @@ int main(int argc, char** argv) {
     json << (first_problem ? "" : ",\n") << "  \"" << p.name << "\": {\n"
          << "    \"optimum_m\": " << json_num(opt.length) << ",\n"
          << "    \"seeds\": " << bo.seeds << ",\n"
+         << "    \"ompl_version\": \"" << kOmplVersion << "\",\n"
          << "    \"detour_variant\": \"" << detour_opts.variant() << "\",\n"
          << "    \"detour_first_us\": " << json_num(d.first_med) << ",\n"
          << "    \"detour_first_p90_us\": " << json_num(d.first_p90) << ",\n"
