@@ -275,6 +275,44 @@ TEST(RrtStar, WarmStartReusesTheLastPathAndDropsItWhenBlocked) {
   for (std::size_t i = 1; i < blocked.path.size(); ++i) ASSERT_TRUE(dense_free(changed, blocked.path[i - 1], blocked.path[i]));
 }
 
+TEST(RrtStar, AGridChangedInPlaceIsSeenByTheNextPlan) {
+  // The process keeps one Grid2D and overwrites it with every map: no stale block summaries.
+  PlannerProblem p = local_problem();
+  RrtStar planner(test_options());
+  const PlanResult before = planner.plan(p.grid, p.start, p.goal, 4);
+  ASSERT_TRUE(before.solved());
+  for (std::size_t i = 1; i < before.path.size(); ++i) {
+    const Vec mid = 0.5 * (before.path[i - 1] + before.path[i]);
+    for (int dy = -3; dy <= 3; ++dy)
+      for (int dx = -3; dx <= 3; ++dx)
+        if (p.grid.inside(p.grid.cell_x(mid.x()) + dx, p.grid.cell_y(mid.y()) + dy))
+          p.grid.at(p.grid.cell_x(mid.x()) + dx, p.grid.cell_y(mid.y()) + dy) = cell::kOccupied;
+  }
+  for (const PlanResult& r : {planner.plan(p.grid, p.start, p.goal, 5), planner.replan(p.grid, p.start, p.goal, 6)}) {
+    ASSERT_TRUE(r.solved());
+    for (std::size_t i = 1; i < r.path.size(); ++i) ASSERT_TRUE(dense_free(p.grid, r.path[i - 1], r.path[i]));
+  }
+}
+
+TEST(RrtStar, GoalEdgesAreBoundedByGoalConnect) {
+  const PlannerProblem p = world1_problem();
+  for (double gc : {0.0, 6.0}) {
+    RrtOptions o = test_options();
+    o.step_m = 3.0;
+    o.goal_connect_m = gc;
+    o.shortcut = false;  // shortcutting may replace the last edge by a longer, straight one
+    o.max_iterations = 3000;
+    for (uint64_t seed = 1; seed <= 5; ++seed) {
+      RrtStar planner(o);
+      const PlanResult r = planner.plan(p.grid, p.start, p.goal, seed);
+      ASSERT_TRUE(r.solved());
+      // The goal is reached by a connection (<= goal_connect_m) or by steering to it (<= step_m).
+      const double limit = std::max(gc, o.step_m);
+      EXPECT_LE((r.path.back() - r.path[r.path.size() - 2]).norm(), limit + 1e-9);
+    }
+  }
+}
+
 TEST(RrtStar, TightenPathNeverLengthensAndStaysFree) {
   for (uint32_t s = 0; s < 10; ++s) {
     const RandomWorld w = random_world(400 + s);
