@@ -16,6 +16,8 @@ struct Flight {
   double speed;
 };
 
+void PrintTo(const Flight& f, std::ostream* os) { *os << f.world << " at " << f.speed << " m/s"; }
+
 class E2E : public ::testing::TestWithParam<Flight> {};
 
 TEST_P(E2E, CompletesWithoutCollisionKeepingHalfTheSafetyDistance) {
