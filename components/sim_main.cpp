@@ -72,7 +72,7 @@ class SimProcess {
     }
     sim_ = std::make_unique<sim::Simulator>(opts_, world, vehicle, camera, start, opts_.start_yaw_deg * M_PI / 180.0);
     c.follow_sim_clock(false);
-    state_every_ = std::max<int64_t>(1, std::llround(opts_.physics_hz / opts_.state_hz));
+    state_period_us_ = static_cast<int64_t>(std::llround(1e6 / opts_.state_hz));
 
     c.bus().subscribe<setpoint_t>("SETPOINT", std::function<void(const setpoint_t&)>([this](const setpoint_t& m) {
       on_setpoint(m);
@@ -136,7 +136,10 @@ class SimProcess {
     auto deadline = now + std::chrono::milliseconds(50);
     while (sim_->time_s() + 1e-12 < target_s && clock::now() < deadline) {
       sim_->step();
-      if (sim_->steps() % state_every_ == 0) publish_state();
+      if (sim_->time_us() >= next_state_us_) {
+        publish_state();
+        next_state_us_ += state_period_us_;
+      }
       if (sim_->camera_due()) publish_frame();
       report_collision();
     }
@@ -229,7 +232,7 @@ class SimProcess {
   sim::SimOptions opts_;
   std::unique_ptr<sim::Simulator> sim_;
   sim::DepthFrame frame_;
-  int64_t state_every_ = 1;
+  int64_t state_period_us_ = 10000, next_state_us_ = 0;
   int64_t frames_ = 0;
   bool paused_ = false;
   bool collision_reported_ = false;

@@ -1,7 +1,7 @@
 # Simulator process settings, section `sim` (sim/simulator.hpp documents each key).
 sim:
   real_time_factor: 1.0   # sim seconds per wall second
-  physics_hz: 250         # fixed physics step
+  physics_hz: 500         # fixed physics step (250-2000)
   state_hz: 100           # VEHICLE_STATE + SIM_STATUS (the clock)
   stale_setpoint_s: 0.5   # silent setpoint stream -> hold (PX4 offboard loss)
   ready_stable_s: 0.5     # stable this long after spawn -> ready

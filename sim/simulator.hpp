@@ -38,7 +38,7 @@ struct GustSpec {
 // The `sim` section.
 struct SimOptions {
   double real_time_factor = 1.0;   // sim seconds per wall second (the process runs as fast as it can up to this)
-  double physics_hz = 250.0;       // fixed physics step rate
+  double physics_hz = 500.0;       // fixed physics step rate
   double state_hz = 100.0;         // VEHICLE_STATE and SIM_STATUS (the clock) rate
   double stale_setpoint_s = 0.5;   // silent setpoint stream -> hold position
   double ready_stable_s = 0.5;     // stable this long after spawn -> ready

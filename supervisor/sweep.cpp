@@ -13,6 +13,8 @@
 #include <thread>
 
 #include "components/child_process.hpp"
+#include "sim/world.hpp"
+#include "supervisor/plots.hpp"
 #include "supervisor/report.hpp"
 
 namespace fs = std::filesystem;
@@ -42,30 +44,6 @@ std::string fmt_duration(double s) {
   else if (t >= 60) o << t / 60 << "m" << std::setw(2) << std::setfill('0') << t % 60 << "s";
   else o << t << "s";
   return o.str();
-}
-
-std::optional<double> opt_num(const YAML::Node& n) {
-  if (!n || n.IsNull()) return std::nullopt;
-  try {
-    return n.as<double>();
-  } catch (const YAML::Exception&) {
-    return std::nullopt;
-  }
-}
-
-// The figures the paper's table needs, read back from a run's metrics.json (JSON is YAML).
-RunMetrics read_metrics(const fs::path& file) {
-  YAML::Node j = YAML::LoadFile(file.string());
-  RunMetrics m;
-  m.completed = j["completed"] && j["completed"].as<bool>();
-  m.collided = j["collided"] && j["collided"].as<bool>();
-  m.v_max = opt_num(j["v_max"]);
-  m.v_mean_rrt = opt_num(j["v_mean_rrt"]);
-  m.rrt_rate_hz = opt_num(j["rrt_rate_hz"]);
-  m.distance_m = opt_num(j["distance_m"]);
-  m.mission_time_s = opt_num(j["mission_time_s"]);
-  m.min_clearance_m = opt_num(j["min_clearance_m"]);
-  return m;
 }
 
 // Flattens the scalar keys of metrics.json (objects as a.b) into CSV columns.
@@ -277,7 +255,7 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
           if (std::find(columns.begin(), columns.end(), k) == columns.end()) columns.push_back(k);
           f[k] = v;
         }
-        rows.push_back({r.world, r.speed, r.seed, read_metrics(d / kMetricsFile)});
+        rows.push_back({r.world, r.speed, r.seed, read_metrics_json((d / kMetricsFile).string())});
       } catch (const std::exception& e) {
         std::cerr << "sweep: cannot read " << (d / kMetricsFile).string() << ": " << e.what() << std::endl;
       }
@@ -296,11 +274,34 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
       csv << "\n";
     }
   }
+  // The paper's trajectory figure: per world, every run of every speed over each other.
+  std::vector<std::string> figures;
+  std::map<std::string, std::string> scenario_of;
+  for (const auto& r : runs) scenario_of[r.world] = r.scenario;
+  for (const auto& [world_name, scenario_file] : scenario_of) {
+    try {
+      config::Document sd = config::Document::load_file(scenario_file);
+      sim::World world(config::load<sim::WorldSpec>(sd, "world"));
+      std::map<std::string, std::vector<Trajectory>> by_speed;
+      for (const auto& r : runs) {
+        fs::path log = root / r.dir / kLogFile;
+        if (r.world != world_name || !fs::exists(log)) continue;
+        by_speed[fmt_speed(r.speed) + " m/s"].push_back(analyse_log(log.string(), world, {}).trace.mission_positions());
+      }
+      if (by_speed.empty()) continue;
+      std::string png = "trajectories-" + world_name + ".png";
+      plot_sweep(by_speed, world, (root / png).string(), spec.name + ": " + world_name);
+      figures.push_back(png);
+    } catch (const std::exception& e) {
+      std::cerr << "sweep: no trajectory figure for " << world_name << ": " << e.what() << std::endl;
+    }
+  }
   std::ostringstream table;
   table << "# " << spec.name << "\n\n" << paper_table(rows) << "\n"
         << "Runs: " << runs.size() << " (" << todo.size() << " run now, " << runs.size() - todo.size()
         << " kept from before). Wall time of this sweep: " << fmt_duration(wall) << " with " << spec.jobs
         << " job(s) at a time.\n";
+  for (const auto& f : figures) table << "\n![" << f << "](" << f << ")\n";
   std::ofstream(root / "table.md") << table.str();
   std::cout << "\n" << table.str() << "\nresults: " << (root / "results.csv").string() << "\ntable:   "
             << (root / "table.md").string() << std::endl;

@@ -17,3 +17,21 @@ detour_test(supervisor_test SOURCES supervisor_test.cpp LIBS detour_runtime yaml
 if(TARGET supervisor_test)
   add_dependencies(supervisor_test ${FLIGHT_DEPS})
 endif()
+
+# Fault injection (supervisor/faults.*): the schedule and the figures, linked into detour-supervisor.
+# (Defined here because supervisor/CMakeLists.txt belongs to another part; move it there when convenient.)
+add_library(detour_faults ${DETOUR_SOURCE_DIR}/supervisor/faults.cpp)
+target_include_directories(detour_faults PUBLIC ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_faults PUBLIC detour_config)
+target_link_libraries(detour-supervisor PRIVATE detour_faults)
+# Unit tests of the schedule and figures, then real flights with faults (a representative subset of
+# tools/faults), the foreign-run-id publisher and a SIGKILLed supervisor.
+detour_test(faults_test SOURCES faults_test.cpp LIBS detour_faults detour_runtime detour_master yaml-cpp ISOLATED SERIAL
+  LABELS faults TIMEOUT 450)
+if(TARGET faults_test)
+  add_dependencies(faults_test ${FLIGHT_DEPS} bus-probe)
+endif()
+detour_test(sim_process_test SOURCES sim_process_test.cpp LIBS detour_runtime yaml-cpp ISOLATED SERIAL LABELS integration TIMEOUT 120)
+if(TARGET sim_process_test)
+  add_dependencies(sim_process_test detour-sim)
+endif()
