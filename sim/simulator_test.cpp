@@ -68,7 +68,7 @@ TEST(Simulator, StaleSetpointsMakeItHold) {
   EXPECT_TRUE(sim->holding());
   double x_at_hold = sim->state().position.x();
   double max_x = 0;
-  for (int i = 0; i < 10 * 250; ++i) {
+  for (int i = 0; i < static_cast<int>(10.0 / sim->dt()); ++i) {
     sim->step();
     max_x = std::max(max_x, sim->state().position.x());
   }
