@@ -35,3 +35,7 @@ detour_test(sim_process_test SOURCES sim_process_test.cpp LIBS detour_runtime ya
 if(TARGET sim_process_test)
   add_dependencies(sim_process_test detour-sim)
 endif()
+detour_test(planner_process_test SOURCES planner_process_test.cpp LIBS detour_runtime yaml-cpp ISOLATED LABELS integration TIMEOUT 60)
+if(TARGET planner_process_test)
+  add_dependencies(planner_process_test detour-planner)
+endif()
