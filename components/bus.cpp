@@ -3,11 +3,133 @@
 
 #include <poll.h>
 
+#include <cstring>
+
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 namespace detour {
+
+namespace wire {
+namespace {
+
+// Walks an encoded message field by field (big endian, after the 8-byte fingerprint), checking
+// that every declared length fits; reads nothing past size.
+class Walker {
+ public:
+  Walker(const uint8_t* data, int size) : d_(data), n_(size) {}
+  void skip(int64_t bytes) {
+    if (!ok_ || bytes < 0 || bytes > n_ - pos_) ok_ = false;
+    else pos_ += bytes;
+  }
+  // An int32 element count; negative is malformed.
+  int64_t count() {
+    if (!ok_ || n_ - pos_ < 4) return fail();
+    const uint32_t u = (uint32_t{d_[pos_]} << 24) | (uint32_t{d_[pos_ + 1]} << 16) | (uint32_t{d_[pos_ + 2]} << 8) |
+                       uint32_t{d_[pos_ + 3]};
+    pos_ += 4;
+    const auto v = static_cast<int32_t>(u);
+    return v < 0 ? fail() : v;
+  }
+  // int32 length (the NUL included), the characters, the NUL.
+  void str() {
+    const int64_t len = count();
+    if (!ok_) return;
+    if (len < 1 || len > n_ - pos_) return void(fail());
+    const uint8_t* s = d_ + pos_;
+    if (s[len - 1] != 0 || std::memchr(s, 0, static_cast<std::size_t>(len - 1)) != nullptr) return void(fail());
+    pos_ += len;
+  }
+  void strs(int64_t k) {
+    for (int64_t i = 0; i < k && ok_; ++i) str();
+  }
+  bool done() const { return ok_ && pos_ == n_; }
+
+ private:
+  int64_t fail() {
+    ok_ = false;
+    return 0;
+  }
+  const uint8_t* d_;
+  int64_t n_;
+  int64_t pos_ = 8;
+  bool ok_ = true;
+};
+
+// Field sizes in bytes, in declaration order (see lcmtypes/*.lcm; int8 and boolean are 1 byte).
+constexpr int64_t kI8 = 1, kI32 = 4, kI64 = 8, kF64 = 8, kVec3 = 24;
+
+}  // namespace
+
+bool well_formed(const depth_image_t*, const uint8_t* data, int size) {
+  Walker w(data, size);
+  w.skip(3 * kI64 + 2 * kI32 + 6 * kF64 + kI8 + kVec3 + 4 * kF64);
+  w.skip(w.count());  // data[data_size]
+  return w.done();
+}
+
+bool well_formed(const heartbeat_t*, const uint8_t* data, int size) {
+  Walker w(data, size);
+  w.skip(3 * kI64);
+  w.str();  // component
+  w.skip(kI32 + kI8);
+  w.str();  // detail
+  const int64_t k = w.count();
+  w.strs(k);
+  w.skip(k * kF64);
+  return w.done();
+}
+
+bool well_formed(const master_status_t*, const uint8_t* data, int size) {
+  Walker w(data, size);
+  w.skip(2 * kI64 + kI8 + 2 * kI32 + kVec3 + 2 * kF64 + kI64);
+  w.str();  // reason
+  return w.done();
+}
+
+bool well_formed(const mission_t*, const uint8_t* data, int size) {
+  Walker w(data, size);
+  w.skip(2 * kI64);
+  w.skip(w.count() * kVec3);  // waypoints
+  w.skip(kF64);
+  w.skip(w.count() * kVec3);  // photo_positions
+  return w.done();
+}
+
+bool well_formed(const occupancy_grid_t*, const uint8_t* data, int size) {
+  Walker w(data, size);
+  w.skip(3 * kI64 + 3 * kF64 + 2 * kI32 + 2 * kF64 + kVec3);
+  w.skip(w.count() * kI8);  // values
+  return w.done();
+}
+
+bool well_formed(const path_t*, const uint8_t* data, int size) {
+  Walker w(data, size);
+  w.skip(4 * kI64);
+  w.skip(w.count() * kVec3);  // points
+  w.skip(2 * kF64 + kI32 + kI64 + 3 * kI8 + kI64);
+  return w.done();
+}
+
+bool well_formed(const run_event_t*, const uint8_t* data, int size) {
+  Walker w(data, size);
+  w.skip(2 * kI64 + kI8);
+  w.str();  // component
+  w.str();  // detail
+  return w.done();
+}
+
+bool well_formed(const sim_status_t*, const uint8_t* data, int size) {
+  Walker w(data, size);
+  w.skip(3 * kI64 + 2 * kF64 + 4 * kI8 + kI64 + kVec3);
+  w.str();  // collision_object
+  w.skip(kVec3 + kI64);
+  return w.done();
+}
+
+}  // namespace wire
 
 bool in_isolated_network() {
   std::ifstream dev("/proc/net/dev");
@@ -49,6 +171,17 @@ void Bus::Handler::handleMessage(const lcm::ReceiveBuffer* rb, const std::string
     ++bus->stats_[ch].dropped;
     return;
   }
+  if (!bus->delay_s_.empty()) {
+    auto it = bus->delay_s_.find(ch);
+    if (it != bus->delay_s_.end() && it->second > 0) {
+      const auto* p = static_cast<const uint8_t*>(rb->data);
+      bus->delayed_.push_back({std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                                     std::chrono::duration<double>(it->second)),
+                               this, ch, std::vector<uint8_t>(p, p + rb->data_size), rb->recv_utime});
+      ++bus->stats_[ch].delayed;
+      return;
+    }
+  }
   fn(rb, ch);
 }
 
@@ -74,15 +207,42 @@ void Bus::subscribe_raw(const std::string& channel_regex, RawHandler handler) {
 int Bus::handle(int timeout_ms) {
   int fd = lcm_->getFileno();
   pollfd p{fd, POLLIN, 0};
-  int dispatched = 0;
-  int r = ::poll(&p, 1, timeout_ms);
+  int dispatched = release_delayed();
+  int r = ::poll(&p, 1, dispatched > 0 ? 0 : next_delayed_ms(timeout_ms));
   while (r > 0 && (p.revents & POLLIN)) {
     if (lcm_->handle() != 0) break;
     ++dispatched;
     p.revents = 0;
     r = ::poll(&p, 1, 0);
   }
-  return dispatched;
+  return dispatched + release_delayed();
+}
+
+void Bus::set_delay(const std::string& channel, double delay_s) { delay_s_[channel] = delay_s; }
+
+int Bus::next_delayed_ms(int cap_ms) const {
+  if (delayed_.empty()) return cap_ms;
+  auto first = std::min_element(delayed_.begin(), delayed_.end(), [](const Delayed& a, const Delayed& b) { return a.due < b.due; });
+  auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(first->due - std::chrono::steady_clock::now()).count();
+  return static_cast<int>(std::clamp<long long>(ms + 1, 0, cap_ms < 0 ? 1 << 30 : cap_ms));
+}
+
+int Bus::release_delayed() {
+  int n = 0;
+  const auto now = std::chrono::steady_clock::now();
+  // Arrival order; with per-channel delays a later message may be due first, so scan them all.
+  for (auto it = delayed_.begin(); it != delayed_.end();) {
+    if (it->due > now) {
+      ++it;
+      continue;
+    }
+    Delayed d = std::move(*it);
+    it = delayed_.erase(it);
+    lcm::ReceiveBuffer rb{d.data.data(), static_cast<uint32_t>(d.data.size()), d.recv_utime};
+    d.handler->fn(&rb, d.channel);
+    ++n;
+  }
+  return n;
 }
 
 void Bus::set_drop_fraction(const std::string& channel, double fraction, uint32_t seed) {

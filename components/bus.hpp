@@ -4,7 +4,9 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <chrono>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -23,6 +25,7 @@ struct ChannelStats {
   int64_t decode_errors = 0;  // wrong fingerprint, truncated or trailing bytes
   int64_t foreign_run = 0;    // decoded fine, but carried another run's id
   int64_t dropped = 0;        // dropped on purpose (fault injection)
+  int64_t delayed = 0;        // held back on purpose (fault injection), then handed over
   int64_t published = 0;
   int64_t bytes_in = 0;
 };
@@ -32,6 +35,61 @@ struct ReceiveInfo {
   int64_t recv_utime;  // wall clock [us] when LCM received it
   int size;            // bytes
 };
+
+class camera_trigger_t;
+class depth_image_t;
+class heartbeat_t;
+class map_request_t;
+class mapper_config_t;
+class master_status_t;
+class mission_t;
+class occupancy_grid_t;
+class path_t;
+class plan_request_t;
+class run_event_t;
+class setpoint_t;
+class sim_command_t;
+class sim_status_t;
+class vehicle_state_t;
+
+// lcm-gen 1.3.1's decoders trust the lengths a message declares: a large array count makes them
+// allocate gigabytes before they find the bytes missing, a negative one or a zero string length
+// throws std::length_error. well_formed() walks the encoded layout first, without allocating: every
+// count >= 0 and within the bytes left, every string NUL-terminated with no NUL inside (lcm's encoder
+// writes strlen + 1 bytes, so nothing else could re-encode), no bytes left over. Types of fixed size
+// need no walk (the decoder checks their size); a new type must be added here to be subscribed to.
+namespace wire {
+bool well_formed(const depth_image_t*, const uint8_t* data, int size);
+bool well_formed(const heartbeat_t*, const uint8_t* data, int size);
+bool well_formed(const master_status_t*, const uint8_t* data, int size);
+bool well_formed(const mission_t*, const uint8_t* data, int size);
+bool well_formed(const occupancy_grid_t*, const uint8_t* data, int size);
+bool well_formed(const path_t*, const uint8_t* data, int size);
+bool well_formed(const run_event_t*, const uint8_t* data, int size);
+bool well_formed(const sim_status_t*, const uint8_t* data, int size);
+inline bool well_formed(const camera_trigger_t*, const uint8_t*, int) { return true; }
+inline bool well_formed(const map_request_t*, const uint8_t*, int) { return true; }
+inline bool well_formed(const mapper_config_t*, const uint8_t*, int) { return true; }
+inline bool well_formed(const plan_request_t*, const uint8_t*, int) { return true; }
+inline bool well_formed(const setpoint_t*, const uint8_t*, int) { return true; }
+inline bool well_formed(const sim_command_t*, const uint8_t*, int) { return true; }
+inline bool well_formed(const vehicle_state_t*, const uint8_t*, int) { return true; }
+template <class Msg>
+bool well_formed(const Msg*, const uint8_t*, int) = delete;  // classify the new type above
+}  // namespace wire
+
+// Decodes exactly `size` bytes into msg; false when they are not one well-formed message of type Msg
+// (wrong fingerprint, truncated, lengths that do not fit, trailing bytes).
+template <class Msg>
+bool decode_message(const void* data, int size, Msg& msg) {
+  if (data == nullptr || size < 8 || !wire::well_formed(static_cast<const Msg*>(nullptr), static_cast<const uint8_t*>(data), size))
+    return false;
+  try {  // still: a well-formed message may be too large for the memory left
+    return msg.decode(data, 0, size) == size;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
 
 // Throws std::runtime_error when LCM cannot start (e.g. a bad URL).
 class Bus {
@@ -58,8 +116,7 @@ class Bus {
     add_raw(channel, [this, handler = std::move(handler)](const lcm::ReceiveBuffer* rb, const std::string& ch) {
       ChannelStats& st = stats_[ch];
       Msg msg;
-      int n = msg.decode(rb->data, 0, static_cast<int>(rb->data_size));
-      if (n < 0 || n != static_cast<int>(rb->data_size)) {
+      if (!decode_message(rb->data, static_cast<int>(rb->data_size), msg)) {
         ++st.decode_errors;
         ++decode_errors_;
         return;
@@ -90,6 +147,9 @@ class Bus {
 
   // Fault injection for tests: drop this fraction of the messages received on channel.
   void set_drop_fraction(const std::string& channel, double fraction, uint32_t seed = 1);
+  // Fault injection for tests: hand the messages of channel to their handlers delay_s (wall) late,
+  // in arrival order; 0 turns it off (messages already held back are still delivered).
+  void set_delay(const std::string& channel, double delay_s);
 
   int64_t run_id() const { return run_id_; }
   const std::string& url() const { return url_; }
@@ -106,8 +166,17 @@ class Bus {
     Bus* bus;
     void handleMessage(const lcm::ReceiveBuffer* rb, const std::string& ch);
   };
+  struct Delayed {
+    std::chrono::steady_clock::time_point due;
+    Handler* handler;
+    std::string channel;
+    std::vector<uint8_t> data;
+    int64_t recv_utime;
+  };
   void add_raw(const std::string& channel, RawHandler fn);
   bool should_drop(const std::string& channel);
+  int release_delayed();  // hands over the held-back messages that are due; returns how many
+  int next_delayed_ms(int cap_ms) const;
 
   std::string url_;
   int64_t run_id_;
@@ -115,6 +184,8 @@ class Bus {
   std::vector<std::unique_ptr<Handler>> handlers_;
   std::map<std::string, ChannelStats> stats_;
   std::map<std::string, double> drop_fraction_;
+  std::map<std::string, double> delay_s_;
+  std::deque<Delayed> delayed_;
   std::mt19937 drop_rng_{1};
   std::vector<uint8_t> buffer_;
   int64_t received_ = 0, published_ = 0, decode_errors_ = 0, foreign_run_ = 0;

@@ -45,8 +45,14 @@ class MasterProcess {
     c.bus().subscribe<path_t>("SAFE_PATH", std::function<void(const path_t&)>([this](const path_t& m) { on_path(m); }));
     c.bus().subscribe<run_event_t>("RUN_EVENT", std::function<void(const run_event_t&)>([this](const run_event_t& e) {
       if (e.event == run_event_t::EVENT_START_MISSION && !started_ && c_.clock().valid()) {
-        master_->start(c_.clock().now_s());
+        // Ids from sim milliseconds: above any id a predecessor (killed, respawned) has used.
+        master_->set_first_request_id(c_.clock().now_us() / 1000 + 1);
+        // The supervisor repeats the start as "resume" while the master idles (a lost start or a
+        // respawned master): fly on from where the drone is rather than from the first waypoint.
+        if (e.detail == "resume") master_->resume(c_.clock().now_s());
+        else master_->start(c_.clock().now_s());
         started_ = true;
+        c_.set_counter("resumed", e.detail == "resume" ? 1 : 0);
       }
     }));
     c.loop().every(1.0 / kRateHz, [this] { tick(); });

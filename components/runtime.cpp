@@ -12,6 +12,8 @@
 #include <detour/heartbeat_t.hpp>
 #include <detour/sim_status_t.hpp>
 
+#include "supervisor/faults.hpp"
+
 namespace detour {
 
 int64_t wall_utime() {
@@ -159,6 +161,31 @@ Component::Component(std::string name, ProcessArgs args)
                                   if (follow_clock_) clock_.update(s.utime);
                                 }));
   loop_->every(0.2, [this] { publish_heartbeat(); }, TimeBase::kWall);
+  setup_message_faults();
+}
+
+void Component::setup_message_faults() {
+  const auto fo = config::load<faults::FaultOptions>(config_, "faults");
+  const uint64_t seed = scenario_seed(config_) * 1000003u + static_cast<uint64_t>(fo.seed);
+  for (const auto* list : {&fo.drop, &fo.delay})
+    for (const auto& f : *list) {
+      if (f.component != name_) continue;
+      MessageFault m{f.channel, f.fraction, f.delay_s, f.from_s, f.until_s, false};
+      m.seed = static_cast<uint32_t>(seed + std::hash<std::string>{}(f.channel) + message_faults_.size());
+      message_faults_.push_back(m);
+    }
+  if (message_faults_.empty()) return;
+  // Switched on sim time (so windows mean the same at any real-time factor), only on transitions.
+  loop_->every(0.01, [this] {
+    const double t = clock_.now_s();
+    for (auto& m : message_faults_) {
+      const bool on = t >= m.from_s && t < m.until_s;
+      if (on == m.active) continue;
+      m.active = on;
+      if (m.fraction > 0) bus_->set_drop_fraction(m.channel, on ? m.fraction : 0.0, m.seed);
+      if (m.delay_s > 0) bus_->set_delay(m.channel, on ? m.delay_s : 0.0);
+    }
+  });
 }
 
 Component::~Component() = default;
@@ -183,6 +210,14 @@ void Component::publish_heartbeat() {
   c["msgs_out"] = static_cast<double>(bus_->published());
   c["decode_errors"] = static_cast<double>(bus_->decode_errors());
   c["foreign_run"] = static_cast<double>(bus_->foreign_run());
+  // Per channel, so that the supervisor can tell messages lost on the way from messages never sent.
+  for (const auto& [ch, st] : bus_->stats()) {
+    if (st.published) c["pub." + ch] = static_cast<double>(st.published);
+    if (st.received) c["rx." + ch] = static_cast<double>(st.received);
+    if (st.dropped) c["drop." + ch] = static_cast<double>(st.dropped);
+    if (st.delayed) c["delay." + ch] = static_cast<double>(st.delayed);
+    if (st.foreign_run) c["foreign." + ch] = static_cast<double>(st.foreign_run);
+  }
   rusage ru{};
   if (getrusage(RUSAGE_SELF, &ru) == 0) {
     c["cpu_s"] = ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);

@@ -118,7 +118,16 @@ class Component {
   std::unique_ptr<Bus> bus_;
   SimClock clock_;
   std::unique_ptr<Loop> loop_;
+  struct MessageFault {
+    std::string channel;
+    double fraction, delay_s, from_s, until_s;
+    bool active;
+    uint32_t seed = 1;
+  };
+  void setup_message_faults();  // the scenario's faults.drop / faults.delay entries for this process
+
   bool follow_clock_ = true;
+  std::vector<MessageFault> message_faults_;
   State state_ = State::kStarting;
   std::string detail_;
   std::map<std::string, double> counters_;

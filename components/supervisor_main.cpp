@@ -2,6 +2,8 @@
 // watches heartbeats and faults, records the bus, computes the metrics and stops everything cleanly.
 //   detour-supervisor run SCENARIO [--set k=v]... [--out DIR]
 //   detour-supervisor sweep SWEEP.yaml [--jobs N] [--out DIR]
+//   detour-supervisor faults [--out DIR] [--seeds N] [--jobs N] [--only NAME,...] [--worlds W,...]
+#include <sched.h>
 #include <signal.h>
 #include <sys/utsname.h>
 #include <unistd.h>
@@ -42,6 +44,7 @@
 #include "planner/mission.hpp"
 #include "planner/rrt_star.hpp"
 #include "sim/simulator.hpp"
+#include "supervisor/faults.hpp"
 #include "supervisor/inspect.hpp"
 #include "supervisor/report.hpp"
 #include "supervisor/supervisor_options.hpp"
@@ -81,6 +84,25 @@ void validate_scenario(const config::Document& doc) {
   (void)build_mission(load_mission(doc));
   (void)config::load<SupervisorOptions>(doc, "supervisor");
   (void)config::load<MetricsOptions>(doc, "metrics");
+  (void)config::load<faults::FaultOptions>(doc, "faults");
+}
+
+// p50 / p95 / max of a sample, as JSON.
+std::string percentiles_json(std::vector<double> v) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(3);
+  if (v.empty()) return "null";
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
+  o << "{\"n\": " << v.size() << ", \"p50\": " << at(0.5) << ", \"p95\": " << at(0.95) << ", \"max\": " << v.back() << "}";
+  return o.str();
+}
+
+std::string opt_json(const std::optional<double>& v) {
+  if (!v) return "null";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(3) << *v;
+  return o.str();
 }
 
 std::string type_hashes_json() {
@@ -144,11 +166,12 @@ struct Manifest {
   uint64_t seed = 1;
   bool partial = true;
   std::string config_json;
+  std::string faults_json = "null", messages_json = "null", latency_json = "null";
   double wall_s = 0;
   struct Event {
     double wall_s;  // wall clock, seconds since the epoch
     double run_s;   // seconds since the run started
-    std::string kind, component, detail;  // kind: fault | respawn
+    std::string kind, component, detail;  // kind: inject | fault | respawn
   };
   std::vector<Event> events;
 
@@ -178,7 +201,8 @@ struct Manifest {
         << ", \"component\": " << inspect::json_escape(e.component) << ", \"detail\": " << inspect::json_escape(e.detail)
         << "}";
     }
-    o << "],\n  \"config\": " << config_json << "\n}\n";
+    o << "],\n  \"faults\": " << faults_json << ",\n  \"messages\": " << messages_json
+      << ",\n  \"latency_ms\": " << latency_json << ",\n  \"config\": " << config_json << "\n}\n";
     fs::path tmp = dir / "manifest.json.tmp";
     std::ofstream(tmp) << o.str();
     fs::rename(tmp, dir / "manifest.json");  // atomic: a killed run never leaves half a manifest
@@ -196,6 +220,7 @@ struct Child {
   bool ready = false;
   std::optional<double> respawn_at;  // pending respawn (run seconds)
   double backoff_s = 0.5;
+  pid_t frozen_pid = -1;             // SIGSTOPped by a fault, not yet continued
 };
 
 class Run {
@@ -207,6 +232,10 @@ class Run {
     doc_ = load_scenario(args);
     validate_scenario(doc_);
     opts_ = config::load<SupervisorOptions>(doc_, "supervisor");
+    fault_opts_ = config::load<faults::FaultOptions>(doc_, "faults");
+    schedule_ = std::make_unique<faults::FaultSchedule>(fault_opts_.events);
+    for (const auto* list : {&fault_opts_.drop, &fault_opts_.delay})
+      for (const auto& f : *list) message_faults_.push_back({f, false});
     seed_ = scenario_seed(doc_);
     std::random_device rd;
     run_id_ = (static_cast<int64_t>(rd()) << 20 ^ static_cast<int64_t>(::getpid()) ^ std::time(nullptr)) & 0x7fffffffffff;
@@ -263,10 +292,14 @@ class Run {
   }
 
   void subscribe() {
-    bus_->subscribe<heartbeat_t>("HEARTBEAT", std::function<void(const heartbeat_t&)>([this](const heartbeat_t& h) {
+    bus_->subscribe<heartbeat_t>("HEARTBEAT", std::function<void(const heartbeat_t&, const ReceiveInfo&)>(
+                                                  [this](const heartbeat_t& h, const ReceiveInfo& ri) {
       auto it = children_.find(h.component);
       if (it == children_.end()) return;
       Child& c = it->second;
+      auto& counters = counters_[h.component][h.pid];
+      for (int i = 0; i < h.num_counters; ++i) counters[h.counter_names[i]] = h.counter_values[i];
+      hb_latency_ms_[h.component].push_back((ri.recv_utime - h.wall_utime) * 1e-3);
       if (h.pid != c.proc.pid()) return;  // a previous incarnation
       c.last_heartbeat_wall = now_s();
       if (h.state == heartbeat_t::STATE_READY && !c.ready) {
@@ -275,14 +308,18 @@ class Run {
       }
       if (h.state == heartbeat_t::STATE_ERROR) end("fault", h.component + ": " + h.detail);
     }));
-    bus_->subscribe<sim_status_t>("SIM_STATUS", std::function<void(const sim_status_t&)>([this](const sim_status_t& s) {
+    bus_->subscribe<sim_status_t>("SIM_STATUS", std::function<void(const sim_status_t&, const ReceiveInfo&)>(
+                                                    [this](const sim_status_t& s, const ReceiveInfo& ri) {
       clock_.update(s.utime);
+      sim_holding_ = s.holding;
+      if (++clock_samples_ % 10 == 0) clock_latency_ms_.push_back((ri.recv_utime - s.wall_utime) * 1e-3);
       if (s.collided && mission_started_)
         end("collided", s.collision_object + " at t = " + std::to_string(s.collision_utime * 1e-6) + " s");
     }));
     bus_->subscribe<master_status_t>("MASTER_STATUS", std::function<void(const master_status_t&)>(
                                                           [this](const master_status_t& m) {
                                                             master_mode_ = m.mode;
+                                                            if (mission_started_) schedule_->on_master_mode(m.mode, clock_.now_s());
                                                             if (m.mode == master_status_t::MODE_DONE && mission_started_)
                                                               end("completed", "");
                                                           }));
@@ -371,6 +408,7 @@ class Run {
       std::string detail = name + " " + why;
       say("fault: " + detail);
       manifest_.events.push_back({wall_utime() * 1e-6, now_s(), "fault", name, why});
+      stats_.detected(now_s());
       publish_event(run_event_t::EVENT_FAULT, name, detail);
       bool may_respawn = running && std::find(opts_.respawn.begin(), opts_.respawn.end(), name) != opts_.respawn.end() &&
                          c.respawns < opts_.max_respawns;
@@ -380,6 +418,7 @@ class Run {
       }
       c.proc.signal(SIGKILL);  // a frozen process must not come back to life beside its successor
       c.proc.wait(1.0);
+      c.frozen_pid = -1;
       c.backoff_s = opts_.respawn_backoff_s * (1 << std::min(c.respawns, 10));
       c.respawn_at = now_s() + c.backoff_s;
     }
@@ -393,6 +432,7 @@ class Run {
       }
       bus_->handle(10);
       check_children(true);
+      run_faults();
       // The start event may be lost (or the master respawned): repeat it while the master idles.
       if (master_mode_ == master_status_t::MODE_IDLE && now_s() - last_start_sent_ > 0.5) {
         publish_event(run_event_t::EVENT_START_MISSION, "", "resume");
@@ -414,6 +454,9 @@ class Run {
       auto until = Clock::now() + std::chrono::duration<double>(opts_.end_grace_s);
       while (Clock::now() < until) bus_->handle(10);
     }
+    for (auto& [name, c] : children_)
+      if (c.frozen_pid > 0 && c.frozen_pid == c.proc.pid()) c.proc.signal(SIGCONT);  // so that it can stop
+    for (auto& [i, load] : loads_) load.stop(0.5, 0.5);
     // Reverse start order; the recorder last so it sees everything.
     for (auto it = opts_.components.rbegin(); it != opts_.components.rend(); ++it) {
       auto c = children_.find(*it);
@@ -421,7 +464,11 @@ class Run {
       ExitStatus st = c->second.proc.stop(1.0, 1.0);
       if (!(st.exited && st.code == 0)) say(*it + " stopped with " + st.str());
     }
+    if (bus_) bus_->handle(50);  // the last (stopping) heartbeats carry the final counters
     if (recorder_.pid() > 0) recorder_.stop(2.0, 1.0);
+    manifest_.faults_json = faults_json();
+    manifest_.latency_json = latency_json();
+    manifest_.messages_json = messages_json({});
     manifest_.outcome = outcome_;
     manifest_.detail = detail_;
     manifest_.wall_s = now_s();
@@ -433,6 +480,7 @@ class Run {
         info.title = fs::path(scenario_).stem().string() + ", seed " + std::to_string(seed_) + ", outcome " + outcome_;
         auto analysis = write_run_report(dir_.string(), world, config::load<MetricsOptions>(doc_, "metrics"), info);
         print_summary(analysis.metrics);
+        manifest_.messages_json = messages_json(analysis.metrics.messages);
       } catch (const std::exception& e) {
         std::cerr << "detour-supervisor: report failed: " << e.what() << std::endl;
         manifest_.detail += (manifest_.detail.empty() ? "" : "; ") + std::string("report failed: ") + e.what();
@@ -441,6 +489,160 @@ class Run {
     manifest_.partial = outcome_ == "interrupted";
     manifest_.write(dir_);
     std::cout << "report: " << (dir_ / kSummaryFile).string() << std::endl;
+  }
+
+  // ---- fault injection -------------------------------------------------------------------
+
+  void run_faults() {
+    const double sim = clock_.now_s();
+    for (const auto& a : schedule_->due(sim, now_s())) execute(a);
+    for (auto& [f, announced] : message_faults_) {
+      if (announced || sim < f.from_s) continue;
+      announced = true;
+      std::ostringstream d;
+      if (f.fraction > 0) d << "drop " << f.fraction * 100 << " % of " << f.channel;
+      else d << "delay " << f.channel << " by " << f.delay_s << " s";
+      d << " (sim " << f.from_s << " to " << std::min(f.until_s, 1e6) << " s)";
+      inject(f.component, d.str());
+    }
+    bool degraded = master_mode_ == master_status_t::MODE_HOLDING || sim_holding_;
+    for (auto& [n, c] : children_) degraded = degraded || !c.ready || c.respawn_at.has_value();
+    stats_.sample(now_s(), sim, degraded, master_mode_ == master_status_t::MODE_HOLDING || sim_holding_);
+  }
+
+  void inject(const std::string& component, const std::string& detail) {
+    stats_.injected(now_s());
+    say("fault injection: " + component + ": " + detail);
+    manifest_.events.push_back({wall_utime() * 1e-6, now_s(), "inject", component, detail});
+  }
+
+  void execute(const faults::FaultAction& a) {
+    using K = faults::FaultAction::Kind;
+    auto it = children_.find(a.component);
+    Child* c = it == children_.end() ? nullptr : &it->second;
+    const bool alive = c && c->proc.running() && !c->respawn_at;
+    std::ostringstream d;
+    switch (a.kind) {
+      case K::kKill:
+        if (!alive) {
+          say("fault injection skipped: " + a.component + " is not running");
+          return;
+        }
+        c->proc.signal(SIGKILL);
+        d << "kill (SIGKILL pid " << c->proc.pid() << ")";
+        break;
+      case K::kStop:
+        if (!alive) {
+          say("fault injection skipped: " + a.component + " is not running");
+          return;
+        }
+        c->proc.signal(SIGSTOP);
+        c->frozen_pid = c->proc.pid();
+        d << "freeze (SIGSTOP pid " << c->proc.pid() << " for " << a.duration_s << " s)";
+        break;
+      case K::kContinue:
+        if (!c || c->frozen_pid <= 0) return;  // killed and respawned meanwhile: the successor runs
+        if (c->frozen_pid == c->proc.pid()) c->proc.signal(SIGCONT);
+        say("fault injection: " + a.component + ": SIGCONT pid " + std::to_string(c->frozen_pid));
+        manifest_.events.push_back({wall_utime() * 1e-6, now_s(), "continue", a.component,
+                                    "SIGCONT pid " + std::to_string(c->frozen_pid)});
+        c->frozen_pid = -1;
+        return;
+      case K::kGust: {
+        sim_command_t cmd{};
+        cmd.utime = clock_.now_us();
+        cmd.command = sim_command_t::COMMAND_GUST;
+        for (int i = 0; i < 3; ++i) cmd.gust_force[i] = a.force_n[i];
+        cmd.gust_duration = a.duration_s;
+        bus_->publish("SIM_COMMAND", cmd);
+        d << "gust [" << a.force_n[0] << ", " << a.force_n[1] << ", " << a.force_n[2] << "] N for " << a.duration_s << " s";
+        inject("sim", d.str());
+        return;
+      }
+      case K::kLoadStart: {
+        SpawnOptions so;
+        so.log_file = (dir_ / "load.log").string();
+        loads_[a.event] = ChildProcess::spawn({self_dir() + "/detour-supervisor", "busy", std::to_string(a.core)}, so);
+        d << "load: busy loop pinned to core " << a.core << " for " << a.duration_s << " s";
+        inject("host", d.str());
+        return;
+      }
+      case K::kLoadStop:
+        if (auto l = loads_.find(a.event); l != loads_.end()) l->second.stop(0.5, 0.5);
+        manifest_.events.push_back({wall_utime() * 1e-6, now_s(), "continue", "host", "load ended"});
+        return;
+    }
+    inject(a.component, d.str());
+  }
+
+  std::string faults_json() const {
+    std::ostringstream o;
+    o << "{\"detection_s\": " << opt_json(stats_.detection_s()) << ", \"recovery_s\": " << opt_json(stats_.recovery_s())
+      << ", \"held_s\": " << opt_json(stats_.held_s()) << ", \"degraded_at_end\": " << (stats_.degraded_at_end() ? "true" : "false")
+      << ", \"respawns\": {";
+    bool first = true;
+    for (const auto& [n, c] : children_) {
+      o << (first ? "" : ", ") << inspect::json_escape(n) << ": " << c.respawns;
+      first = false;
+    }
+    o << "}}";
+    return o.str();
+  }
+
+  std::string latency_json() const {
+    std::ostringstream o;
+    o << "{\"sim_status\": " << percentiles_json(clock_latency_ms_) << ", \"heartbeat\": {";
+    bool first = true;
+    for (const auto& [n, v] : hb_latency_ms_) {
+      o << (first ? "" : ", ") << inspect::json_escape(n) << ": " << percentiles_json(v);
+      first = false;
+    }
+    o << "}}";
+    return o.str();
+  }
+
+  // Per channel: published (every incarnation's last heartbeat, and the supervisor's own bus),
+  // recorded by lcm-logger, lost on the way to it, and received by each process.
+  std::string messages_json(const std::map<std::string, int64_t>& recorded) const {
+    std::map<std::string, double> published;
+    std::map<std::string, std::map<std::string, double>> received, dropped;
+    for (const auto& [comp, pids] : counters_)
+      for (const auto& [pid, counters] : pids)
+        for (const auto& [k, v] : counters) {
+          if (k.rfind("pub.", 0) == 0) published[k.substr(4)] += v;
+          if (k.rfind("rx.", 0) == 0) received[k.substr(3)][comp] += v;
+          if (k.rfind("drop.", 0) == 0) dropped[k.substr(5)][comp] += v;
+        }
+    for (const auto& [ch, st] : bus_->stats()) published[ch] += static_cast<double>(st.published);
+    std::ostringstream o;
+    o << "{";
+    bool first = true;
+    for (const auto& [ch, pub] : published) {
+      o << (first ? "\n    " : ",\n    ") << inspect::json_escape(ch) << ": {\"published\": " << static_cast<int64_t>(pub);
+      first = false;
+      auto r = recorded.find(ch);
+      const bool skipped = ch == "DEPTH_IMAGE" && !opts_.record_depth_images;
+      if (!recorded.empty() && !skipped) {
+        const int64_t rec = r == recorded.end() ? 0 : r->second;
+        o << ", \"recorded\": " << rec << ", \"lost_by_recorder\": " << std::max<int64_t>(0, static_cast<int64_t>(pub) - rec);
+      }
+      auto put = [&](const char* key, const std::map<std::string, std::map<std::string, double>>& m) {
+        auto it = m.find(ch);
+        if (it == m.end()) return;
+        o << ", \"" << key << "\": {";
+        bool f = true;
+        for (const auto& [comp, n] : it->second) {
+          o << (f ? "" : ", ") << inspect::json_escape(comp) << ": " << static_cast<int64_t>(n);
+          f = false;
+        }
+        o << "}";
+      };
+      put("received", received);
+      put("dropped_on_purpose", dropped);
+      o << "}";
+    }
+    o << "}";
+    return o.str();
   }
 
   void print_summary(const RunMetrics& m) {
@@ -472,11 +674,23 @@ class Run {
   double mission_start_sim_s_ = 0, last_start_sent_ = 0;
   int master_mode_ = master_status_t::MODE_IDLE;
   std::string outcome_, detail_;
+  faults::FaultOptions fault_opts_;
+  std::unique_ptr<faults::FaultSchedule> schedule_;
+  faults::FaultStats stats_;
+  std::vector<std::pair<faults::MessageFault, bool>> message_faults_;  // announced yet
+  std::map<int, ChildProcess> loads_;                                  // busy loops, by event
+  bool sim_holding_ = false;
+  int64_t clock_samples_ = 0;
+  std::map<std::string, std::map<int32_t, std::map<std::string, double>>> counters_;  // component, pid
+  std::map<std::string, std::vector<double>> hb_latency_ms_;
+  std::vector<double> clock_latency_ms_;
 };
 
 const char* kUsage =
     "usage: detour-supervisor run SCENARIO [--set key.path=value]... [--out DIR]\n"
     "       detour-supervisor sweep SWEEP.yaml [--jobs N] [--out DIR]\n"
+    "       detour-supervisor faults [--out DIR] [--seeds N] [--jobs N] [--only NAME,...] [--worlds W,...] [--speed V]\n"
+    "         every fault of config/faults/*.yaml x worlds x seeds as resumable sweeps; faults.md, faults.csv\n"
     "Runs must happen inside a private network namespace (tools/run and tools/sweep do that).\n";
 
 int run_main(int argc, char** argv) {
@@ -504,6 +718,169 @@ int run_main(int argc, char** argv) {
   return run.execute();
 }
 
+// A busy loop pinned to one core: the `load` fault.
+int busy_main(int argc, char** argv) {
+  const int core = argc > 2 ? std::atoi(argv[2]) : 0;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(core, &set);
+  if (sched_setaffinity(0, sizeof set, &set) != 0) std::cerr << "busy: cannot pin to core " << core << std::endl;
+  volatile uint64_t spins = 0;
+  while (!g_stop.load(std::memory_order_relaxed)) spins = spins + 1;
+  return 0;
+}
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string part;
+  while (std::getline(ss, part, ',')) {
+    if (!part.empty()) out.push_back(part);
+  }
+  return out;
+}
+
+std::string flow_yaml(const YAML::Node& n) {
+  YAML::Emitter e;
+  e.SetMapFormat(YAML::Flow);
+  e.SetSeqFormat(YAML::Flow);
+  e << n;
+  return e.c_str();
+}
+
+// The fault suite: each config/faults/*.yaml becomes a sweep (worlds x seeds) in OUT/<name>/, run
+// (and resumed) by sweep_main; then one row per fault in OUT/faults.md and OUT/faults.csv.
+int faults_main(int argc, char** argv) {
+  std::string out = std::string(DETOUR_SOURCE_DIR) + "/build/faults";
+  int seeds = 5, jobs = 1;
+  double speed = 4.0;
+  std::vector<std::string> only, worlds{"world1", "world2"};
+  for (int i = 2; i < argc; ++i) {
+    std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw config::Error(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--out") out = next();
+    else if (a == "--seeds") seeds = std::atoi(next().c_str());
+    else if (a == "--jobs") jobs = std::atoi(next().c_str());
+    else if (a == "--speed") speed = std::atof(next().c_str());
+    else if (a == "--only") only = split_list(next());
+    else if (a == "--worlds") worlds = split_list(next());
+    else throw config::Error("faults: unknown argument '" + a + "'");
+  }
+  if (seeds < 1 || seeds > 1000) throw config::Error("--seeds must be 1 to 1000");
+  if (jobs < 1 || jobs > 64) throw config::Error("--jobs must be 1 to 64");
+  const fs::path src(DETOUR_SOURCE_DIR);
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(src / "config/faults"))
+    if (e.path().extension() == ".yaml") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  const fs::path root = fs::absolute(out);
+  fs::create_directories(root);
+
+  struct Kind {
+    std::string name, description, sweep_file;
+  };
+  std::vector<Kind> kinds;
+  for (const auto& f : files) {
+    config::Document doc = config::Document::load_file(f.string());
+    for (const auto& k : doc.root().keys())
+      if (k != "fault" && k != "faults") doc.root().fail(k, "unknown section (a fault file has `fault` and `faults`)");
+    auto entry = config::load<faults::SuiteEntry>(doc, "fault");
+    (void)config::load<faults::FaultOptions>(doc, "faults");
+    if (entry.name.empty()) entry.name = f.stem().string();
+    if (!only.empty() && std::find(only.begin(), only.end(), entry.name) == only.end()) continue;
+    YAML::Emitter e;
+    e << YAML::BeginMap << YAML::Key << "sweep" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "name" << YAML::Value << ("fault " + entry.name);
+    e << YAML::Key << "scenarios" << YAML::Value << YAML::BeginSeq;
+    for (const auto& w : worlds) e << (src / "config/scenarios" / (w + ".yaml")).string();
+    e << YAML::EndSeq << YAML::Key << "speeds" << YAML::Value << YAML::Flow << std::vector<double>{speed};
+    e << YAML::Key << "seeds" << YAML::Value << seeds << YAML::Key << "jobs" << YAML::Value << jobs;
+    e << YAML::Key << "set" << YAML::Value << YAML::BeginSeq << "supervisor.record_depth_images=false"
+      << "supervisor.plots=false";
+    if (doc.root().has("faults")) e << ("faults=" + flow_yaml(doc.root().node()["faults"]));
+    for (const auto& kv : entry.set) e << kv;
+    e << YAML::EndSeq << YAML::EndMap << YAML::EndMap;
+    fs::create_directories(root / entry.name);
+    const std::string sweep_file = (root / entry.name / "sweep.yaml").string();
+    std::ofstream(sweep_file) << "# generated by detour-supervisor faults from " << f.string() << "\n" << e.c_str() << "\n";
+    kinds.push_back({entry.name, entry.description, sweep_file});
+  }
+  if (kinds.empty()) throw config::Error("faults: no fault selected (see config/faults/)");
+
+  for (const auto& k : kinds) {
+    std::cout << "\n=== fault " << k.name << ": " << k.description << std::endl;
+    std::vector<std::string> args{"detour-supervisor", "sweep", k.sweep_file, "--out", (root / k.name).string()};
+    std::vector<char*> av;
+    for (auto& s : args) av.push_back(s.data());
+    av.push_back(nullptr);
+    int rc = sweep_main(static_cast<int>(args.size()), av.data(), g_stop);
+    if (rc == 130 || g_stop.load()) {
+      std::cout << "fault suite interrupted; run the same command again to resume" << std::endl;
+      return 130;
+    }
+  }
+
+  std::vector<faults::FaultRun> runs;
+  for (const auto& k : kinds) {
+    config::Document doc = config::Document::load_file(k.sweep_file);
+    for (const auto& r : expand_sweep(config::load<SweepSpec>(doc, "sweep"), k.sweep_file)) {
+      faults::FaultRun fr;
+      fr.fault = k.name;
+      fr.world = r.world;
+      fr.seed = r.seed;
+      const fs::path d = root / k.name / r.dir;
+      try {
+        YAML::Node man = YAML::LoadFile((d / "manifest.json").string());
+        fr.outcome = man["outcome"].as<std::string>();
+        fr.completed = fr.outcome == "completed";
+        fr.collided = fr.outcome == "collided";
+        const YAML::Node f = man["faults"];
+        auto opt = [](const YAML::Node& n) -> std::optional<double> {
+          if (!n || n.IsNull()) return std::nullopt;
+          return n.as<double>();
+        };
+        if (f && f.IsMap()) {
+          fr.detection_s = opt(f["detection_s"]);
+          fr.recovery_s = opt(f["recovery_s"]);
+          fr.held_s = opt(f["held_s"]).value_or(0.0);
+        }
+        if (fs::exists(d / kMetricsFile)) {
+          YAML::Node m = YAML::LoadFile((d / kMetricsFile).string());
+          fr.collided = fr.collided || (m["collided"] && m["collided"].as<bool>());
+        }
+      } catch (const std::exception& e) {
+        fr.outcome = "missing";
+      }
+      runs.push_back(fr);
+    }
+  }
+  auto rows = faults::summarize(runs);
+  std::ostringstream md;
+  md << faults::faults_markdown(rows, "Fault suite");
+  md << "\nWorlds " ;
+  for (std::size_t i = 0; i < worlds.size(); ++i) md << (i ? ", " : "") << worlds[i];
+  md << " at " << speed << " m/s, " << seeds << " seed(s) each. Detection: fault injected to the supervisor's "
+     << "verdict (wall). Recovery: injection to the last return to health (every process ready, neither the master "
+     << "nor the simulator holding; wall). Time held: sim seconds the master or the simulator held position.\n\n";
+  for (const auto& k : kinds) md << "- **" << k.name << "**: " << k.description << "\n";
+  md << "\nRuns not completed:\n\n";
+  bool any = false;
+  for (const auto& r : runs)
+    if (!r.completed) {
+      md << "- " << r.fault << " " << r.world << " seed " << r.seed << ": " << r.outcome << "\n";
+      any = true;
+    }
+  if (!any) md << "- none\n";
+  std::ofstream(root / "faults.md") << md.str();
+  std::ofstream(root / "faults.csv") << faults::faults_csv(rows);
+  std::cout << "\n" << md.str() << "\ntable: " << (root / "faults.md").string() << "\ncsv:   " << (root / "faults.csv").string()
+            << std::endl;
+  return 0;
+}
+
 }  // namespace
 }  // namespace detour::supervisor
 
@@ -519,6 +896,8 @@ int main(int argc, char** argv) {
     std::string cmd = argc > 1 ? argv[1] : "";
     if (cmd == "run") return run_main(argc, argv);
     if (cmd == "sweep") return sweep_main(argc, argv, g_stop);
+    if (cmd == "faults") return faults_main(argc, argv);
+    if (cmd == "busy") return busy_main(argc, argv);
     std::cout << kUsage;
     return cmd == "--help" || cmd == "-h" ? 0 : 2;
   } catch (const detour::config::Error& e) {

@@ -93,6 +93,31 @@ void Master::start(double t) {
   set_mode(t, Mode::kMission, "mission started");
 }
 
+void Master::resume(double t) {
+  if (started_) return;
+  started_ = true;
+  resume_ = true;
+  set_mode(t, Mode::kMission, "mission resumed (restarted master)");
+}
+
+void Master::skip_behind() {
+  // Nearest point of the whole mission line (a restarted master knows nothing of the progress).
+  double best = kInf, s_proj = 0.0;
+  for (std::size_t j = 0; j + 1 < inc_.size(); ++j) {
+    double f = 0.0;
+    const double d = point_segment_distance(pos2(), inc_[j].position.head<2>(), inc_[j + 1].position.head<2>(), &f);
+    if (d < best - 1e-9) {
+      best = d;
+      s_proj = inc_[j].s + f * (inc_[j + 1].s - inc_[j].s);
+    }
+  }
+  const int n = static_cast<int>(inc_.size());
+  while (k_ + 1 < n && inc_[k_].s < s_proj) ++k_;
+  // Photos within the trigger tolerance ahead of the projection may still be taken.
+  for (auto& r : photos_)
+    if (r.state == PhotoRecord::State::kPending && r.s < s_proj - opts_.photo_tolerance_m) r.state = PhotoRecord::State::kSkipped;
+}
+
 void Master::on_vehicle(const VehicleIn& v) {
   if (!vehicle_) last_yaw_ = v.yaw;
   vehicle_ = v;
@@ -104,6 +129,7 @@ void Master::on_local_map(const Grid2D& g, double t) {
 }
 
 void Master::on_path(const PathMsg& p) {
+  last_path_t_ = last_step_t_;
   if (!request_active_ || p.request_id != request_id_ || p.plan_id <= last_plan_id_) {
     ++paths_ignored_;
     return;
@@ -133,6 +159,14 @@ std::string Master::stale_reason(double t) const {
   if (!map_) return "no local map received yet";
   if (t - map_t_ > opts_.stale_s)
     return "local map is " + fmt(t - map_t_) + " s old (limit " + fmt(opts_.stale_s) + " s)";
+  // Only while it depends on the planner: avoiding, with a request out (a new target's request
+  // does not restart the clock; any SAFE_PATH, even for an older request, shows the planner alive).
+  if (request_active_ && (mode_ == Mode::kAvoiding || (mode_ == Mode::kHolding && resume_mode_ == Mode::kAvoiding))) {
+    const double silent = t - std::max(last_path_t_, request_begin_t_);
+    if (silent > opts_.planner_silent_s)
+      return "planner silent: no SAFE_PATH for plan request " + std::to_string(request_id_) + " for over " +
+             fmt(opts_.planner_silent_s) + " s";
+  }
   return "";
 }
 
@@ -141,7 +175,7 @@ void Master::build(const Eigen::Vector3d& start) {
   const auto& w = mission_.waypoints;
   std::vector<Eigen::Vector3d> line;
   std::vector<int> legs;
-  const bool lead_in = (start - w.front()).norm() > opts_.acceptance_m;
+  const bool lead_in = !resume_ && (start - w.front()).norm() > opts_.acceptance_m;
   double s0 = 0.0;
   if (lead_in) {
     line.push_back(start);
@@ -173,6 +207,7 @@ void Master::build(const Eigen::Vector3d& start) {
     if (std::isnan(it->yaw) || it == inc_.rend() - 1) it->yaw = next_yaw;
     next_yaw = it->yaw;
   }
+  if (resume_) skip_behind();
 }
 
 Master::Output Master::step(double t) {
@@ -190,6 +225,9 @@ Master::Output Master::step(double t) {
     sp->yaw = last_yaw_;
     activity_ = "hovering at the last waypoint";
   } else if (const std::string stale = stale_reason(t); !stale.empty()) {
+    // Keep asking, so that a restarted planner learns of the request.
+    if (request_active_ && opts_.request_resend_s > 0.0 && t - request_sent_t_ >= opts_.request_resend_s)
+      send_request(t, false);
     if (mode_ != Mode::kHolding) {
       resume_mode_ = mode_;
       if (vehicle_) {
@@ -211,6 +249,7 @@ Master::Output Master::step(double t) {
     sp = detour_ ? detour_step(t) : mission_step(t);
     sp->yaw = yaw_for(sp->position);
     last_yaw_ = sp->yaw;
+    look_before_turning(&*sp);
   }
 
   Output out;
@@ -502,6 +541,7 @@ void Master::send_request(double t, bool new_id) {
     request_id_ = next_request_id_++;
     last_plan_id_ = -1;
   }
+  if (!request_active_) request_begin_t_ = t;
   request_active_ = true;
   request_sent_t_ = t;
   requests_out_.push_back({request_id_, true, pos(), target_.position});
@@ -595,6 +635,16 @@ double Master::yaw_for(const Eigen::Vector3d& setpoint) const {
   const Eigen::Vector2d v = vehicle_->velocity.head<2>();
   if (v.norm() > kMinYawDistance) return std::atan2(v.y(), v.x());
   return last_yaw_;
+}
+
+// The camera looks forward only: moving fast in a direction it has not looked at is flying blind
+// (the paper's crash). While the heading is far from where the drone is about to go, creep.
+void Master::look_before_turning(SetpointOut* sp) const {
+  if (opts_.yaw_mode != "flight_direction" || opts_.look_before_turn_deg <= 0 || !vehicle_) return;
+  const Eigen::Vector2d d = sp->position.head<2>() - pos2();
+  if (d.norm() < opts_.acceptance_m) return;
+  const double err = std::abs(std::remainder(sp->yaw - vehicle_->yaw, 2 * M_PI)) * 180.0 / M_PI;
+  if (err > opts_.look_before_turn_deg) sp->max_speed = std::min(sp->max_speed, opts_.look_speed_mps);
 }
 
 SetpointOut Master::setpoint_at(const Eigen::Vector3d& p) const {

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -37,10 +38,13 @@ struct MasterOptions {
   double brake_margin_m = 1.0;       // added to the braking distance; also kept before a block when waiting
   double stale_s = 0.5;              // hold when the local map or vehicle state is older than this
   std::string yaw_mode = "flight_direction";  // flight_direction | mission
+  double look_before_turn_deg = 35.0; // flight_direction: heading this far off the way ahead -> creep (0: off)
+  double look_speed_mps = 1.0;        // speed while the camera turns toward the way ahead
   double photo_tolerance_m = 1.0;    // a photo is taken when the drone passes within this of its position
   bool refly_missed = false;         // after a detour, fly back to the photos it skipped (where reachable)
   double refly_timeout_s = 60.0;     // give up re-flying one photo after this long
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
+  double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
 
   template <class V>
   void visit(V& v) {
@@ -58,10 +62,15 @@ struct MasterOptions {
     v.param("brake_margin_m", brake_margin_m, 0.0, 50.0, "m", "margin added to the braking distance");
     v.param("stale_s", stale_s, 0.01, 60.0, "s", "hold when the local map or vehicle state is older");
     v.choice("yaw_mode", yaw_mode, {"flight_direction", "mission"}, "face the flight direction or the survey line");
+    v.param("look_before_turn_deg", look_before_turn_deg, 0.0, 180.0, "deg",
+            "flight_direction: while the heading is this far from the way ahead, fly at look_speed_mps (0: off)");
+    v.param("look_speed_mps", look_speed_mps, 0.1, 30.0, "m/s", "speed while the camera turns toward the way ahead");
     v.param("photo_tolerance_m", photo_tolerance_m, 0.01, 50.0, "m", "photo trigger distance from its planned position");
     v.param("refly_missed", refly_missed, "fly back to photos skipped during a detour");
     v.param("refly_timeout_s", refly_timeout_s, 1.0, 3600.0, "s", "give up re-flying one photo after this long");
     v.param("request_resend_s", request_resend_s, 0.0, 60.0, "s", "repeat the active plan request (0: never)");
+    v.param("planner_silent_s", planner_silent_s, 0.05, 60.0, "s",
+            "hold when an active plan request has had no SAFE_PATH (of any outcome) for this long");
   }
   std::string check() const;
 };
@@ -120,7 +129,8 @@ struct IncrementalWaypoint {
 };
 
 struct PhotoRecord {
-  enum class State { kPending, kTaken, kMissed, kReflown };
+  // kSkipped: behind the drone when a restarted master resumed (its predecessor's business).
+  enum class State { kPending, kTaken, kMissed, kReflown, kSkipped };
   Eigen::Vector3d planned = Eigen::Vector3d::Zero();
   double s = 0.0;  // arc length along the mission
   State state = State::kPending;
@@ -142,6 +152,12 @@ class Master {
   Master(const MasterOptions& opts, const Mission& mission);
 
   void start(double t);                        // the mission begins
+  // A restarted master takes over a mission in flight: no lead-in; the incremental waypoints and
+  // photos behind the drone's projection on the mission line are skipped.
+  void resume(double t);
+  // Plan request ids start here, so that a restarted master's requests supersede its predecessor's
+  // at the planner and the mapper (they ignore lower ids). Call before start()/resume().
+  void set_first_request_id(int64_t id) { next_request_id_ = std::max<int64_t>(1, id); }
   void on_vehicle(const VehicleIn& v);
   void on_local_map(const Grid2D& g, double t);  // t = receive time in sim seconds
   void on_path(const PathMsg& p);                // ignored unless request_id is the active one
@@ -194,6 +210,8 @@ class Master {
   };
 
   std::string stale_reason(double t) const;
+  void look_before_turning(SetpointOut* sp) const;
+  void skip_behind();
   void build(const Eigen::Vector3d& start);
   SetpointOut mission_step(double t);
   SetpointOut detour_step(double t);
@@ -236,6 +254,7 @@ class Master {
   std::optional<Grid2D> map_;
   double map_t_ = 0.0;
   bool started_ = false;
+  bool resume_ = false;
   Mode mode_ = Mode::kIdle;
   Mode resume_mode_ = Mode::kMission;
   std::string reason_ = "waiting for start";
@@ -251,6 +270,8 @@ class Master {
   int64_t next_request_id_ = 1;
   bool request_active_ = false;
   double request_sent_t_ = 0.0;
+  double request_begin_t_ = 0.0;  // requests have been out since (without a pause)
+  double last_path_t_ = -1.0;     // a SAFE_PATH (of any request) last arrived (step time)
   std::optional<FollowedPath> path_;
   std::optional<PathMsg> incoming_;
   int64_t last_plan_id_ = -1;

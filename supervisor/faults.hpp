@@ -1,0 +1,187 @@
+// Fault injection: the scenario's `faults` section (process faults the supervisor executes, message
+// faults each process applies to its own bus), the schedule that turns it into actions, the
+// per-run fault figures (detection, recovery, time held) and the suite's table. No transport here.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "components/config.hpp"
+
+namespace detour::faults {
+
+// Master modes by name, in master_status_t.MODE_* order.
+const std::vector<std::string>& mode_names();
+int mode_index(const std::string& name);  // -1 when unknown
+
+// One process fault (kill, freeze), gust or CPU load, executed by the supervisor.
+struct FaultEvent {
+  std::string action = "kill";       // kill | freeze | gust | load
+  std::string component = "planner"; // kill, freeze: sim | mapper | planner | master
+  double at_s = -1.0;                // sim time (the simulator's clock) it happens; -1: on when_mode
+  std::string when_mode;             // or when the master enters this mode (mission, avoiding, ...)
+  int occurrence = 1;                // ... for the n-th time
+  double after_s = 0.0;              // sim seconds after the trigger
+  double duration_s = 2.0;           // freeze: SIGSTOP this long (wall) before SIGCONT; gust (sim), load (wall)
+  std::vector<double> force_n;       // gust: force [fx, fy, fz] in the world frame
+  int core = 0;                      // load: the core the busy loop is pinned to
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("action", action, {"kill", "freeze", "gust", "load"}, "what happens");
+    v.choice("component", component, {"sim", "mapper", "planner", "master"}, "process killed or frozen");
+    v.param("at_s", at_s, -1.0, 1e6, "s", "sim time it happens (-1: when the master enters when_mode)");
+    v.choice("when_mode", when_mode, {"", "mission", "avoiding", "returning", "holding", "done"},
+             "trigger when the master enters this mode");
+    v.param("occurrence", occurrence, 1, 1000, "", "the n-th entry into when_mode");
+    v.param("after_s", after_s, 0.0, 1e4, "s", "sim time from the trigger to the fault");
+    v.param("duration_s", duration_s, 0.0, 1e5, "s", "freeze (wall), gust (sim) or load (wall) duration");
+    v.vec("force_n", force_n, 0, 3, -1e3, 1e3, "N", "gust force [fx, fy, fz]");
+    v.param("core", core, 0, 1023, "", "core the load's busy loop is pinned to");
+  }
+  std::string check() const {
+    if ((at_s < 0) == when_mode.empty()) return "a fault needs exactly one of at_s or when_mode";
+    if (action == "gust" && force_n.size() != 3) return "a gust needs force_n: [fx, fy, fz]";
+    return "";
+  }
+};
+
+// Drop a fraction of, or delay, the messages one process receives on one channel (tests only).
+struct MessageFault {
+  std::string component = "master";  // the receiving process
+  std::string channel;     // exact channel name
+  double fraction = 0.0;   // drop: this fraction of the messages
+  double delay_s = 0.0;    // delay: hand each message over this much later (wall)
+  double from_s = 0.0;     // active from this sim time ...
+  double until_s = 1e9;    // ... until this one
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("component", component, {"sim", "mapper", "planner", "master"}, "process whose bus drops or delays");
+    v.param("channel", channel, "channel, exact name");
+    v.param("fraction", fraction, 0.0, 1.0, "", "fraction of its messages dropped");
+    v.param("delay_s", delay_s, 0.0, 10.0, "s", "wall time each message is held back");
+    v.param("from_s", from_s, 0.0, 1e9, "s", "sim time the fault begins");
+    v.param("until_s", until_s, 0.0, 1e9, "s", "sim time the fault ends");
+  }
+  std::string check() const {
+    if (channel.empty()) return "a message fault needs a channel";
+    if (until_s <= from_s) return "until_s must be after from_s";
+    return "";
+  }
+};
+
+// The scenario's `faults` section.
+struct FaultOptions {
+  std::vector<FaultEvent> events;   // process faults, gusts, load
+  std::vector<MessageFault> drop;   // message loss (fraction)
+  std::vector<MessageFault> delay;  // message delay (delay_s)
+  int seed = 1;                     // drop decisions (mixed with the scenario seed)
+
+  template <class V>
+  void visit(V& v) {
+    v.list("events", events);
+    v.list("drop", drop);
+    v.list("delay", delay);
+    v.param("seed", seed, 0, 1 << 30, "", "random seed of the drop decisions (mixed with the scenario seed)");
+  }
+  std::string check() const {
+    for (const auto& d : drop)
+      if (d.fraction <= 0) return "faults.drop: every entry needs fraction > 0";
+    for (const auto& d : delay)
+      if (d.delay_s <= 0) return "faults.delay: every entry needs delay_s > 0";
+    return "";
+  }
+};
+
+// An action due now, for the supervisor to execute.
+struct FaultAction {
+  enum class Kind { kKill, kStop, kContinue, kGust, kLoadStart, kLoadStop };
+  Kind kind = Kind::kKill;
+  int event = 0;  // index into FaultOptions::events
+  std::string component;
+  std::vector<double> force_n;
+  double duration_s = 0.0;
+  int core = 0;
+};
+const char* action_name(FaultAction::Kind k);
+
+// Turns the events into actions: triggers on sim time or on the master's mode changes, then the
+// end of a freeze or a load on wall time. Each action is returned once.
+class FaultSchedule {
+ public:
+  explicit FaultSchedule(std::vector<FaultEvent> events);
+  // Every MASTER_STATUS mode (repeats are fine: only changes count).
+  void on_master_mode(int mode, double sim_s);
+  // The actions due at this sim and wall time (seconds; wall from any fixed origin).
+  std::vector<FaultAction> due(double sim_s, double wall_s);
+  // No action is pending any more (every event has fired and ended).
+  bool finished() const;
+
+ private:
+  struct Pending {
+    FaultEvent ev;
+    int entries = 0;                 // when_mode entries seen
+    std::optional<double> fire_sim;  // armed: fires at this sim time
+    std::optional<double> end_wall;  // fired; its end (freeze, load) at this wall time
+    bool fired = false, ended = false;
+  };
+  std::vector<Pending> p_;
+  int mode_ = -1;
+};
+
+// Per-run fault figures, fed by the supervisor as the run goes.
+class FaultStats {
+ public:
+  void injected(double wall_s);          // a kill or freeze (or any fault) was executed
+  void detected(double wall_s);          // the supervisor declared a component faulty
+  // degraded: a component missing or not ready, or the master or the simulator holding;
+  // holding: the master or the simulator holds position. sim_s drives the held time.
+  void sample(double wall_s, double sim_s, bool degraded, bool holding);
+
+  std::optional<double> detection_s() const;  // first detection after the first injection
+  std::optional<double> recovery_s() const;   // first injection -> last return to healthy
+  double held_s() const { return held_s_; }   // sim seconds holding
+  bool degraded_at_end() const { return degraded_; }
+
+ private:
+  std::optional<double> inject_wall_, detect_wall_, healthy_wall_;
+  bool degraded_ = false, holding_ = false, seen_degraded_ = false;
+  double held_s_ = 0.0, last_sim_ = -1.0;
+};
+
+// One run of the suite and the table rows built from them.
+struct FaultRun {
+  std::string fault, world;
+  int seed = 0;
+  std::string outcome;
+  bool completed = false, collided = false;
+  std::optional<double> detection_s, recovery_s;
+  double held_s = 0.0;
+};
+struct FaultRow {
+  std::string fault;
+  int runs = 0, completed = 0, collisions = 0;
+  std::optional<double> detection_mean, detection_max, recovery_mean, recovery_max;
+  double held_mean = 0.0, held_max = 0.0;
+};
+std::vector<FaultRow> summarize(const std::vector<FaultRun>& runs);  // rows in first-seen fault order
+std::string faults_markdown(const std::vector<FaultRow>& rows, const std::string& title);
+std::string faults_csv(const std::vector<FaultRow>& rows);
+
+// A fault file of the suite (config/faults/*.yaml): `fault` (this) and `faults` (the schedule).
+struct SuiteEntry {
+  std::string name;          // row label (default: the file's stem)
+  std::string description;   // one line for faults.md
+  std::vector<std::string> set;  // extra key=value overrides of every run (e.g. sim.real_time_factor=2)
+  template <class V>
+  void visit(V& v) {
+    v.param("name", name, "row label (default: the file name)");
+    v.param("description", description, "what the fault is");
+    v.strings("set", set, "key=value overrides applied to every run of this fault");
+  }
+};
+
+}  // namespace detour::faults
