@@ -14,6 +14,8 @@ master:
   brake_margin_m: 1.0       # [m] added to the braking distance; kept before a block while waiting for a path
   stale_s: 0.5              # [s] hold when the local map or vehicle state is older than this
   yaw_mode: flight_direction  # flight_direction (face where it flies) | mission (camera along the survey line)
+  look_before_turn_deg: 35.0  # [deg] flight_direction: heading this far off the way ahead -> fly at look_speed_mps (0: off)
+  look_speed_mps: 1.0         # [m/s] speed while the camera turns toward the way ahead
   photo_tolerance_m: 1.0    # [m] a photo is taken when the drone passes within this of its planned position
   refly_missed: false       # after a detour, fly back to the photos it skipped where they are reachable
   refly_timeout_s: 60.0     # [s] give up re-flying one photo after this long
