@@ -86,3 +86,7 @@ add_subdirectory(mapper)
 add_subdirectory(planner)
 add_subdirectory(supervisor)
 add_subdirectory(test)
+
+if(DETOUR_BUILD_FUZZERS)
+  add_subdirectory(test/fuzz)
+endif()

@@ -56,12 +56,43 @@ void merge_into(YAML::Node base, const YAML::Node& over, const std::string& pref
   }
 }
 
+std::string line_of(const YAML::Node& n) { return std::to_string(std::max(0, n.Mark().line + 1)); }
+
+// What the rest of this file relies on: every map key is a plain scalar (dotted paths name keys; a
+// list or map as key would make as<std::string>() throw), nesting stays shallow and aliases do not
+// expand without bound (an alias cycle or a "billion laughs" document would recurse or walk forever).
+constexpr int kMaxDepth = 64;
+constexpr int kMaxNodes = 200000;
+void check_structure(const YAML::Node& node, const std::string& name, int depth, int* nodes) {
+  if (depth > kMaxDepth) throw Error(name + ":" + line_of(node) + ": nested deeper than " + std::to_string(kMaxDepth) + " levels");
+  if (++*nodes > kMaxNodes)
+    throw Error(name + ": more than " + std::to_string(kMaxNodes) + " values (aliases expanded); not a configuration");
+  if (node.IsMap()) {
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar() && !it->first.IsNull())
+        throw Error(name + ":" + line_of(it->first) + ": keys must be plain names, not lists or maps");
+      check_structure(it->second, name, depth + 1, nodes);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) check_structure(node[i], name, depth + 1, nodes);
+  }
+}
+void check_structure(const YAML::Node& node, const std::string& name) {
+  int nodes = 0;
+  check_structure(node, name, 0, &nodes);
+}
+
 YAML::Node parse_text(const std::string& text, const std::string& name) {
+  YAML::Node node;
   try {
-    return YAML::Load(text);
+    node = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw Error(name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw Error(name + ": cannot parse: " + e.what());
   }
+  check_structure(node, name);
+  return node;
 }
 
 }  // namespace
@@ -102,6 +133,7 @@ static Document load_recursive(const fs::path& path, int depth) {
   } catch (const YAML::Exception& e) {
     throw Error(name + ": cannot read: " + e.what());
   }
+  check_structure(node, name);
   if (node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
   if (!node.IsMap()) throw Error(name + ":1: the document must be a map of sections");
   Document result;

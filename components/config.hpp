@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -371,10 +372,17 @@ T Loader::read_scalar(const char* key) const {
   if (!n.IsScalar()) s_.fail(key, "must be a " + type_name<T>());
   try {
     if constexpr (std::is_integral_v<T>) {
-      // Reject 2.5 for an int rather than silently truncating.
-      double d = n.as<double>();
-      if (d != static_cast<double>(static_cast<int64_t>(d))) throw YAML::Exception(YAML::Mark(), "");
-      return static_cast<T>(n.as<int64_t>());
+      // Reject 2.5 for an int rather than silently truncating, and 1e300 or 2^32 + 80 rather than
+      // casting out of range (undefined) or wrapping around into the allowed range.
+      const double d = n.as<double>();
+      if (d != std::trunc(d)) throw YAML::Exception(YAML::Mark(), "");
+      if (!(d >= static_cast<double>(std::numeric_limits<T>::min()) &&
+            d <= static_cast<double>(std::numeric_limits<T>::max())))
+        s_.fail(key, "'" + n.Scalar() + "' is out of range for a " + type_name<T>());
+      const int64_t i = n.as<int64_t>();
+      if (i < static_cast<int64_t>(std::numeric_limits<T>::min()) || i > static_cast<int64_t>(std::numeric_limits<T>::max()))
+        s_.fail(key, "'" + n.Scalar() + "' is out of range for a " + type_name<T>());
+      return static_cast<T>(i);
     } else {
       return n.as<T>();
     }

@@ -107,18 +107,41 @@ double longest_edge_angle(const std::vector<Eigen::Vector2d>& p) {
   return angle;
 }
 
+// Limits that keep build_mission() quick and its output small (found by fuzzing: a tiny spacing or a
+// far-away vertex asked for billions of photos or stripes).
+constexpr double kMaxCoordinate = 1e6;  // [m] any waypoint or polygon vertex coordinate
+constexpr double kMaxStripes = 10000;
+constexpr double kMaxPoints = 100000;  // photos, and waypoints of a survey
+
+template <class P>
+std::string check_coordinates(const std::vector<P>& points, const char* key) {
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!(points[i].cwiseAbs().maxCoeff() <= kMaxCoordinate))
+      return std::string(key) + "[" + std::to_string(i) + "]: coordinates must be within ±" + fmt(kMaxCoordinate) + " m";
+  return "";
+}
+
+// Photos along a line of `length` every `spacing` (photos_along); NaN-safe: false when too many.
+bool photos_fit(double length, double spacing) { return length / spacing + 2.0 <= kMaxPoints; }
+
 }  // namespace
 
 std::string MissionSpec::check() const {
   if (type == "waypoints") {
     if (waypoints.size() < 2)
       return "waypoints: a mission needs at least 2 waypoints, got " + std::to_string(waypoints.size());
+    if (std::string p = check_coordinates(waypoints, "waypoints"); !p.empty()) return p;
+    double length = 0.0;
     for (std::size_t i = 0; i < waypoints.size(); ++i) {
       if (!(waypoints[i].z() > 0.0))
         return "waypoints[" + std::to_string(i) + "]: altitude " + fmt(waypoints[i].z()) + " m must be > 0";
       if (i > 0 && (waypoints[i] - waypoints[i - 1]).norm() < kEps)
         return "waypoints[" + std::to_string(i - 1) + "] and [" + std::to_string(i) + "] are the same point";
+      if (i > 0) length += (waypoints[i] - waypoints[i - 1]).norm();
     }
+    if (photo_spacing_m > 0.0 && !photos_fit(length, photo_spacing_m))
+      return "photo_spacing_m: " + fmt(photo_spacing_m) + " m along " + fmt(length) + " m gives more than " +
+             fmt(kMaxPoints) + " photos";
     return "";
   }
   if (!(altitude > 0.0)) return "altitude: " + fmt(altitude) + " m must be > 0";
@@ -126,7 +149,26 @@ std::string MissionSpec::check() const {
     return "front_overlap_pct: " + fmt(front_overlap_pct) + " % must be below 100 % (trigger distance would be 0)";
   if (side_overlap_pct >= 100.0)
     return "side_overlap_pct: " + fmt(side_overlap_pct) + " % must be below 100 % (stripe spacing would be 0)";
-  return check_polygon(polygon);
+  if (std::string p = check_coordinates(polygon, "polygon"); !p.empty()) return p;
+  if (std::string p = check_polygon(polygon); !p.empty()) return p;
+  // The stripes and photos build_mission() would make, bounded from the polygon's extent.
+  const SurveyGeometry g = survey_geometry(*this);
+  const Eigen::Vector2d u(std::cos(g.stripe_angle_rad), std::sin(g.stripe_angle_rad)), n(-u.y(), u.x());
+  double across_lo = 1e300, across_hi = -1e300, along_lo = 1e300, along_hi = -1e300;
+  for (const auto& p : polygon) {
+    across_lo = std::min(across_lo, n.dot(p)), across_hi = std::max(across_hi, n.dot(p));
+    along_lo = std::min(along_lo, u.dot(p)), along_hi = std::max(along_hi, u.dot(p));
+  }
+  const double stripes = std::ceil((across_hi - across_lo) / g.stripe_spacing_m);
+  if (!(stripes <= kMaxStripes))
+    return "side_overlap_pct/altitude: stripes " + fmt(g.stripe_spacing_m) + " m apart across " +
+           fmt(across_hi - across_lo) + " m are more than " + fmt(kMaxStripes);
+  // Each stripe has at most one piece per two polygon edges, each piece a photo at either end.
+  const double pieces = (stripes + 1.0) * std::ceil(0.5 * static_cast<double>(polygon.size()));
+  if (!((stripes + 1.0) * (along_hi - along_lo) / g.trigger_distance_m + 2.0 * pieces <= kMaxPoints))
+    return "front_overlap_pct/altitude: photos every " + fmt(g.trigger_distance_m) + " m over this polygon are more than " +
+           fmt(kMaxPoints);
+  return "";
 }
 
 MissionSpec load_mission(const config::Document& doc, const std::string& section) {

@@ -61,7 +61,8 @@ struct MissionSpec {
     v.param("stripe_angle_deg", stripe_angle_deg, -360.0, 360.0, "deg",
             "survey: stripe direction from +x, counter-clockwise (stripe_direction: angle)");
   }
-  // Cross-field and geometric rules (point lists included); "" when the mission is valid.
+  // Cross-field and geometric rules (point lists included); "" when the mission is valid. Also bounds
+  // the work: coordinates within ±1e6 m, at most 10000 stripes and 100000 photos.
   std::string check() const;
 };
 

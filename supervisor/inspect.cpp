@@ -146,11 +146,8 @@ TypeInfo entry() {
       Msg::getTypeName(), Msg::getHash(),
       [](const uint8_t* data, int size, FieldSink& sink) {
         Msg m{};
-        try {  // a corrupt length field can ask for an impossible allocation
-          if (m.decode(data, 0, size) != size) return false;
-        } catch (const std::exception&) {
-          return false;
-        }
+        // The bus's checks: lengths that fit, terminated strings, no bytes over (never a huge allocation).
+        if (!decode_message(data, size, m)) return false;
         Fields f{sink};
         list(f, m);
         return true;

@@ -1,0 +1,9 @@
+# Late links for the whole flight: the master gets LOCAL_MAP and SAFE_PATH 0.2 s late, the mapper its
+# depth frames 0.1 s late.
+fault:
+  description: LOCAL_MAP and SAFE_PATH 0.2 s late at the master, DEPTH_IMAGE 0.1 s late at the mapper
+faults:
+  delay:
+    - {component: master, channel: LOCAL_MAP, delay_s: 0.2}
+    - {component: master, channel: SAFE_PATH, delay_s: 0.2}
+    - {component: mapper, channel: DEPTH_IMAGE, delay_s: 0.1}

@@ -1,0 +1,4 @@
+# No fault: the simulator at twice real time (sim.real_time_factor 2), every other process on sim time.
+fault:
+  description: sim.real_time_factor 2, no load
+  set: [sim.real_time_factor=2]

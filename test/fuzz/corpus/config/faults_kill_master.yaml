@@ -1,0 +1,7 @@
+# SIGKILL the master 0.3 s into the first detour: the simulator holds on stale setpoints; the respawned
+# master resumes the mission from the drone's position.
+fault:
+  description: master SIGKILLed 0.3 s into the first detour
+faults:
+  events:
+    - {action: kill, component: master, when_mode: avoiding, after_s: 0.3}

@@ -1,0 +1,22 @@
+# Mission master (planner/master.hpp, MasterOptions): the paper's values unless noted.
+master:
+  increment_m: 3.0          # [m] incremental waypoints this far apart along the mission (paper: 3 m)
+  acceptance_m: 0.7         # [m] a waypoint or path node counts as reached within this (paper: 0.7 m)
+  blocked_value: 80         # cells >= this block the master's straight path: safety zone 80, occupied 100
+  rim_value: 30             # cells >= this and < blocked_value are the outer rim (allowed to the master)
+  rim_weight: 0.8           # path cost C = remaining length + n_OR * cell_size * rim_weight (paper: 80 %)
+  hysteresis_m: 1.0         # [m] an incoming path replaces the current one only if this much cheaper
+  off_course_m: 1.5         # [m] farther than this from the mission line (a gust): request a plan back
+  check_ahead_m: 8.0        # [m] the straight path is checked at least this far (and the braking distance)
+  setpoint_lead_m: 8.0      # [m] mission setpoint: farthest free incremental waypoint within this; 0: paper's
+  brake_accel: 5.0          # [m/s^2] MPC_ACC_HOR, for the braking distance
+  brake_jerk: 4.0           # [m/s^3] MPC_JERK_AUTO, for the braking distance (6 m/s -> 7.35 m)
+  brake_margin_m: 1.0       # [m] added to the braking distance; kept before a block while waiting for a path
+  stale_s: 0.5              # [s] hold when the local map or vehicle state is older than this
+  yaw_mode: flight_direction  # flight_direction (face where it flies) | mission (camera along the survey line)
+  look_before_turn_deg: 35.0  # [deg] flight_direction: heading this far off the way ahead -> fly at look_speed_mps (0: off)
+  look_speed_mps: 1.0         # [m/s] speed while the camera turns toward the way ahead
+  photo_tolerance_m: 1.0    # [m] a photo is taken when the drone passes within this of its planned position
+  refly_missed: false       # after a detour, fly back to the photos it skipped where they are reachable
+  refly_timeout_s: 60.0     # [s] give up re-flying one photo after this long
+  request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never

@@ -1,0 +1,25 @@
+# RRT* planner (planner/rrt_star.hpp, RrtOptions). Every key is optional; the values here are
+# the defaults. `preset: authors` starts from the paper's settings (expand 6 m, path resolution
+# 1.5 m, goal bias 0.2, 500 iterations, fixed near radius 7 m, no anytime extras) and any key
+# written beside it still overrides.
+planner:
+  preset: detour                 # base values: detour | authors
+  step_m: 10.0                   # [m] max distance a new node is steered from its nearest node
+  path_resolution_m: 0.0         # [m] spacing of the returned path's points; 0 = tree vertices only
+  goal_bias: 0.1                 # fraction of samples that are the goal itself
+  goal_connect_m: 1000.0         # [m] a new node this close to the goal tries a straight edge to it (0 = step_m)
+  max_iterations: 0              # iteration cap per plan; 0 = none (the time budget stops it)
+  time_budget_ms: 1.0            # [ms] wall-clock budget per plan; 0 = none (the cap stops it, and the path
+                                 #      is then reproducible for a given seed)
+  stop_at_first_solution: false  # return as soon as any path exists instead of improving it
+  near_radius: shrinking         # fixed (near_radius_m) | shrinking: min(step_m, gamma_m·(log n/n)^½)
+  near_radius_m: 7.0             # [m] near radius when near_radius is fixed
+  gamma_m: 40.0                  # [m] scale of the shrinking near radius
+  informed: true                 # after a first path, sample only the ellipse of possibly shorter paths
+  shortcut: true                 # shorten each new best path on the grid and add it to the tree
+  warm_start: true               # replan() seeds the tree with the still-valid part of the last path
+  blocked_from: 30               # cell values >= this are not enterable (30 = outer rim and up)
+  unknown_is_free: true          # unknown (-1) cells count as free
+  max_rate_hz: 500.0             # [Hz] process: publish paths at most this often (a plan takes time_budget_ms)
+  max_failures_before_maximize: 3       # process: consecutive plans without a path before maximize_map
+  no_solution_ms_before_maximize: 500.0 # [ms] process: or this long without any path, whichever first

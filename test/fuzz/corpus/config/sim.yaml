@@ -1,0 +1,9 @@
+# Simulator process settings, section `sim` (sim/simulator.hpp documents each key).
+sim:
+  real_time_factor: 1.0   # sim seconds per wall second
+  physics_hz: 500         # fixed physics step (250-2000)
+  state_hz: 100           # VEHICLE_STATE + SIM_STATUS (the clock)
+  stale_setpoint_s: 0.5   # silent setpoint stream -> hold (PX4 offboard loss)
+  ready_stable_s: 0.5     # stable this long after spawn -> ready
+  start_yaw_deg: 0
+  gusts: []               # e.g. [{start_s: 5, duration_s: 1, force_n: [0, 6, 0]}]

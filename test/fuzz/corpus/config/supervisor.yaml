@@ -1,0 +1,13 @@
+# Supervisor settings, section `supervisor` (supervisor/supervisor_options.hpp documents each key).
+supervisor:
+  components: [sim, mapper, planner, master]
+  respawn: [mapper, planner, master]
+  timeout_s: 180          # sim seconds from mission start
+  ready_timeout_s: 60     # wall seconds for every process to report ready
+  heartbeat_timeout_s: 1.0
+  max_respawns: 3
+  respawn_backoff_s: 0.5
+  end_grace_s: 0.5
+  record: true
+  record_depth_images: true
+  plots: true
