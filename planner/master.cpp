@@ -333,7 +333,7 @@ Master::Block Master::check_ahead() const {
   const double limit = lookahead();
   for (int j = k_; j < n && (j == k_ || along < limit); ++j) {
     const Eigen::Vector2d b = inc_[j].position.head<2>();
-    const SegmentScan s = scan_segment(*map_, a, b, rules_, j == k_);
+    const SegmentScan s = j == k_ ? escape_scan(a, b) : scan_segment(*map_, a, b, rules_);
     if (s.blocked) {
       out.blocked = true;
       out.end_inc = j;
@@ -362,7 +362,7 @@ int Master::lead_inc() const {
   const int n = static_cast<int>(inc_.size());
   while (j + 1 < n && inc_[j + 1].leg == inc_[k_].leg &&
          (inc_[j + 1].position - pos()).norm() <= opts_.setpoint_lead_m &&
-         !scan_segment(*map_, pos2(), inc_[j + 1].position.head<2>(), rules_, true).blocked)
+         !escape_scan(pos2(), inc_[j + 1].position.head<2>()).blocked)
     ++j;
   return j;
 }
@@ -391,6 +391,33 @@ Master::Projection Master::project() const {
 }
 
 double Master::deviation() const { return project().distance; }
+
+std::size_t Master::skip_nodes(const std::vector<Eigen::Vector2d>& nodes, std::size_t first) const {
+  // skip_reachable_nodes, with the escape from the safety zone limited (escape_scan).
+  std::size_t k = first;
+  while (k + 1 < nodes.size() && !escape_scan(pos2(), nodes[k + 1]).blocked) ++k;
+  return k;
+}
+
+SegmentScan Master::escape_scan(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
+  SegmentScan s = scan_segment(*map_, a, b, rules_, true);
+  if (s.blocked) return s;
+  // The escape lets a drone pushed into the safety zone leave it; a long run of safety cells is not
+  // leaving but flying along an obstacle (a gust pushed the drone in beside it): blocked at once.
+  const double len = (b - a).norm(), step = 0.5 * map_->resolution;
+  double run = 0.0;
+  for (; run <= len; run += step) {
+    const Eigen::Vector2d p = a + (b - a) * (len > 0 ? run / len : 0.0);
+    const int v = map_->value_at(p.x(), p.y(), cell::kUnknown);
+    if (v < rules_.blocked_value || v >= cell::kOccupied) break;
+  }
+  if (run > opts_.escape_max_m) {
+    s.blocked = true;
+    s.blocked_at = 0.0;
+    s.blocking_value = map_->value_at(a.x(), a.y(), cell::kUnknown);
+  }
+  return s;
+}
 
 // ---- detours: a target off the straight path, reached directly or along planner paths ---------
 
@@ -441,7 +468,7 @@ SetpointOut Master::detour_step(double t) {
   const Eigen::Vector2d p2 = pos2(), t2 = target_.position.head<2>();
   consume_incoming();
 
-  const SegmentScan direct = scan_segment(*map_, p2, t2, rules_, true);
+  const SegmentScan direct = escape_scan(p2, t2);
   if (!direct.blocked) {
     set_mode(t, Mode::kReturning, reason("direct way to the target is free"));
     cause_.clear();
@@ -457,7 +484,7 @@ SetpointOut Master::detour_step(double t) {
   if (path_) {
     FollowedPath& P = *path_;
     while (P.cur + 1 < P.nodes.size() && (P.nodes[P.cur] - p2).norm() <= opts_.acceptance_m) ++P.cur;
-    P.cur = skip_reachable_nodes(*map_, p2, P.nodes, P.cur, rules_);
+    P.cur = skip_nodes(P.nodes, P.cur);
     const PathCost c = path_cost(*map_, p2, P.nodes, P.cur, rules_);
     if (c.valid) {
       set_mode(t, Mode::kAvoiding, reason("following planner path " + std::to_string(P.plan_id)));
@@ -502,7 +529,8 @@ void Master::consume_incoming() {
   const PathCost current =
       path_ ? smoothed_path_cost(*map_, pos2(), path_->nodes, path_->cur, rules_) : PathCost{};
   if (should_replace(current, incoming, opts_.hysteresis_m)) {
-    path_ = FollowedPath{std::move(nodes), incoming.first_node, msg.plan_id};
+    const std::size_t first = skip_nodes(nodes, 0);
+    path_ = FollowedPath{std::move(nodes), first, msg.plan_id};
     ++paths_accepted_;
   } else {
     ++paths_rejected_;
@@ -541,7 +569,8 @@ void Master::send_request(double t, bool new_id) {
     request_id_ = next_request_id_++;
     last_plan_id_ = -1;
   }
-  if (!request_active_) request_begin_t_ = t;
+  // A new demand on the planner, unless a request was withdrawn in this very step (a new target).
+  if (!request_active_ && deactivated_t_ != last_step_t_) request_begin_t_ = t;
   request_active_ = true;
   request_sent_t_ = t;
   requests_out_.push_back({request_id_, true, pos(), target_.position});
@@ -550,6 +579,7 @@ void Master::send_request(double t, bool new_id) {
 void Master::deactivate_request() {
   if (!request_active_) return;
   request_active_ = false;
+  deactivated_t_ = last_step_t_;
   requests_out_.push_back({request_id_, false, pos(), target_.position});
 }
 

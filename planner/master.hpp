@@ -45,6 +45,7 @@ struct MasterOptions {
   double refly_timeout_s = 60.0;     // give up re-flying one photo after this long
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
+  double escape_max_m = 1.5;         // a straight segment may start with at most this much safety zone
 
   template <class V>
   void visit(V& v) {
@@ -69,6 +70,8 @@ struct MasterOptions {
     v.param("refly_missed", refly_missed, "fly back to photos skipped during a detour");
     v.param("refly_timeout_s", refly_timeout_s, 1.0, 3600.0, "s", "give up re-flying one photo after this long");
     v.param("request_resend_s", request_resend_s, 0.0, 60.0, "s", "repeat the active plan request (0: never)");
+    v.param("escape_max_m", escape_max_m, 0.0, 100.0, "m",
+            "straight segments from inside the safety zone: longest run of safety cells allowed before leaving it");
     v.param("planner_silent_s", planner_silent_s, 0.05, 60.0, "s",
             "hold when an active plan request has had no SAFE_PATH (of any outcome) for this long");
   }
@@ -223,6 +226,10 @@ class Master {
   int next_free_inc(int from) const;
   int lead_inc() const;
   double deviation() const;
+  // scan_segment with the escape from the safety zone, limited to escape_max_m of it.
+  SegmentScan escape_scan(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
+  // The paper's node skipping from the drone, with escape_scan.
+  std::size_t skip_nodes(const std::vector<Eigen::Vector2d>& nodes, std::size_t first) const;
   Projection project() const;
   double lookahead() const;
   void send_request(double t, bool new_id);
@@ -272,6 +279,7 @@ class Master {
   double request_sent_t_ = 0.0;
   double request_begin_t_ = 0.0;  // requests have been out since (without a pause)
   double last_path_t_ = -1.0;     // a SAFE_PATH (of any request) last arrived (step time)
+  double deactivated_t_ = -1.0;   // step time a request was last withdrawn
   std::optional<FollowedPath> path_;
   std::optional<PathMsg> incoming_;
   int64_t last_plan_id_ = -1;

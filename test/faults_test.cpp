@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -313,6 +314,276 @@ TEST(MasterPlannerSilence, HoldsAndSaysWhyThenResumesWhenPathsFlowAgain) {
   m.on_local_map(g, 2.0);
   m.step(2.0);
   EXPECT_EQ(m.mode(), Mode::kAvoiding) << m.reason();
+}
+
+// ---- flights ----------------------------------------------------------------------------------
+
+// The messages a test judges a flight by, decoded from its bus.lcmlog.
+struct FlightLog {
+  std::vector<master_status_t> status;
+  std::vector<sim_status_t> sim;
+  std::vector<heartbeat_t> heartbeats;
+  std::vector<vehicle_state_t> states;
+};
+
+template <class Msg>
+void decode_into(const lcm::LogEvent* ev, std::vector<Msg>* out) {
+  Msg m;
+  if (m.decode(ev->data, 0, ev->datalen) == ev->datalen) out->push_back(m);
+}
+
+FlightLog read_flight_log(const std::string& dir) {
+  FlightLog f;
+  lcm::LogFile log(dir + "/bus.lcmlog", "r");
+  EXPECT_TRUE(log.good()) << dir;
+  if (!log.good()) return f;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (ev->channel == "MASTER_STATUS") decode_into(ev, &f.status);
+    else if (ev->channel == "SIM_STATUS") decode_into(ev, &f.sim);
+    else if (ev->channel == "HEARTBEAT") decode_into(ev, &f.heartbeats);
+    else if (ev->channel == "VEHICLE_STATE") decode_into(ev, &f.states);
+  }
+  return f;
+}
+
+double counter(const heartbeat_t& h, const std::string& name) {
+  for (int i = 0; i < h.num_counters; ++i)
+    if (h.counter_names[i] == name) return h.counter_values[i];
+  return 0.0;
+}
+
+// The largest value of a heartbeat counter of one component over the flight.
+double max_counter(const FlightLog& f, const std::string& component, const std::string& name) {
+  double v = 0.0;
+  for (const auto& h : f.heartbeats)
+    if (h.component == component) v = std::max(v, counter(h, name));
+  return v;
+}
+
+struct Event {
+  std::string kind, component, detail;
+  double wall_s = 0.0;
+};
+std::vector<Event> events_of(const YAML::Node& man) {
+  std::vector<Event> out;
+  for (const auto& e : man["events"])
+    out.push_back({e["kind"].as<std::string>(), e["component"].as<std::string>(), e["detail"].as<std::string>(),
+                   e["wall_s"].as<double>()});
+  return out;
+}
+
+// Flies `scenario` with a fault section (flow YAML); returns the run folder after it ended.
+std::string fly(const std::string& name, const std::string& scenario_name, const std::string& faults,
+                std::vector<std::string> sets = {}) {
+  const std::string out = fresh_dir(name);
+  sets.push_back("supervisor.record_depth_images=false");
+  sets.push_back("supervisor.plots=false");
+  if (!faults.empty()) sets.push_back("faults=" + faults);
+  ChildProcess run = start_run(scenario(scenario_name), out, sets);
+  auto st = run.wait(400.0);
+  EXPECT_TRUE(st.has_value()) << "supervisor still running after 400 s\n" << read_file(out + ".log");
+  EXPECT_TRUE(st && st->exited && st->code == 0) << read_file(out + ".log");
+  return out;
+}
+
+void expect_completed_without_collision(const std::string& out) {
+  YAML::Node m = read_json(out + "/metrics.json");
+  EXPECT_TRUE(m["completed"].as<bool>()) << read_file(out + ".log");
+  EXPECT_FALSE(m["collided"].as<bool>()) << read_file(out + ".log");
+  EXPECT_EQ(read_json(out + "/manifest.json")["outcome"].as<std::string>(), "completed");
+}
+
+// Detected within 1 s (plus the supervisor's 10 ms poll), then respawned; returns the injection event.
+Event expect_detected_and_respawned(const YAML::Node& man, const std::string& component) {
+  std::optional<Event> inject, fault, respawn;
+  for (const auto& e : events_of(man)) {
+    if (e.component != component) continue;
+    if (e.kind == "inject" && !inject) inject = e;
+    if (e.kind == "fault" && inject && !fault) fault = e;
+    if (e.kind == "respawn" && fault && !respawn) respawn = e;
+  }
+  EXPECT_TRUE(inject && fault && respawn) << "inject, fault and respawn events of " << component;
+  if (!(inject && fault && respawn)) return {};
+  EXPECT_LE(fault->wall_s - inject->wall_s, 1.05) << "detection took too long";
+  EXPECT_GE(respawn->wall_s - fault->wall_s, 0.45) << "respawn before the backoff";
+  EXPECT_NEAR(man["faults"]["detection_s"].as<double>(), fault->wall_s - inject->wall_s, 0.01);
+  EXPECT_FALSE(man["faults"]["recovery_s"].IsNull());
+  EXPECT_EQ(man["faults"]["respawns"][component].as<int>(), 1);
+  return *inject;
+}
+
+TEST(FaultFlight, FrozenPlannerIsKilledAndRespawnedWhileTheMasterHoldsAndSaysWhy) {
+  const std::string out = fly("freeze-planner", "world1",
+                              "{events: [{action: freeze, component: planner, when_mode: avoiding, after_s: 0.3, "
+                              "duration_s: 3}]}");
+  expect_completed_without_collision(out);
+  YAML::Node man = read_json(out + "/manifest.json");
+  const Event inject = expect_detected_and_respawned(man, "planner");
+  // The frozen process was SIGKILLed, never continued: it is gone and no SIGCONT was sent.
+  const pid_t frozen = std::stoi(inject.detail.substr(inject.detail.find("pid ") + 4));
+  EXPECT_EQ(::kill(frozen, 0), -1);
+  for (const auto& e : events_of(man)) EXPECT_NE(e.kind, "continue") << e.detail;
+  const FlightLog f = read_flight_log(out);
+  bool held = false;
+  for (const auto& s : f.status)
+    held = held || (s.mode == master_status_t::MODE_HOLDING && s.reason.find("planner silent") != std::string::npos);
+  EXPECT_TRUE(held) << "the master never held for the silent planner";
+  EXPECT_GT(man["faults"]["held_s"].as<double>(), 0.0);
+}
+
+TEST(FaultFlight, KilledMasterLetsTheSimHoldAndItsSuccessorResumesWhereTheDroneIs) {
+  const std::string out =
+      fly("kill-master", "world1", "{events: [{action: kill, component: master, when_mode: avoiding, after_s: 0.3}]}");
+  expect_completed_without_collision(out);
+  YAML::Node man = read_json(out + "/manifest.json");
+  expect_detected_and_respawned(man, "master");
+  const FlightLog f = read_flight_log(out);
+  // The kill: the last status of the first master. After it the simulator holds (stale setpoints).
+  int64_t kill_utime = 0;
+  int32_t first_pid = 0;
+  for (const auto& h : f.heartbeats)
+    if (h.component == "master" && !first_pid) first_pid = h.pid;
+  for (const auto& h : f.heartbeats)
+    if (h.component == "master" && h.pid == first_pid) kill_utime = std::max(kill_utime, h.utime);
+  ASSERT_GT(kill_utime, 0);
+  bool sim_held = false;
+  for (const auto& s : f.sim) sim_held = sim_held || (s.utime > kill_utime && s.holding);
+  EXPECT_TRUE(sim_held) << "the simulator did not hold on stale setpoints";
+  // The successor resumed (no lead-in back to the first waypoint): the drone never went back.
+  double x_kill = 0.0, x_min_after = 1e9;
+  for (const auto& v : f.states) {
+    if (v.utime <= kill_utime) x_kill = v.position[0];
+    else x_min_after = std::min(x_min_after, v.position[0]);
+  }
+  EXPECT_GT(x_kill, 5.0);
+  EXPECT_GT(x_min_after, x_kill - 1.5) << "the restarted master flew back toward the start";
+  bool resumed = false;
+  for (const auto& h : f.heartbeats) resumed = resumed || (h.component == "master" && h.pid != first_pid && counter(h, "resumed") == 1);
+  EXPECT_TRUE(resumed);
+}
+
+TEST(FaultFlight, LostAndLateMessagesAndAGustStillCompleteWithoutCollision) {
+  const std::string out = fly("lossy", "world1",
+                              "{drop: [{component: master, channel: LOCAL_MAP, fraction: 0.3}, "
+                              "{component: master, channel: VEHICLE_STATE, fraction: 0.3}, "
+                              "{component: sim, channel: SETPOINT, fraction: 0.3}], "
+                              "delay: [{component: master, channel: SAFE_PATH, delay_s: 0.2}], "
+                              "events: [{action: gust, when_mode: mission, occurrence: 2, after_s: 1.0, duration_s: 1.5, "
+                              "force_n: [0, 12, 0]}]}");
+  expect_completed_without_collision(out);
+  const FlightLog f = read_flight_log(out);
+  EXPECT_GT(max_counter(f, "master", "drop.LOCAL_MAP"), 50);
+  EXPECT_GT(max_counter(f, "master", "drop.VEHICLE_STATE"), 200);
+  EXPECT_GT(max_counter(f, "sim", "drop.SETPOINT"), 50);
+  EXPECT_GT(max_counter(f, "master", "delay.SAFE_PATH"), 10);
+  YAML::Node man = read_json(out + "/manifest.json");
+  EXPECT_GT(man["messages"]["LOCAL_MAP"]["dropped_on_purpose"]["master"].as<int>(), 50);
+  bool gust = false;
+  for (const auto& e : events_of(man)) gust = gust || (e.kind == "inject" && e.detail.find("gust") == 0);
+  EXPECT_TRUE(gust);
+  bool pushed = false;
+  for (const auto& s : f.sim) pushed = pushed || std::abs(s.wind_force[1]) > 11.0;
+  EXPECT_TRUE(pushed) << "the gust never blew";
+}
+
+TEST(FaultFlight, AnotherRunsSetpointsDoNotSteerTheDrone) {
+  const std::string out = fresh_dir("foreign");
+  ChildProcess run = start_run(scenario("short"), out, {"supervisor.record_depth_images=false", "supervisor.plots=false"});
+  // A stranger on the same bus (same namespace), with another run id, commanding a point far off the line.
+  std::atomic<bool> done{false};
+  std::thread stranger([&] {
+    Bus bus(kDefaultLcmUrl, 4242);
+    while (!done.load()) {
+      setpoint_t sp{};
+      sp.position[0] = 0.0;
+      sp.position[1] = 30.0;
+      sp.position[2] = 12.0;
+      sp.max_speed = 8.0;
+      bus.publish("SETPOINT", sp);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  auto st = run.wait(300.0);
+  done = true;
+  stranger.join();
+  ASSERT_TRUE(st && st->exited && st->code == 0) << read_file(out + ".log");
+  expect_completed_without_collision(out);
+  const FlightLog f = read_flight_log(out);
+  EXPECT_GT(max_counter(f, "sim", "foreign_run"), 100);
+  EXPECT_GT(max_counter(f, "sim", "foreign.SETPOINT"), 100);
+  double y_max = 0.0, z_max = 0.0;
+  for (const auto& v : f.states) {
+    y_max = std::max(y_max, std::abs(v.position[1]));
+    z_max = std::max(z_max, v.position[2]);
+  }
+  EXPECT_LT(y_max, 8.0);
+  EXPECT_LT(z_max, 7.0);
+}
+
+// Pids of processes whose command line contains `needle`.
+std::vector<pid_t> pids_with(const std::string& needle) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmd = read_file(e.path().string() + "/cmdline");
+    for (char& c : cmd)
+      if (c == '\0') c = ' ';
+    if (cmd.find(needle) != std::string::npos && std::stoi(name) != ::getpid()) out.push_back(std::stoi(name));
+  }
+  return out;
+}
+
+bool wait_for_text(const std::string& file, const std::string& text, double timeout_s) {
+  auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (read_file(file).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+TEST(FaultFlight, SigkilledSupervisorLeavesNoChildAndTheSweepRedoesItsRun) {
+  const std::string dir = fresh_dir("sweep-kill");
+  fs::create_directories(dir);
+  const std::string file = dir + "/two.yaml";
+  std::ofstream(file) << "sweep:\n  name: two short runs\n  scenarios: [" << scenario("short")
+                      << "]\n  speeds: [4]\n  seeds: 2\n  set: [supervisor.record_depth_images=false, supervisor.plots=false]\n";
+  auto start_sweep = [&](const std::string& log) {
+    SpawnOptions so;
+    so.log_file = log;
+    return ChildProcess::spawn({bin_dir() + "/detour-supervisor", "sweep", file, "--out", dir + "/out"}, so);
+  };
+  ChildProcess sweep = start_sweep(dir + "/first.log");
+  const std::string run1 = dir + "/out/short-v4/seed-001";
+  ASSERT_TRUE(wait_for_text(run1 + "/supervisor.log", "mission started", 120.0)) << read_file(dir + "/first.log");
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  auto supervisors = pids_with("detour-supervisor run " + scenario("short") + " --out " + run1);
+  ASSERT_EQ(supervisors.size(), 1u);
+  EXPECT_EQ(pids_with("--config " + run1).size(), 4u);  // sim, mapper, planner, master
+  EXPECT_EQ(pids_with(run1 + "/bus.lcmlog").size(), 1u);  // the recorder
+  ::kill(supervisors[0], SIGKILL);
+  // PR_SET_PDEATHSIG: every child dies with it, the recorder too.
+  auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (std::chrono::steady_clock::now() < until &&
+         !(pids_with("--config " + run1).empty() && pids_with(run1 + "/bus.lcmlog").empty()))
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_TRUE(pids_with("--config " + run1).empty());
+  EXPECT_TRUE(pids_with(run1 + "/bus.lcmlog").empty());
+  YAML::Node man = read_json(run1 + "/manifest.json");
+  EXPECT_TRUE(man["partial"].as<bool>());
+  EXPECT_EQ(man["outcome"].as<std::string>(), "running");
+  auto st = sweep.wait(300.0);
+  ASSERT_TRUE(st && st->exited && st->code == 0) << read_file(dir + "/first.log");
+  // Again: the finished run is kept, the broken one flown again.
+  ChildProcess again = start_sweep(dir + "/second.log");
+  st = again.wait(300.0);
+  ASSERT_TRUE(st && st->exited && st->code == 0) << read_file(dir + "/second.log");
+  EXPECT_NE(read_file(dir + "/second.log").find("1 already done, 1 to run"), std::string::npos)
+      << read_file(dir + "/second.log");
+  man = read_json(run1 + "/manifest.json");
+  EXPECT_FALSE(man["partial"].as<bool>());
+  EXPECT_EQ(man["outcome"].as<std::string>(), "completed");
 }
 
 }  // namespace
