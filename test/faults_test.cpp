@@ -520,29 +520,6 @@ TEST(FaultFlight, AnotherRunsSetpointsDoNotSteerTheDrone) {
   EXPECT_LT(z_max, 7.0);
 }
 
-// Pids of processes whose command line contains `needle`.
-std::vector<pid_t> pids_with(const std::string& needle) {
-  std::vector<pid_t> out;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string name = e.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::string cmd = read_file(e.path().string() + "/cmdline");
-    for (char& c : cmd)
-      if (c == '\0') c = ' ';
-    if (cmd.find(needle) != std::string::npos && std::stoi(name) != ::getpid()) out.push_back(std::stoi(name));
-  }
-  return out;
-}
-
-bool wait_for_text(const std::string& file, const std::string& text, double timeout_s) {
-  auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < end) {
-    if (read_file(file).find(text) != std::string::npos) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return false;
-}
-
 TEST(FaultFlight, SigkilledSupervisorLeavesNoChildAndTheSweepRedoesItsRun) {
   const std::string dir = fresh_dir("sweep-kill");
   fs::create_directories(dir);
