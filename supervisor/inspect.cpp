@@ -584,7 +584,8 @@ void Traffic::add(const std::string& channel, int64_t receive_utime, const uint8
   if (base_ == TimeBase::kSim && !ok) return;  // no trustworthy utime
   int64_t when = base_ == TimeBase::kSim ? be64(data + 8) : receive_utime;  // utime is every type's first field
   if (t.timed > 0) {
-    double gap = static_cast<double>(when - t.last);
+    // In double: a corrupt utime (any int64) must not overflow the subtraction.
+    double gap = static_cast<double>(when) - static_cast<double>(t.last);
     double k = static_cast<double>(t.timed);  // gaps so far + 1
     double d = gap - t.gap_mean;
     t.gap_mean += d / k;
@@ -626,7 +627,9 @@ std::vector<ChannelRow> Traffic::rows() const {
   return rows;
 }
 
-double Traffic::duration_s() const { return any_time_ ? static_cast<double>(max_time_ - min_time_) * 1e-6 : 0; }
+double Traffic::duration_s() const {
+  return any_time_ ? (static_cast<double>(max_time_) - static_cast<double>(min_time_)) * 1e-6 : 0;
+}
 
 std::string format_table(const std::vector<ChannelRow>& rows) {
   const std::vector<std::string> head = {"channel", "type", "count", "Hz", "jitter ms", "KB/s", "undecodable"};
@@ -719,7 +722,7 @@ ExtractResult dump(const std::string& path, const DumpOptions& opt, std::ostream
       s += "}\n";
     } else {
       s = "#" + std::to_string(ev.index) + " " + ev.channel + "  +" +
-          fixed(static_cast<double>(ev.timestamp - t0) * 1e-6, 6) + " s  " +
+          fixed((static_cast<double>(ev.timestamp) - static_cast<double>(t0)) * 1e-6, 6) + " s  " +
           (type ? std::string(type->name) : "?") + "  " + std::to_string(ev.size) + " B\n";
       ok = type && to_text(*type, ev.data, ev.size, s, opt.convert);
       if (!ok) {

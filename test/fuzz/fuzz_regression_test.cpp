@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 #include "components/config.hpp"
 #include "planner/master.hpp"
 #include "planner/mission.hpp"
+#include "supervisor/inspect.hpp"
 #include "test/fuzz/fuzz_targets.hpp"
 
 namespace fs = std::filesystem;
@@ -224,6 +226,16 @@ TEST(Mission, WorkIsBounded) {
   // A large but real survey still passes: 2 x 2 km at 50 m.
   EXPECT_EQ(problem("mission: {type: survey, polygon: [[0, 0], [2000, 0], [2000, 2000], [0, 2000]], altitude: 50}"), "");
   EXPECT_EQ(problem("mission: {type: waypoints, waypoints: [[0, 0, 5], [50, 0, 5]], photo_spacing_m: 5}"), "");
+}
+
+TEST(Inspect, ExtremeTimestampsDoNotOverflow) {
+  detour::inspect::Traffic t;
+  t.add("A", std::numeric_limits<int64_t>::min() + 1, nullptr, 0);
+  t.add("A", std::numeric_limits<int64_t>::max(), nullptr, 0);
+  EXPECT_GT(t.duration_s(), 1e13);  // about 2^64 us, not a wrapped-around negative span
+  const auto rows = t.rows();
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_GT(rows[0].hz, 0.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Fuzz, Replay, testing::ValuesIn(detour::fuzz::targets()),

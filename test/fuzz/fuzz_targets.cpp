@@ -21,10 +21,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <tuple>
 #include <utility>
+
+#include <unistd.h>
 
 #include "components/bus.hpp"
 #include "components/config.hpp"
@@ -329,12 +333,54 @@ int fuzz_survey(const uint8_t* data, std::size_t size) {
   return 0;
 }
 
+int fuzz_inspect_log(const uint8_t* data, std::size_t size) {
+  // One file per process, rewritten for every input (read_log takes a path).
+  static const std::string path =
+      (std::filesystem::temp_directory_path() / ("detour-fuzz-log-" + std::to_string(::getpid()) + ".lcm")).string();
+  static const struct Cleanup {
+    ~Cleanup() { std::remove(path.c_str()); }
+  } cleanup;
+  {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  }
+  try {
+    inspect::Traffic traffic(size % 2 ? inspect::TimeBase::kSim : inspect::TimeBase::kReceive);
+    int64_t events = 0;
+    std::string first_channel;
+    const inspect::LogSummary sum = inspect::read_log(path, [&](const inspect::LogEvent& e) {
+      if (e.index != events) throw Violation("inspect: events out of order");
+      if (e.size < 0 || (e.size > 0 && e.data == nullptr)) throw Violation("inspect: an event without its data");
+      if (events++ == 0) first_channel = e.channel;
+      traffic.add(e.channel, e.timestamp, e.data, e.size);
+      return true;
+    });
+    if (sum.events != events || sum.file_bytes != static_cast<int64_t>(size) || sum.good_bytes > sum.file_bytes ||
+        sum.skipped_bytes > sum.file_bytes)
+      throw Violation("inspect: summary does not add up");
+    (void)sum.problem();
+    (void)inspect::format_table(traffic.rows());
+    (void)inspect::format_summary("fuzz", traffic);
+    if (events == 0) return 0;
+    std::ostringstream out;
+    inspect::DumpOptions opt;
+    opt.json = size % 3 == 0;
+    opt.convert.full_bytes = size % 5 == 0;
+    (void)inspect::dump(path, opt, out);
+    std::ostringstream csv;
+    (void)inspect::write_csv(path, first_channel, [&]() -> std::ostream& { return csv; });
+  } catch (const inspect::InputError&) {
+  }
+  return 0;
+}
+
 const std::vector<Target>& targets() {
   static const std::vector<Target> all = {{"lcm_decode", fuzz_lcm_decode},
                                           {"bus_dispatch", fuzz_bus_dispatch},
                                           {"config", fuzz_config},
                                           {"world", fuzz_world},
-                                          {"survey", fuzz_survey}};
+                                          {"survey", fuzz_survey},
+                                          {"inspect_log", fuzz_inspect_log}};
   return all;
 }
 

@@ -34,6 +34,10 @@ int fuzz_world(const uint8_t* data, std::size_t size);
 // loader's ranges: build_mission() returns quickly a bounded, finite mission, or throws config::Error.
 int fuzz_survey(const uint8_t* data, std::size_t size);
 
+// An LCM log file (the bytes written to a temporary file): detour-inspect's tolerant reader, its
+// channel statistics, JSON/text dumps and CSV must cope with any damage, reporting it in the summary.
+int fuzz_inspect_log(const uint8_t* data, std::size_t size);
+
 struct Target {
   const char* name;  // corpus/<name>/ and regressions/<name>/
   int (*run)(const uint8_t* data, std::size_t size);

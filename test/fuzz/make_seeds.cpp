@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include <lcm/lcm-cpp.hpp>
+
 #include "components/config.hpp"
 #include "mapper/mapper_options.hpp"
 #include "planner/master.hpp"
@@ -47,6 +49,9 @@ void write_text(const std::string& target, const std::string& name, const std::s
   write(target, name, std::vector<uint8_t>(text.begin(), text.end()));
 }
 
+// Every message written, for the log seeds: channel (the type name in capitals) and encoded bytes.
+std::vector<std::pair<std::string, std::vector<uint8_t>>> g_events;
+
 // The type index in fuzz_targets.cpp's list (high bit: the target prepends the fingerprint).
 template <class Msg>
 void write_message(int type_index, const std::string& name, const Msg& m) {
@@ -55,6 +60,40 @@ void write_message(int type_index, const std::string& name, const Msg& m) {
   std::vector<uint8_t> seed = {static_cast<uint8_t>(type_index | 0x80)};
   seed.insert(seed.end(), buf.begin() + 8, buf.end());  // without the fingerprint
   for (const char* t : {"lcm_decode", "bus_dispatch"}) write(t, name, seed);
+  std::string channel = Msg::getTypeName();
+  channel.resize(channel.size() - 2);  // without "_t"
+  std::transform(channel.begin(), channel.end(), channel.begin(), ::toupper);
+  g_events.emplace_back(channel, buf);
+}
+
+// LCM logs as lcm-logger writes them (lcm::LogFile), whole and damaged.
+std::vector<uint8_t> write_log(const std::vector<std::pair<std::string, std::vector<uint8_t>>>& events) {
+  const fs::path tmp = fs::temp_directory_path() / "detour-make-seeds.lcm";
+  {
+    lcm::LogFile log(tmp.string(), "w");
+    int64_t t = 1'700'000'000'000'000;
+    for (const auto& [channel, bytes] : events) {
+      lcm::LogEvent e{0, t += 10'000, channel, static_cast<int32_t>(bytes.size()), const_cast<uint8_t*>(bytes.data())};
+      log.writeEvent(&e);
+    }
+  }
+  std::ifstream f(tmp, std::ios::binary);
+  std::vector<uint8_t> out{std::istreambuf_iterator<char>(f), {}};
+  fs::remove(tmp);
+  return out;
+}
+
+void log_seeds() {
+  write("inspect_log", "all_types.lcm", write_log(g_events));
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> states;
+  for (const auto& e : g_events)
+    if (e.first == "VEHICLE_STATE" || e.first == "SIM_STATUS") states.push_back(e), states.push_back(e);
+  write("inspect_log", "states.lcm", write_log(states));
+  std::vector<uint8_t> damaged = write_log(states);
+  damaged.insert(damaged.begin() + static_cast<long>(damaged.size() / 2), {0xED, 0xA1, 0xDA, 0x01, 0, 0, 7});
+  damaged.resize(damaged.size() - 9);  // cut inside the last event
+  write("inspect_log", "damaged.lcm", damaged);
+  write("inspect_log", "empty.lcm", {});
 }
 
 void set3(double* a, double x, double y, double z) { a[0] = x, a[1] = y, a[2] = z; }
@@ -280,6 +319,7 @@ int main(int argc, char** argv) {
   }
   g_out = argv[2];
   lcm_seeds();
+  log_seeds();
   config_seeds(argv[1]);
   survey_seeds();
   dictionaries();

@@ -110,6 +110,7 @@ master:
   brake_jerk: 4.0
   brake_margin_m: 1.0
   stale_s: 0.5
+  planner_silent_s: 1.0
   yaw_mode: flight_direction
   look_before_turn_deg: 35.0
   look_speed_mps: 1.0
@@ -117,6 +118,8 @@ master:
   refly_missed: false
   refly_timeout_s: 60.0
   request_resend_s: 1.0
+  planner_silent_s: 1.0
+  escape_max_m: 1.5
 supervisor:
   components: [sim, mapper, planner, master]
   respawn: [mapper, planner, master]
