@@ -23,7 +23,7 @@ endif()
 # ---- run metrics, plots and reports (detour_metrics), detour-report ----
 add_library(detour_metrics metrics.cpp plots.cpp report.cpp)
 target_include_directories(detour_metrics PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_metrics PUBLIC detour_lcmtypes detour_config detour_sim_world Eigen3::Eigen
+target_link_libraries(detour_metrics PUBLIC detour_lcmtypes detour_runtime detour_config detour_sim_world Eigen3::Eigen
   PRIVATE ${OpenCV_LIBS})
 # lcm-gen's double/float coders pun through int64_t*; with strict aliasing GCC -O2 keeps the
 # zero-initialised doubles (every decoded position read 0). Needed wherever messages are coded.

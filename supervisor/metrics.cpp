@@ -2,6 +2,8 @@
 // run metrics (see metrics.hpp) and the trace the plots draw.
 #include "supervisor/metrics.hpp"
 
+#include "components/bus.hpp"
+
 #include <lcm/lcm-cpp.hpp>
 
 #include <Eigen/Geometry>
@@ -97,9 +99,11 @@ class LogReader {
   }
 
  private:
+  // Through the bus's checked decoder: declared lengths must fit the bytes, so a corrupt log cannot
+  // ask for a huge allocation.
   template <class T>
   static bool decode(T& msg, const void* data, int len) {
-    return msg.decode(data, 0, len) == len;
+    return decode_message(data, len, msg);
   }
 
   // Generated decoders throw (e.g. std::length_error) on a negative array length.

@@ -39,3 +39,6 @@ detour_test(planner_process_test SOURCES planner_process_test.cpp LIBS detour_ru
 if(TARGET planner_process_test)
   add_dependencies(planner_process_test detour-planner)
 endif()
+# Replays every fuzz regression input and corpus file through the fuzz targets' bodies (g++ build).
+detour_test(fuzz_regression_test SOURCES fuzz/fuzz_regression_test.cpp fuzz/fuzz_targets.cpp
+  LIBS detour_runtime detour_inspect detour_sim_world detour_master detour_config)
