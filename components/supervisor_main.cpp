@@ -860,6 +860,9 @@ int faults_main(int argc, char** argv) {
   auto rows = faults::summarize(runs);
   std::ostringstream md;
   md << faults::faults_markdown(rows, "Fault suite");
+  md << "\nCommand: `detour-supervisor";
+  for (int i = 1; i < argc; ++i) md << " " << argv[i];
+  md << "` (tools/faults runs it; the same command resumes).\n";
   md << "\nWorlds " ;
   for (std::size_t i = 0; i < worlds.size(); ++i) md << (i ? ", " : "") << worlds[i];
   md << " at " << speed << " m/s, " << seeds << " seed(s) each. Detection: fault injected to the supervisor's "
