@@ -21,5 +21,5 @@ add_executable(detour-master master_main.cpp)
 target_link_libraries(detour-master PRIVATE detour_runtime detour_master)
 add_executable(detour-supervisor supervisor_main.cpp)
 target_link_libraries(detour-supervisor PRIVATE detour_runtime detour_sweep detour_inspect detour_metrics
-  detour_sim detour_mapper detour_planner detour_master)
+  detour_faults detour_sim detour_mapper detour_planner detour_master)
 target_compile_definitions(detour-supervisor PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")

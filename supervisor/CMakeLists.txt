@@ -44,3 +44,8 @@ add_library(detour_sweep sweep.cpp)
 target_include_directories(detour_sweep PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_sweep PUBLIC detour_metrics detour_runtime)
 target_compile_definitions(detour_sweep PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")
+
+# ---- fault injection schedule and figures (detour_faults) ----
+add_library(detour_faults faults.cpp)
+target_include_directories(detour_faults PUBLIC ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_faults PUBLIC detour_config)

@@ -20,10 +20,6 @@ endif()
 
 # Fault injection (supervisor/faults.*): the schedule and the figures, linked into detour-supervisor.
 # (Defined here because supervisor/CMakeLists.txt belongs to another part; move it there when convenient.)
-add_library(detour_faults ${DETOUR_SOURCE_DIR}/supervisor/faults.cpp)
-target_include_directories(detour_faults PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_faults PUBLIC detour_config)
-target_link_libraries(detour-supervisor PRIVATE detour_faults)
 # Unit tests of the schedule and figures, then real flights with faults (a representative subset of
 # tools/faults), the foreign-run-id publisher and a SIGKILLed supervisor.
 detour_test(faults_test SOURCES faults_test.cpp LIBS detour_faults detour_runtime detour_master yaml-cpp ISOLATED SERIAL
