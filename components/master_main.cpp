@@ -14,17 +14,12 @@
 
 #include "components/grid_msg.hpp"
 #include "components/runtime.hpp"
+#include "components/vec_msg.hpp"
 #include "planner/master.hpp"
 #include "planner/mission.hpp"
 
 namespace detour {
 namespace {
-
-void to_array(const Eigen::Vector3d& v, double* out) {
-  out[0] = v.x();
-  out[1] = v.y();
-  out[2] = v.z();
-}
 
 class MasterProcess {
  public:

@@ -13,17 +13,12 @@
 #include <detour/vehicle_state_t.hpp>
 
 #include "components/runtime.hpp"
+#include "components/vec_msg.hpp"
 #include "planner/mission.hpp"
 #include "sim/simulator.hpp"
 
 namespace detour {
 namespace {
-
-void to_array(const Eigen::Vector3d& v, double* out) {
-  out[0] = v.x();
-  out[1] = v.y();
-  out[2] = v.z();
-}
 
 depth_image_t to_message(const sim::DepthFrame& f, int64_t utime, int64_t index) {
   depth_image_t m{};
