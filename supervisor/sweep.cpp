@@ -163,11 +163,11 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   const std::string supervisor = fs::canonical("/proc/self/exe").string();
   const bool tty = isatty(STDOUT_FILENO);
   auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::size_t> todo;
+  std::vector<std::size_t> pending;
   for (std::size_t i = 0; i < runs.size(); ++i)
-    if (!run_finished((root / runs[i].dir).string())) todo.push_back(i);
-  std::cout << spec.name << ": " << runs.size() << " runs, " << runs.size() - todo.size() << " already done, "
-            << todo.size() << " to run with " << spec.jobs << " at a time; folder " << root.string() << std::endl;
+    if (!run_finished((root / runs[i].dir).string())) pending.push_back(i);
+  std::cout << spec.name << ": " << runs.size() << " runs, " << runs.size() - pending.size() << " already done, "
+            << pending.size() << " to run with " << spec.jobs << " at a time; folder " << root.string() << std::endl;
 
   struct Active {
     std::size_t index;
@@ -180,21 +180,21 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   auto progress = [&](const std::string& line) {
     double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     double per_run = done > 0 ? run_seconds / done : 0;
-    double eta = per_run * static_cast<double>(todo.size() - done) / spec.jobs;
+    double eta = per_run * static_cast<double>(pending.size() - done) / spec.jobs;
     if (tty) {
       const int width = 30;
-      int filled = todo.empty() ? width : static_cast<int>(width * done / todo.size());
+      int filled = pending.empty() ? width : static_cast<int>(width * done / pending.size());
       std::cout << "\r\033[K" << line << "\n[" << std::string(filled, '#') << std::string(width - filled, '.') << "] "
-                << done << "/" << todo.size() << "  elapsed " << fmt_duration(elapsed)
+                << done << "/" << pending.size() << "  elapsed " << fmt_duration(elapsed)
                 << (done > 0 ? "  ETA " + fmt_duration(eta) : "") << std::flush;
     } else {
-      std::cout << "[" << done << "/" << todo.size() << "] " << line << (done > 0 ? "  (ETA " + fmt_duration(eta) + ")" : "")
+      std::cout << "[" << done << "/" << pending.size() << "] " << line << (done > 0 ? "  (ETA " + fmt_duration(eta) + ")" : "")
                 << std::endl;
     }
   };
-  while ((next < todo.size() || !active.empty()) && !stop.load()) {
-    while (next < todo.size() && static_cast<int>(active.size()) < spec.jobs) {
-      const SweepRun& r = runs[todo[next++]];
+  while ((next < pending.size() || !active.empty()) && !stop.load()) {
+    while (next < pending.size() && static_cast<int>(active.size()) < spec.jobs) {
+      const SweepRun& r = runs[pending[next++]];
       fs::path dir = root / r.dir;
       fs::create_directories(dir);
       std::vector<std::string> argv{isolate, supervisor, "run", r.scenario, "--out", dir.string()};
@@ -204,7 +204,7 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
       }
       SpawnOptions so;
       so.log_file = (dir / "supervisor.log").string();
-      active.push_back({todo[next - 1], ChildProcess::spawn(argv, so), std::chrono::steady_clock::now()});
+      active.push_back({pending[next - 1], ChildProcess::spawn(argv, so), std::chrono::steady_clock::now()});
     }
     for (auto it = active.begin(); it != active.end();) {
       if (it->proc.running()) {
@@ -298,7 +298,7 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   }
   std::ostringstream table;
   table << "# " << spec.name << "\n\n" << paper_table(rows) << "\n"
-        << "Runs: " << runs.size() << " (" << todo.size() << " run now, " << runs.size() - todo.size()
+        << "Runs: " << runs.size() << " (" << pending.size() << " run now, " << runs.size() - pending.size()
         << " kept from before). Wall time of this sweep: " << fmt_duration(wall) << " with " << spec.jobs
         << " job(s) at a time.\n";
   for (const auto& f : figures) table << "\n![" << f << "](" << f << ")\n";
