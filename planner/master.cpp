@@ -622,12 +622,12 @@ void Master::update_photos(double dt) {
 }
 
 void Master::queue_refly() {
-  std::vector<int> todo;
+  std::vector<int> queue;
   for (std::size_t m = missed_mark_; m < missed_order_.size(); ++m) {
     const int i = missed_order_[m];
     const Eigen::Vector3d& p = photos_[i].planned;
     if (map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.rim_value) {
-      todo.push_back(i);
+      queue.push_back(i);
     } else {
       photos_[i].refly_failed = true;
     }
@@ -635,13 +635,13 @@ void Master::queue_refly() {
   missed_mark_ = missed_order_.size();
   // Nearest first from where the drone is, then from each re-flown photo.
   Eigen::Vector3d from = pos();
-  while (!todo.empty()) {
-    auto it = std::min_element(todo.begin(), todo.end(), [&](int a, int b) {
+  while (!queue.empty()) {
+    auto it = std::min_element(queue.begin(), queue.end(), [&](int a, int b) {
       return (photos_[a].planned - from).norm() < (photos_[b].planned - from).norm();
     });
     refly_.push_back(*it);
     from = photos_[*it].planned;
-    todo.erase(it);
+    queue.erase(it);
   }
 }
 
