@@ -13,6 +13,7 @@
 
 #include "components/grid_msg.hpp"
 #include "components/runtime.hpp"
+#include "components/vec_msg.hpp"
 #include "mapper/mapper.hpp"
 
 namespace detour {
@@ -33,7 +34,7 @@ std::string to_frame(const depth_image_t& m, mapper::DepthFrame* f) {
   f->cy = m.cy;
   f->min_range = m.min_range;
   f->max_range = m.max_range;
-  f->position = Eigen::Vector3d(m.sensor_position[0], m.sensor_position[1], m.sensor_position[2]);
+  f->position = from_array(m.sensor_position);
   f->orientation = Eigen::Quaterniond(m.sensor_orientation[0], m.sensor_orientation[1], m.sensor_orientation[2],
                                       m.sensor_orientation[3]);
   if (std::abs(f->orientation.norm() - 1.0) > 1e-3) return "orientation is not a unit quaternion";

@@ -61,8 +61,8 @@ class MasterProcess {
   void on_vehicle(const vehicle_state_t& m) {
     VehicleIn v;
     v.t = m.utime * 1e-6;
-    v.position = Eigen::Vector3d(m.position[0], m.position[1], m.position[2]);
-    v.velocity = Eigen::Vector3d(m.velocity[0], m.velocity[1], m.velocity[2]);
+    v.position = from_array(m.position);
+    v.velocity = from_array(m.velocity);
     v.yaw = m.yaw;
     if (!v.position.allFinite() || !v.velocity.allFinite()) return;
     master_->on_vehicle(v);

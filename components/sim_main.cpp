@@ -82,10 +82,10 @@ class SimProcess {
  private:
   void on_setpoint(const setpoint_t& m) {
     sim::SetpointCmd sp;
-    sp.position = Eigen::Vector3d(m.position[0], m.position[1], m.position[2]);
+    sp.position = from_array(m.position);
     sp.yaw = m.yaw;
     sp.has_velocity = m.has_velocity;
-    sp.velocity = Eigen::Vector3d(m.velocity[0], m.velocity[1], m.velocity[2]);
+    sp.velocity = from_array(m.velocity);
     sp.max_speed = m.max_speed;
     if (!sp.position.allFinite() || !std::isfinite(sp.yaw) || (sp.has_velocity && !sp.velocity.allFinite())) {
       ++bad_setpoints_;
