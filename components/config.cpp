@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 
 namespace detour::config {
 namespace fs = std::filesystem;
@@ -68,9 +69,15 @@ void check_structure(const YAML::Node& node, const std::string& name, int depth,
   if (++*nodes > kMaxNodes)
     throw Error(name + ": more than " + std::to_string(kMaxNodes) + " values (aliases expanded); not a configuration");
   if (node.IsMap()) {
+    // yaml-cpp keeps both entries of a repeated key and reads the first: a later edit of the second
+    // would silently do nothing.
+    std::map<std::string, std::string> seen;  // key -> line
     for (auto it = node.begin(); it != node.end(); ++it) {
       if (!it->first.IsScalar() && !it->first.IsNull())
         throw Error(name + ":" + line_of(it->first) + ": keys must be plain names, not lists or maps");
+      const std::string key = it->first.IsNull() ? std::string("~") : it->first.Scalar();
+      if (auto [at, fresh] = seen.emplace(key, line_of(it->first)); !fresh)
+        throw Error(name + ":" + line_of(it->first) + ": key '" + key + "' given twice (first at line " + at->second + ")");
       check_structure(it->second, name, depth + 1, nodes);
     }
   } else if (node.IsSequence()) {

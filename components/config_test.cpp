@@ -73,6 +73,13 @@ TEST(Config, UnknownKeyNamesFileLineAndKey) {
   EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
 }
 
+TEST(Config, RepeatedKeyIsAnError) {
+  std::string e = error_of("planner:\n  step_m: 2\n  iterations: 5\n  step_m: 3\n");
+  EXPECT_NE(e.find("scenario.yaml:4"), std::string::npos) << e;
+  EXPECT_NE(e.find("'step_m' given twice (first at line 2)"), std::string::npos) << e;
+  EXPECT_NE(error_of("planner: {}\nplanner: {}\n").find("given twice"), std::string::npos);
+}
+
 TEST(Config, OutOfRangeNamesTheRange) {
   std::string e = error_of("planner:\n  step_m: -3\n");
   EXPECT_NE(e.find("scenario.yaml:2"), std::string::npos) << e;

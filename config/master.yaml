@@ -16,10 +16,9 @@ master:
   planner_silent_s: 1.0     # [s] hold when an active plan request has had no SAFE_PATH (of any outcome) for this long
   yaw_mode: flight_direction  # flight_direction (face where it flies) | mission (camera along the survey line)
   look_before_turn_deg: 35.0  # [deg] flight_direction: heading this far off the way ahead -> fly at look_speed_mps (0: off)
-  look_speed_mps: 1.0         # [m/s] speed while the camera turns toward the way ahead
+  look_speed_mps: 0.0         # [m/s] speed while the camera turns toward the way ahead (0: stop, turn in place)
   photo_tolerance_m: 1.0    # [m] a photo is taken when the drone passes within this of its planned position
   refly_missed: false       # after a detour, fly back to the photos it skipped where they are reachable
   refly_timeout_s: 60.0     # [s] give up re-flying one photo after this long
   request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never
-  planner_silent_s: 1.0     # [s] hold while avoiding when no SAFE_PATH answered the requests for this long
   escape_max_m: 1.5         # [m] a straight segment may start with at most this much safety zone (leaving it)

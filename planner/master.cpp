@@ -11,6 +11,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMinYawDistance = 0.5;  // [m] below this the flight direction is too noisy to face
+constexpr double kTurnInPlaceSpeed = 0.1;  // [m/s] speed limit while turning in place (0 would mean cruise to the sim)
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 
 std::string fmt(double v, int precision = 2) {
@@ -667,14 +668,28 @@ double Master::yaw_for(const Eigen::Vector3d& setpoint) const {
   return last_yaw_;
 }
 
-// The camera looks forward only: moving fast in a direction it has not looked at is flying blind
-// (the paper's crash). While the heading is far from where the drone is about to go, creep.
+// The camera looks forward only: moving in a direction it has not looked at is flying blind (the
+// paper's crash; here, the unseen far side of world2's arm ends). While the heading is far from where
+// the drone is about to go, creep at look_speed_mps, or with 0 stop and turn in place: it slows to
+// kTurnInPlaceSpeed toward the point where it would come to rest along its current velocity (ground
+// already in view), so it brakes straight instead of curving into the new direction, or overshooting
+// and coming back.
 void Master::look_before_turning(SetpointOut* sp) const {
   if (opts_.yaw_mode != "flight_direction" || opts_.look_before_turn_deg <= 0 || !vehicle_) return;
   const Eigen::Vector2d d = sp->position.head<2>() - pos2();
   if (d.norm() < opts_.acceptance_m) return;
   const double err = std::abs(std::remainder(sp->yaw - vehicle_->yaw, 2 * M_PI)) * 180.0 / M_PI;
-  if (err > opts_.look_before_turn_deg) sp->max_speed = std::min(sp->max_speed, opts_.look_speed_mps);
+  if (err <= opts_.look_before_turn_deg) return;
+  if (opts_.look_speed_mps > 0.0) {
+    sp->max_speed = std::min(sp->max_speed, opts_.look_speed_mps);
+    return;
+  }
+  const Eigen::Vector2d v = vehicle_->velocity.head<2>();
+  const double speed = v.norm();
+  Eigen::Vector2d rest = pos2();
+  if (speed > 1e-3) rest += v / speed * braking_distance(speed, opts_.brake_accel, opts_.brake_jerk);
+  sp->position.head<2>() = rest;
+  sp->max_speed = std::min(sp->max_speed, kTurnInPlaceSpeed);
 }
 
 SetpointOut Master::setpoint_at(const Eigen::Vector3d& p) const {

@@ -238,7 +238,9 @@ TEST(MasterTest, HoldsWhenMapOrVehicleStateIsStale) {
 
 TEST(MasterTest, BlockedLineRequestsPlanToNextFreeWaypointAndFollowsPaths) {
   const Grid2D g = grid_with_box({18, 20, -1, 1});  // safety zone x 15.6..22.4, rim out to 15.0 / 23.0
-  Master m = flying_at(MasterOptions{}, line_mission(), g, {10, 0, 5});
+  MasterOptions o;
+  o.look_before_turn_deg = 0.0;  // the vehicle's yaw stays 0 here: setpoints along the path, no turning first
+  Master m = flying_at(o, line_mission(), g, {10, 0, 5});
   auto out = m.step(0.05);
   EXPECT_EQ(out.status.mode, Mode::kAvoiding);
   EXPECT_THAT(out.status.reason, HasSubstr("blocked"));
@@ -342,6 +344,7 @@ TEST(MasterTest, HeadingFollowsYawMode) {
   for (const std::string mode : {"flight_direction", "mission"}) {
     MasterOptions o;
     o.yaw_mode = mode;
+    o.look_before_turn_deg = 0.0;  // (LooksBeforeMovingSideways has the turn in place)
     // Pushed 3 m to the side: off course, it flies back diagonally toward the line.
     Master m = flying_at(o, line_mission(), g, {10, 3, 5});
     const auto out = m.step(0.05);
@@ -353,6 +356,40 @@ TEST(MasterTest, HeadingFollowsYawMode) {
     else EXPECT_NEAR(out.setpoint->yaw, std::atan2(d.y(), d.x()), 1e-9);
     EXPECT_LT(out.setpoint->yaw, mode == "mission" ? 0.1 : -0.1);
   }
+}
+
+TEST(MasterTest, LooksBeforeMovingSideways) {
+  const Grid2D g = free_grid();
+  auto step_facing = [&](const MasterOptions& o, double yaw, const Eigen::Vector3d& vel) {
+    Master m = flying_at(o, line_mission(), g, {10, 3, 5});
+    m.on_vehicle({0.05, {10, 3, 5}, vel, yaw});
+    return m.step(0.05);
+  };
+  MasterOptions o;  // defaults: look_before_turn_deg 35, look_speed_mps 0 (turn in place)
+  // Off course 3 m to the left, facing away from the line: it turns where it is before moving.
+  auto out = step_facing(o, M_PI / 2, Eigen::Vector3d::Zero());
+  ASSERT_TRUE(out.setpoint);
+  EXPECT_NEAR((out.setpoint->position - Eigen::Vector3d(10, 3, 5)).norm(), 0.0, 1e-9);
+  EXPECT_LT(out.setpoint->yaw, -0.1) << "the camera turns toward the way back";
+  // Still moving at 4 m/s along +y: it comes to rest along its velocity (4 m at 5 m/s^2, 4 m/s^3).
+  out = step_facing(o, M_PI / 2, {0, 4, 0});
+  EXPECT_NEAR(out.setpoint->position.x(), 10.0, 1e-9);
+  EXPECT_NEAR(out.setpoint->position.y(), 3.0 + braking_distance(4.0, o.brake_accel, o.brake_jerk), 1e-9);
+  EXPECT_LE(out.setpoint->max_speed, 0.1 + 1e-12) << "it slows down, whatever its controller makes of the setpoint";
+  // Facing the way back: the setpoint is on the way back.
+  const double back = out.setpoint->yaw;
+  out = step_facing(o, back, Eigen::Vector3d::Zero());
+  EXPECT_GT((out.setpoint->position - Eigen::Vector3d(10, 3, 5)).norm(), 1.0);
+  EXPECT_DOUBLE_EQ(out.setpoint->max_speed, 4.0);
+  // A creep speed instead of turning in place: the setpoint stays, the speed is capped.
+  o.look_speed_mps = 1.0;
+  out = step_facing(o, M_PI / 2, Eigen::Vector3d::Zero());
+  EXPECT_GT((out.setpoint->position - Eigen::Vector3d(10, 3, 5)).norm(), 1.0);
+  EXPECT_DOUBLE_EQ(out.setpoint->max_speed, 1.0);
+  // Mission yaw never waits: the camera is not meant to face the flight direction.
+  o.yaw_mode = "mission";
+  out = step_facing(o, M_PI / 2, Eigen::Vector3d::Zero());
+  EXPECT_DOUBLE_EQ(out.setpoint->max_speed, 4.0);
 }
 
 // ---- closed loops: point mass, revealed map, A* stand-in planner ----
