@@ -158,5 +158,8 @@ class MapperProcess {
 int main(int argc, char** argv) {
   std::unique_ptr<detour::MapperProcess> p;
   return detour::component_main(argc, argv, "mapper", "OctoMap mapper: depth frames to the local 2-D map.",
-                                [&](detour::Component& c) { p = std::make_unique<detour::MapperProcess>(c); });
+                                [&](detour::Component& c) { p = std::make_unique<detour::MapperProcess>(c); },
+                                [](const detour::config::Document& d) {
+                                  detour::config::load<detour::mapper::MapperOptions>(d, "mapper");
+                                });
 }

@@ -159,5 +159,9 @@ class MasterProcess {
 int main(int argc, char** argv) {
   std::unique_ptr<detour::MasterProcess> p;
   return detour::component_main(argc, argv, "master", "Mission master: flies the survey, detours, returns.",
-                                [&](detour::Component& c) { p = std::make_unique<detour::MasterProcess>(c); });
+                                [&](detour::Component& c) { p = std::make_unique<detour::MasterProcess>(c); },
+                                [](const detour::config::Document& d) {
+                                  detour::config::load<detour::MasterOptions>(d, "master");
+                                  detour::build_mission(detour::load_mission(d));
+                                });
 }

@@ -150,5 +150,6 @@ class PlannerProcess {
 int main(int argc, char** argv) {
   std::unique_ptr<detour::PlannerProcess> p;
   return detour::component_main(argc, argv, "planner", "RRT* planner: plans while a PLAN_REQUEST is active.",
-                                [&](detour::Component& c) { p = std::make_unique<detour::PlannerProcess>(c); });
+                                [&](detour::Component& c) { p = std::make_unique<detour::PlannerProcess>(c); },
+                                [](const detour::config::Document& d) { detour::load_rrt_options(d.section("planner")); });
 }

@@ -238,9 +238,16 @@ int Component::run() {
 }
 
 int component_main(int argc, char** argv, const std::string& name, const std::string& usage,
-                   const std::function<void(Component&)>& setup) {
+                   const std::function<void(Component&)>& setup,
+                   const std::function<void(const config::Document&)>& check) {
   try {
     ProcessArgs args = parse_process_args(argc, argv, name, usage);
+    {
+      // A bad value is reported as such, not after (or instead of) a complaint about the bus.
+      const config::Document doc = load_scenario(args);
+      config::load<faults::FaultOptions>(doc, "faults");
+      if (check) check(doc);
+    }
     Component c(name, args);
     setup(c);
     return c.run();

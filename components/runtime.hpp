@@ -133,9 +133,12 @@ class Component {
   std::map<std::string, double> counters_;
 };
 
-// Standard main: parses arguments, builds the component, calls setup, runs. Any exception becomes
-// one line "NAME: error: ..." on stderr and exit code 1 (2 for configuration errors).
+// Standard main: parses arguments, checks the configuration (the faults section and `check`, which
+// loads the component's own sections) before touching the bus, builds the component, calls setup,
+// runs. Any exception becomes one line "NAME: error: ..." on stderr and exit code 1 (2 for
+// configuration errors).
 int component_main(int argc, char** argv, const std::string& name, const std::string& usage,
-                   const std::function<void(Component&)>& setup);
+                   const std::function<void(Component&)>& setup,
+                   const std::function<void(const config::Document&)>& check = {});
 
 }  // namespace detour

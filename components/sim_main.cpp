@@ -244,5 +244,12 @@ int main(int argc, char** argv) {
   std::unique_ptr<detour::SimProcess> sim;
   return detour::component_main(argc, argv, "sim",
                                 "The Bullet simulator: clock, vehicle, depth camera, gusts, collisions.",
-                                [&](detour::Component& c) { sim = std::make_unique<detour::SimProcess>(c); });
+                                [&](detour::Component& c) { sim = std::make_unique<detour::SimProcess>(c); },
+                                [](const detour::config::Document& d) {
+                                  const auto o = detour::config::load<detour::sim::SimOptions>(d, "sim");
+                                  detour::config::load<detour::sim::WorldSpec>(d, "world");
+                                  detour::config::load<detour::sim::VehicleParams>(d, "vehicle");
+                                  detour::config::load<detour::sim::CameraOptions>(d, "camera");
+                                  if (o.start.size() != 3) detour::build_mission(detour::load_mission(d));
+                                });
 }

@@ -7,6 +7,12 @@ if(TARGET bus_test)
   add_dependencies(bus_test bus-probe)
 endif()
 
+# Bad values in the component executables' configuration: reported before the bus is opened.
+detour_test(config_errors_test SOURCES config_errors_test.cpp LIBS detour_runtime LABELS integration TIMEOUT 60)
+if(TARGET config_errors_test)
+  add_dependencies(config_errors_test detour-sim detour-mapper detour-planner detour-master)
+endif()
+
 # Whole flights: the supervisor with every process, in the test's own namespace.
 set(FLIGHT_DEPS detour-supervisor detour-sim detour-mapper detour-planner detour-master)
 detour_test(e2e_test SOURCES e2e_test.cpp LIBS detour_runtime yaml-cpp ISOLATED SERIAL LABELS e2e TIMEOUT 450)

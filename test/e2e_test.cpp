@@ -41,7 +41,8 @@ TEST_P(E2E, CompletesWithoutCollisionKeepingHalfTheSafetyDistance) {
 }
 
 INSTANTIATE_TEST_SUITE_P(PaperWorlds, E2E,
-                         ::testing::Values(Flight{"world1", 4.0}, Flight{"world2", 6.0}),
+                         ::testing::Values(Flight{"world1", 4.0}, Flight{"world1", 6.0}, Flight{"world2", 4.0},
+                                           Flight{"world2", 6.0}),
                          [](const auto& info) {
                            return info.param.world + "_" + std::to_string(static_cast<int>(info.param.speed)) + "ms";
                          });
