@@ -15,8 +15,9 @@ master:
   stale_s: 0.5              # [s] hold when the local map or vehicle state is older than this
   planner_silent_s: 1.0     # [s] hold when an active plan request has had no SAFE_PATH (of any outcome) for this long
   yaw_mode: flight_direction  # flight_direction (face where it flies) | mission (camera along the survey line)
-  look_before_turn_deg: 35.0  # [deg] flight_direction: heading this far off the way ahead -> fly at look_speed_mps (0: off)
-  look_speed_mps: 0.0         # [m/s] speed while the camera turns toward the way ahead (0: stop, turn in place)
+  look_before_turn_deg: 35.0  # [deg] flight_direction: heading this far off the way ahead -> turn first (0: off)
+  turn_in_place: true         # stop and turn in place, where braking straight on is free of the safety zone
+  look_speed_mps: 1.0         # [m/s] otherwise fly the way ahead this slowly while the camera turns
   photo_tolerance_m: 1.0    # [m] a photo is taken when the drone passes within this of its planned position
   refly_missed: false       # after a detour, fly back to the photos it skipped where they are reachable
   refly_timeout_s: 60.0     # [s] give up re-flying one photo after this long

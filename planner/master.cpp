@@ -670,26 +670,33 @@ double Master::yaw_for(const Eigen::Vector3d& setpoint) const {
 
 // The camera looks forward only: moving in a direction it has not looked at is flying blind (the
 // paper's crash; here, the unseen far side of world2's arm ends). While the heading is far from where
-// the drone is about to go, creep at look_speed_mps, or with 0 stop and turn in place: it slows to
-// kTurnInPlaceSpeed toward the point where it would come to rest along its current velocity (ground
-// already in view), so it brakes straight instead of curving into the new direction, or overshooting
-// and coming back.
+// the drone is about to go, it stops and turns in place: it slows to kTurnInPlaceSpeed toward the
+// point where it would come to rest along its current velocity (ground already in view), braking
+// straight instead of curving into the new direction. That is only safe when the local map is free
+// along that braking line; when it is not (the path turns away from an obstacle ahead, a gust pushed
+// the drone toward one), or with turn_in_place off, it follows the way ahead at look_speed_mps.
 void Master::look_before_turning(SetpointOut* sp) const {
   if (opts_.yaw_mode != "flight_direction" || opts_.look_before_turn_deg <= 0 || !vehicle_) return;
   const Eigen::Vector2d d = sp->position.head<2>() - pos2();
   if (d.norm() < opts_.acceptance_m) return;
   const double err = std::abs(std::remainder(sp->yaw - vehicle_->yaw, 2 * M_PI)) * 180.0 / M_PI;
   if (err <= opts_.look_before_turn_deg) return;
-  if (opts_.look_speed_mps > 0.0) {
-    sp->max_speed = std::min(sp->max_speed, opts_.look_speed_mps);
-    return;
+  if (opts_.turn_in_place && map_) {
+    const Eigen::Vector2d v = vehicle_->velocity.head<2>();
+    const double speed = v.norm();
+    Eigen::Vector2d rest = pos2(), beyond = pos2();
+    if (speed > 1e-3) {
+      const double brake = braking_distance(speed, opts_.brake_accel, opts_.brake_jerk);
+      rest += v / speed * brake;
+      beyond += v / speed * (brake + opts_.brake_margin_m);
+    }
+    if (!scan_segment(*map_, pos2(), beyond, rules_, true).blocked) {
+      sp->position.head<2>() = rest;
+      sp->max_speed = std::min(sp->max_speed, kTurnInPlaceSpeed);
+      return;
+    }
   }
-  const Eigen::Vector2d v = vehicle_->velocity.head<2>();
-  const double speed = v.norm();
-  Eigen::Vector2d rest = pos2();
-  if (speed > 1e-3) rest += v / speed * braking_distance(speed, opts_.brake_accel, opts_.brake_jerk);
-  sp->position.head<2>() = rest;
-  sp->max_speed = std::min(sp->max_speed, kTurnInPlaceSpeed);
+  sp->max_speed = std::min(sp->max_speed, opts_.look_speed_mps);
 }
 
 SetpointOut Master::setpoint_at(const Eigen::Vector3d& p) const {

@@ -39,7 +39,8 @@ struct MasterOptions {
   double stale_s = 0.5;              // hold when the local map or vehicle state is older than this
   std::string yaw_mode = "flight_direction";  // flight_direction | mission
   double look_before_turn_deg = 35.0; // flight_direction: heading this far off the way ahead -> creep (0: off)
-  double look_speed_mps = 0.0;        // speed while the camera turns toward the way ahead (0: stop, turn in place)
+  bool turn_in_place = true;          // stop and turn where braking straight on is free of the safety zone
+  double look_speed_mps = 1.0;        // otherwise: speed along the way ahead while the camera turns
   double photo_tolerance_m = 1.0;    // a photo is taken when the drone passes within this of its position
   bool refly_missed = false;         // after a detour, fly back to the photos it skipped (where reachable)
   double refly_timeout_s = 60.0;     // give up re-flying one photo after this long
@@ -64,9 +65,11 @@ struct MasterOptions {
     v.param("stale_s", stale_s, 0.01, 60.0, "s", "hold when the local map or vehicle state is older");
     v.choice("yaw_mode", yaw_mode, {"flight_direction", "mission"}, "face the flight direction or the survey line");
     v.param("look_before_turn_deg", look_before_turn_deg, 0.0, 180.0, "deg",
-            "flight_direction: while the heading is this far from the way ahead, fly at look_speed_mps (0: off)");
-    v.param("look_speed_mps", look_speed_mps, 0.0, 30.0, "m/s",
-            "speed while the camera turns toward the way ahead (0: stop and turn in place)");
+            "flight_direction: heading this far from the way ahead -> turn in place or fly at look_speed_mps (0: off)");
+    v.param("turn_in_place", turn_in_place,
+            "flight_direction: stop and turn in place before a turn where braking straight on is free");
+    v.param("look_speed_mps", look_speed_mps, 0.1, 30.0, "m/s",
+            "speed along the way ahead while the camera turns (no turn in place, or braking straight on is blocked)");
     v.param("photo_tolerance_m", photo_tolerance_m, 0.01, 50.0, "m", "photo trigger distance from its planned position");
     v.param("refly_missed", refly_missed, "fly back to photos skipped during a detour");
     v.param("refly_timeout_s", refly_timeout_s, 1.0, 3600.0, "s", "give up re-flying one photo after this long");

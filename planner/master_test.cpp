@@ -359,36 +359,47 @@ TEST(MasterTest, HeadingFollowsYawMode) {
 }
 
 TEST(MasterTest, LooksBeforeMovingSideways) {
-  const Grid2D g = free_grid();
-  auto step_facing = [&](const MasterOptions& o, double yaw, const Eigen::Vector3d& vel) {
+  auto step_facing = [](const MasterOptions& o, const Grid2D& g, double yaw, const Eigen::Vector3d& vel) {
     Master m = flying_at(o, line_mission(), g, {10, 3, 5});
     m.on_vehicle({0.05, {10, 3, 5}, vel, yaw});
     return m.step(0.05);
   };
-  MasterOptions o;  // defaults: look_before_turn_deg 35, look_speed_mps 0 (turn in place)
+  const Grid2D g = free_grid();
+  MasterOptions o;  // defaults: look_before_turn_deg 35, turn_in_place, look_speed_mps 1
   // Off course 3 m to the left, facing away from the line: it turns where it is before moving.
-  auto out = step_facing(o, M_PI / 2, Eigen::Vector3d::Zero());
+  auto out = step_facing(o, g, M_PI / 2, Eigen::Vector3d::Zero());
   ASSERT_TRUE(out.setpoint);
   EXPECT_NEAR((out.setpoint->position - Eigen::Vector3d(10, 3, 5)).norm(), 0.0, 1e-9);
   EXPECT_LT(out.setpoint->yaw, -0.1) << "the camera turns toward the way back";
   // Still moving at 4 m/s along +y: it comes to rest along its velocity (4 m at 5 m/s^2, 4 m/s^3).
-  out = step_facing(o, M_PI / 2, {0, 4, 0});
+  out = step_facing(o, g, M_PI / 2, {0, 4, 0});
   EXPECT_NEAR(out.setpoint->position.x(), 10.0, 1e-9);
   EXPECT_NEAR(out.setpoint->position.y(), 3.0 + braking_distance(4.0, o.brake_accel, o.brake_jerk), 1e-9);
   EXPECT_LE(out.setpoint->max_speed, 0.1 + 1e-12) << "it slows down, whatever its controller makes of the setpoint";
-  // Facing the way back: the setpoint is on the way back.
+  // Facing the way back: the setpoint is on the way back, at cruise speed.
   const double back = out.setpoint->yaw;
-  out = step_facing(o, back, Eigen::Vector3d::Zero());
+  out = step_facing(o, g, back, Eigen::Vector3d::Zero());
   EXPECT_GT((out.setpoint->position - Eigen::Vector3d(10, 3, 5)).norm(), 1.0);
   EXPECT_DOUBLE_EQ(out.setpoint->max_speed, 4.0);
-  // A creep speed instead of turning in place: the setpoint stays, the speed is capped.
-  o.look_speed_mps = 1.0;
-  out = step_facing(o, M_PI / 2, Eigen::Vector3d::Zero());
+  // An obstacle within the braking line (safety zone from y = 6.6): braking straight on would run
+  // into it, so it follows the way back slowly while the camera turns.
+  const Grid2D wall = grid_with_box({8, 12, 9, 11});
+  out = step_facing(o, wall, M_PI / 2, {0, 4, 0});
+  EXPECT_GT((out.setpoint->position - Eigen::Vector3d(10, 3, 5)).norm(), 1.0);
+  EXPECT_LT(out.setpoint->position.y(), 3.0) << "toward the line, away from the wall";
+  EXPECT_DOUBLE_EQ(out.setpoint->max_speed, 1.0);
+  // The same wall, standing still: nothing to brake through, so it turns in place.
+  out = step_facing(o, wall, M_PI / 2, Eigen::Vector3d::Zero());
+  EXPECT_NEAR((out.setpoint->position - Eigen::Vector3d(10, 3, 5)).norm(), 0.0, 1e-9);
+  // Without turning in place: it creeps along the way back.
+  o.turn_in_place = false;
+  out = step_facing(o, g, M_PI / 2, Eigen::Vector3d::Zero());
   EXPECT_GT((out.setpoint->position - Eigen::Vector3d(10, 3, 5)).norm(), 1.0);
   EXPECT_DOUBLE_EQ(out.setpoint->max_speed, 1.0);
   // Mission yaw never waits: the camera is not meant to face the flight direction.
+  o.turn_in_place = true;
   o.yaw_mode = "mission";
-  out = step_facing(o, M_PI / 2, Eigen::Vector3d::Zero());
+  out = step_facing(o, g, M_PI / 2, Eigen::Vector3d::Zero());
   EXPECT_DOUBLE_EQ(out.setpoint->max_speed, 4.0);
 }
 

@@ -30,7 +30,8 @@ class ConfigErrors : public ::testing::TestWithParam<BadValue> {};
 
 TEST_P(ConfigErrors, NamedInOneLineWithExitCode2BeforeTheBus) {
   const BadValue& b = GetParam();
-  const std::string log = std::string(::testing::TempDir()) + b.exe + "_config_error.log";
+  // One file per case: cases of one executable run in parallel.
+  std::string log = std::string(::testing::TempDir()) + b.exe + "_" + b.set.substr(0, b.set.find('=')) + ".log";
   std::remove(log.c_str());
   ChildProcess p = ChildProcess::spawn({bin(b.exe), "--config", scenario(), "--set", b.set}, SpawnOptions{log});
   auto st = p.wait(10.0);
@@ -47,7 +48,7 @@ TEST_P(ConfigErrors, NamedInOneLineWithExitCode2BeforeTheBus) {
 
 INSTANTIATE_TEST_SUITE_P(
     Components, ConfigErrors,
-    ::testing::Values(BadValue{"detour-master", "master.look_speed_mps=-1", "master.look_speed_mps"},
+    ::testing::Values(BadValue{"detour-master", "master.look_speed_mps=0", "master.look_speed_mps"},
                       BadValue{"detour-master", "mission.cruise_speed=0", "mission.cruise_speed"},
                       BadValue{"detour-mapper", "mapper.rim_width_m=-2", "mapper.rim_width_m"},
                       BadValue{"detour-planner", "planner.max_rate_hz=0", "planner.max_rate_hz"},
