@@ -50,8 +50,7 @@ std::string to_frame(const depth_image_t& m, mapper::DepthFrame* f) {
 
 class MapperProcess {
  public:
-  explicit MapperProcess(Component& c) : c_(c) {
-    auto opts = config::load<mapper::MapperOptions>(c.config(), "mapper");
+  MapperProcess(Component& c, const mapper::MapperOptions& opts) : c_(c) {
     mapper_ = std::make_unique<mapper::Mapper>(opts);
     c.bus().subscribe<depth_image_t>("DEPTH_IMAGE", std::function<void(const depth_image_t&)>(
                                                         [this](const depth_image_t& m) { on_frame(m); }));
@@ -157,9 +156,9 @@ class MapperProcess {
 
 int main(int argc, char** argv) {
   std::unique_ptr<detour::MapperProcess> p;
-  return detour::component_main(argc, argv, "mapper", "OctoMap mapper: depth frames to the local 2-D map.",
-                                [&](detour::Component& c) { p = std::make_unique<detour::MapperProcess>(c); },
-                                [](const detour::config::Document& d) {
-                                  detour::config::load<detour::mapper::MapperOptions>(d, "mapper");
-                                });
+  detour::mapper::MapperOptions opts;
+  return detour::component_main(
+      argc, argv, "mapper", "OctoMap mapper: depth frames to the local 2-D map.",
+      [&](detour::Component& c) { p = std::make_unique<detour::MapperProcess>(c, opts); },
+      [&](const detour::config::Document& d) { opts = detour::config::load<detour::mapper::MapperOptions>(d, "mapper"); });
 }

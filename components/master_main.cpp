@@ -23,9 +23,8 @@ namespace {
 
 class MasterProcess {
  public:
-  explicit MasterProcess(Component& c) : c_(c) {
-    opts_ = config::load<MasterOptions>(c.config(), "master");
-    mission_ = build_mission(load_mission(c.config()));
+  MasterProcess(Component& c, MasterOptions opts, Mission mission)
+      : c_(c), opts_(std::move(opts)), mission_(std::move(mission)) {
     master_ = std::make_unique<Master>(opts_, mission_);
     c.bus().subscribe<vehicle_state_t>("VEHICLE_STATE", std::function<void(const vehicle_state_t&)>(
                                                             [this](const vehicle_state_t& m) { on_vehicle(m); }));
@@ -158,10 +157,13 @@ class MasterProcess {
 
 int main(int argc, char** argv) {
   std::unique_ptr<detour::MasterProcess> p;
-  return detour::component_main(argc, argv, "master", "Mission master: flies the survey, detours, returns.",
-                                [&](detour::Component& c) { p = std::make_unique<detour::MasterProcess>(c); },
-                                [](const detour::config::Document& d) {
-                                  detour::config::load<detour::MasterOptions>(d, "master");
-                                  detour::build_mission(detour::load_mission(d));
-                                });
+  detour::MasterOptions opts;
+  detour::Mission mission;
+  return detour::component_main(
+      argc, argv, "master", "Mission master: flies the survey, detours, returns.",
+      [&](detour::Component& c) { p = std::make_unique<detour::MasterProcess>(c, opts, mission); },
+      [&](const detour::config::Document& d) {
+        opts = detour::config::load<detour::MasterOptions>(d, "master");
+        mission = detour::build_mission(detour::load_mission(d));
+      });
 }

@@ -20,8 +20,7 @@ namespace {
 
 class PlannerProcess {
  public:
-  explicit PlannerProcess(Component& c) : c_(c) {
-    opts_ = load_rrt_options(c.config().section("planner"));
+  PlannerProcess(Component& c, const RrtOptions& opts) : c_(c), opts_(opts) {
     seed_ = scenario_seed(c.config());
     rrt_ = std::make_unique<RrtStar>(opts_);
     c.bus().subscribe<occupancy_grid_t>("LOCAL_MAP", std::function<void(const occupancy_grid_t&)>(
@@ -149,7 +148,9 @@ class PlannerProcess {
 
 int main(int argc, char** argv) {
   std::unique_ptr<detour::PlannerProcess> p;
-  return detour::component_main(argc, argv, "planner", "RRT* planner: plans while a PLAN_REQUEST is active.",
-                                [&](detour::Component& c) { p = std::make_unique<detour::PlannerProcess>(c); },
-                                [](const detour::config::Document& d) { detour::load_rrt_options(d.section("planner")); });
+  detour::RrtOptions opts;
+  return detour::component_main(
+      argc, argv, "planner", "RRT* planner: plans while a PLAN_REQUEST is active.",
+      [&](detour::Component& c) { p = std::make_unique<detour::PlannerProcess>(c, opts); },
+      [&](const detour::config::Document& d) { opts = detour::load_rrt_options(d.section("planner")); });
 }

@@ -147,8 +147,8 @@ std::atomic<bool>& Component::stop_requested() {
 
 static void on_stop_signal(int) { Component::stop_requested().store(true); }
 
-Component::Component(std::string name, ProcessArgs args)
-    : name_(std::move(name)), args_(std::move(args)), config_(load_scenario(args_)) {
+Component::Component(std::string name, ProcessArgs args, config::Document config)
+    : name_(std::move(name)), args_(std::move(args)), config_(std::move(config)) {
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);
@@ -242,13 +242,11 @@ int component_main(int argc, char** argv, const std::string& name, const std::st
                    const std::function<void(const config::Document&)>& check) {
   try {
     ProcessArgs args = parse_process_args(argc, argv, name, usage);
-    {
-      // A bad value is reported as such, not after (or instead of) a complaint about the bus.
-      const config::Document doc = load_scenario(args);
-      config::load<faults::FaultOptions>(doc, "faults");
-      if (check) check(doc);
-    }
-    Component c(name, args);
+    // A bad value is reported as such, not after (or instead of) a complaint about the bus.
+    config::Document doc = load_scenario(args);
+    config::load<faults::FaultOptions>(doc, "faults");
+    if (check) check(doc);
+    Component c(name, args, std::move(doc));
     setup(c);
     return c.run();
   } catch (const config::Error& e) {

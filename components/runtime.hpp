@@ -89,7 +89,7 @@ class Component {
  public:
   enum class State : int8_t { kStarting = 0, kReady = 1, kError = 2, kStopping = 3 };
 
-  Component(std::string name, ProcessArgs args);
+  Component(std::string name, ProcessArgs args, config::Document config);
   ~Component();
 
   const std::string& name() const { return name_; }
@@ -133,9 +133,9 @@ class Component {
   std::map<std::string, double> counters_;
 };
 
-// Standard main: parses arguments, checks the configuration (the faults section and `check`, which
-// loads the component's own sections) before touching the bus, builds the component, calls setup,
-// runs. Any exception becomes one line "NAME: error: ..." on stderr and exit code 1 (2 for
+// Standard main: parses arguments, loads the scenario and checks it (the faults section, and `check`,
+// which loads the component's own sections — keep what it loads for setup) before touching the bus,
+// builds the component, calls setup, runs. Any exception becomes one line "NAME: error: ..." on stderr and exit code 1 (2 for
 // configuration errors).
 int component_main(int argc, char** argv, const std::string& name, const std::string& usage,
                    const std::function<void(Component&)>& setup,

@@ -49,23 +49,32 @@ depth_image_t to_message(const sim::DepthFrame& f, int64_t utime, int64_t index)
   return m;
 }
 
+// The simulator's sections of the scenario; the start is sim.start, else the mission's first waypoint.
+struct SimSetup {
+  sim::SimOptions opts;
+  sim::WorldSpec world;
+  sim::VehicleParams vehicle;
+  sim::CameraOptions camera;
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+};
+
+SimSetup load_sim_setup(const config::Document& doc) {
+  SimSetup s;
+  s.opts = config::load<sim::SimOptions>(doc, "sim");
+  s.world = config::load<sim::WorldSpec>(doc, "world");
+  s.vehicle = config::load<sim::VehicleParams>(doc, "vehicle");
+  s.camera = config::load<sim::CameraOptions>(doc, "camera");
+  s.start = s.opts.start.size() == 3 ? from_array(s.opts.start.data())
+                                     : build_mission(load_mission(doc)).waypoints.front();
+  return s;
+}
+
 // Paces the simulator against the wall clock at the requested real-time factor.
 class SimProcess {
  public:
-  SimProcess(Component& c) : c_(c) {
-    const auto& doc = c.config();
-    opts_ = config::load<sim::SimOptions>(doc, "sim");
-    auto world = config::load<sim::WorldSpec>(doc, "world");
-    auto vehicle = config::load<sim::VehicleParams>(doc, "vehicle");
-    auto camera = config::load<sim::CameraOptions>(doc, "camera");
-    Eigen::Vector3d start;
-    if (opts_.start.size() == 3) {
-      start = Eigen::Vector3d(opts_.start[0], opts_.start[1], opts_.start[2]);
-    } else {
-      Mission mission = build_mission(load_mission(doc));
-      start = mission.waypoints.front();
-    }
-    sim_ = std::make_unique<sim::Simulator>(opts_, world, vehicle, camera, start, opts_.start_yaw_deg * M_PI / 180.0);
+  SimProcess(Component& c, const SimSetup& s) : c_(c), opts_(s.opts) {
+    sim_ = std::make_unique<sim::Simulator>(opts_, s.world, s.vehicle, s.camera, s.start,
+                                            opts_.start_yaw_deg * M_PI / 180.0);
     c.follow_sim_clock(false);
     state_period_us_ = static_cast<int64_t>(std::llround(1e6 / opts_.state_hz));
 
@@ -242,14 +251,9 @@ class SimProcess {
 
 int main(int argc, char** argv) {
   std::unique_ptr<detour::SimProcess> sim;
-  return detour::component_main(argc, argv, "sim",
-                                "The Bullet simulator: clock, vehicle, depth camera, gusts, collisions.",
-                                [&](detour::Component& c) { sim = std::make_unique<detour::SimProcess>(c); },
-                                [](const detour::config::Document& d) {
-                                  const auto o = detour::config::load<detour::sim::SimOptions>(d, "sim");
-                                  detour::config::load<detour::sim::WorldSpec>(d, "world");
-                                  detour::config::load<detour::sim::VehicleParams>(d, "vehicle");
-                                  detour::config::load<detour::sim::CameraOptions>(d, "camera");
-                                  if (o.start.size() != 3) detour::build_mission(detour::load_mission(d));
-                                });
+  detour::SimSetup setup;
+  return detour::component_main(
+      argc, argv, "sim", "The Bullet simulator: clock, vehicle, depth camera, gusts, collisions.",
+      [&](detour::Component& c) { sim = std::make_unique<detour::SimProcess>(c, setup); },
+      [&](const detour::config::Document& d) { setup = detour::load_sim_setup(d); });
 }
