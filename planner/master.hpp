@@ -38,7 +38,7 @@ struct MasterOptions {
   double brake_margin_m = 1.0;       // added to the braking distance; also kept before a block when waiting
   double stale_s = 0.5;              // hold when the local map or vehicle state is older than this
   std::string yaw_mode = "flight_direction";  // flight_direction | mission
-  double look_before_turn_deg = 35.0; // flight_direction: heading this far off the way ahead -> creep (0: off)
+  double look_before_turn_deg = 35.0; // flight_direction: heading this far off the way ahead -> turn first (0: off)
   bool turn_in_place = true;          // stop and turn where braking straight on is free of the safety zone
   double look_speed_mps = 1.0;        // otherwise: speed along the way ahead while the camera turns
   double photo_tolerance_m = 1.0;    // a photo is taken when the drone passes within this of its position
