@@ -58,6 +58,10 @@ class MapperProcess {
                                                             [this](const vehicle_state_t& m) {
                                                               Eigen::Vector2d p(m.position[0], m.position[1]);
                                                               if (p.allFinite()) drone_ = p;
+                                                              if (mapper_->follow_altitude(m.position[2])) {
+                                                                c_.set_counter("band_changes", ++band_changes_);
+                                                                c_.set_counter("band_min_z", mapper_->band_min_z());
+                                                              }
                                                             }));
     c.bus().subscribe<plan_request_t>("PLAN_REQUEST", std::function<void(const plan_request_t&)>(
                                                           [this](const plan_request_t& m) {
@@ -65,6 +69,10 @@ class MapperProcess {
                                                             if (!t.allFinite() || m.request_id < request_id_) return;
                                                             request_id_ = m.request_id;
                                                             request_active_ = m.active;
+                                                            // The master's no-path ladder: the largest crop, then all that was seen.
+                                                            whole_map_ = m.active && m.escalation >= plan_request_t::ESCALATION_WHOLE_MAP;
+                                                            if (m.active && m.escalation >= plan_request_t::ESCALATION_GROW_MAP)
+                                                              mapper_->grow_fully(t);
                                                             if (m.active) request_target_ = t;
                                                           }));
     c.bus().subscribe<master_status_t>("MASTER_STATUS", std::function<void(const master_status_t&)>(
@@ -85,7 +93,7 @@ class MapperProcess {
                                                         }));
     c.bus().subscribe<mapper_config_t>("MAPPER_CONFIG", std::function<void(const mapper_config_t&)>(
                                                             [this](const mapper_config_t& m) {
-                                                              std::string why = mapper_->set_band(m.band_min_z, m.band_max_z);
+                                                              std::string why = mapper_->fix_band(m.band_min_z, m.band_max_z);
                                                               if (!why.empty()) c_.set_counter("rejected_configs", ++rejected_configs_);
                                                             }));
     c.set_state(Component::State::kReady);
@@ -119,7 +127,7 @@ class MapperProcess {
                              : master_target_                   ? *master_target_
                                                                 : *drone_;
     auto t0 = std::chrono::steady_clock::now();
-    Grid2D g = mapper_->local_map(*drone_, target);
+    Grid2D g = whole_map_ ? mapper_->whole_map(*drone_, target) : mapper_->local_map(*drone_, target);
     occupancy_grid_t msg = to_message(g);
     msg.utime = c_.clock().now_us();
     msg.source_utime = source_utime;
@@ -146,9 +154,9 @@ class MapperProcess {
   mapper::DepthFrame frame_;
   std::optional<Eigen::Vector2d> drone_, request_target_, master_target_;
   int64_t request_id_ = 0;
-  bool request_active_ = false;
+  bool request_active_ = false, whole_map_ = false;
   int64_t frames_ = 0, last_frame_utime_ = 0;
-  double rejected_frames_ = 0, maximize_requests_ = 0, rejected_configs_ = 0;
+  double rejected_frames_ = 0, maximize_requests_ = 0, rejected_configs_ = 0, band_changes_ = 0;
 };
 
 }  // namespace

@@ -100,6 +100,7 @@ class MasterProcess {
       m.utime = now;
       m.request_id = r.request_id;
       m.active = r.active;
+      m.escalation = static_cast<int8_t>(r.escalation);
       to_array(r.start, m.start);
       to_array(r.target, m.target);
       c_.bus().publish("PLAN_REQUEST", m);
@@ -126,6 +127,9 @@ class MasterProcess {
       s.path_cost = out.status.path_cost;
       s.request_id = out.status.request_id;
       s.reason = out.status.reason;
+      s.escalation = static_cast<int8_t>(out.status.escalation);
+      s.segments_skipped = out.status.segments_skipped;
+      s.photos_skipped = out.status.photos_skipped;
       c_.bus().publish("MASTER_STATUS", s);
     }
     c_.set_counter("paths_accepted", master_->paths_accepted());

@@ -59,6 +59,16 @@ class PlannerProcess {
       last_success_us_ = c_.clock().now_us();
       have_previous_ = false;
     }
+    // The master's no-path ladder: from ESCALATION_CROSS_RIM on, outer-rim cells may be entered.
+    const bool cross_rim = m.active && m.escalation >= plan_request_t::ESCALATION_CROSS_RIM;
+    if (cross_rim != cross_rim_) {
+      cross_rim_ = cross_rim;
+      RrtOptions o = opts_;
+      if (cross_rim) o.blocked_from = std::max(opts_.blocked_from, opts_.escalated_blocked_from);
+      rrt_->set_options(o);
+      have_previous_ = false;
+      c_.set_counter("cross_rim", cross_rim ? 1 : 0);
+    }
     request_id_ = m.request_id;
     active_ = m.active;
     target_ = target;
@@ -133,7 +143,7 @@ class PlannerProcess {
   uint64_t seed_ = 1;
   Grid2D map_;
   int64_t map_utime_ = 0;
-  bool have_map_ = false, have_position_ = false, active_ = false, have_previous_ = false;
+  bool have_map_ = false, have_position_ = false, active_ = false, have_previous_ = false, cross_rim_ = false;
   Eigen::Vector2d position_{0, 0}, target_{0, 0};
   double altitude_ = 0.0;
   int64_t request_id_ = 0, plan_id_ = 0, plans_ = 0, total_failures_ = 0;

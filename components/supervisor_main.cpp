@@ -321,7 +321,12 @@ class Run {
                                                             master_mode_ = m.mode;
                                                             if (mission_started_) schedule_->on_master_mode(m.mode, clock_.now_s());
                                                             if (m.mode == master_status_t::MODE_DONE && mission_started_)
-                                                              end("completed", "");
+                                                              end(m.segments_skipped > 0 ? "completed_with_skips" : "completed",
+                                                                  m.segments_skipped > 0 ? std::to_string(m.segments_skipped) +
+                                                                                               " segment(s) skipped: " + m.reason
+                                                                                         : "");
+                                                            if (m.mode == master_status_t::MODE_ABORTED && mission_started_)
+                                                              end("aborted", m.reason);
                                                           }));
   }
 
@@ -445,7 +450,7 @@ class Run {
 
   void finish() {
     if (bus_) {
-      int8_t ev = outcome_ == "completed"   ? run_event_t::EVENT_COMPLETED
+      int8_t ev = outcome_ == "completed" || outcome_ == "completed_with_skips" ? run_event_t::EVENT_COMPLETED
                   : outcome_ == "collided"  ? run_event_t::EVENT_COLLIDED
                   : outcome_ == "timed_out" ? run_event_t::EVENT_TIMED_OUT
                   : outcome_ == "fault"     ? run_event_t::EVENT_FAULT

@@ -2,8 +2,13 @@
 # LOCAL_MAP. Every key is optional; the values here are the defaults.
 mapper:
   resolution_m: 0.2          # [m] OctoMap voxel edge = cell size of the projected and local maps
-  band_min_z: 3.5            # [m] altitude band, lower edge (flight altitude 5 m − 1.5); MAP band message changes it
+  band_min_z: 3.5            # [m] altitude band, lower edge, before the first vehicle state (or band_follow fixed)
   band_max_z: 6.5            # [m] altitude band, upper edge (flight altitude + 1.5)
+  band_follow: altitude      # altitude: the band is re-centred on the drone's altitude (below/above) | fixed
+                             #   (band_min_z..band_max_z; a MAPPER_CONFIG message sets another band and fixes it)
+  band_below_m: 1.5          # [m] band_follow altitude: the band starts this far below the drone ...
+  band_above_m: 1.5          # [m] ... and ends this far above it (obstacles lower than the band never block)
+  band_follow_step_m: 0.5    # [m] re-centre the band (and re-project the map) once the drone is this far off its centre
   max_range_m: 10.0          # [m] insertion range; farther returns only clear their ray up to it (D435: 10 m)
   clear_no_return: true      # a pixel without return (0) clears free space along its ray up to max range
   d_safe_m: 3.0              # [m] obstacles are inflated by this safety distance in the local map

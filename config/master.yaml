@@ -23,3 +23,12 @@ master:
   refly_timeout_s: 60.0     # [s] give up re-flying one photo after this long
   request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never
   escape_max_m: 1.5         # [m] a straight segment may start with at most this much safety zone (leaving it)
+  # The no-path ladder: a detour with no valid path for escalate_after_s (or no progress_m closer to its
+  # target for stuck_s) takes the next step: 1 grow the map, 2 let the planner cross outer-rim cells,
+  # 3 re-target past the blocked part, 4 plan on everything seen, 5 skip the segment (or abort when
+  # nothing is left). Each step is named in MASTER_STATUS.
+  escalate_after_s: 3.0     # [s] no valid path this long -> next step
+  stuck_s: 20.0             # [s] no progress toward the detour target this long -> next step
+  progress_m: 1.0           # [m] progress: this much closer to the target than ever before in the detour
+  retarget_ahead_m: 6.0     # [m] step 3 moves the target at least this far along the mission
+  climb_in_place: true      # a leg that changes altitude climbs/descends vertically first, then flies level

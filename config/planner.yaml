@@ -19,6 +19,8 @@ planner:
   shortcut: true                 # shorten each new best path on the grid and add it to the tree
   warm_start: true               # replan() seeds the tree with the still-valid part of the last path
   blocked_from: 30               # cell values >= this are not enterable (30 = outer rim and up)
+  escalated_blocked_from: 80     # process: blocked_from once the master's no-path ladder lets the planner cross
+                                 #   the outer rim (plan_request escalation >= 2); never below blocked_from
   unknown_is_free: true          # unknown (-1) cells count as free
   max_rate_hz: 500.0             # [Hz] process: publish paths at most this often (a plan takes time_budget_ms)
   max_failures_before_maximize: 3       # process: consecutive plans without a path before maximize_map

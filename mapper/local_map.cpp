@@ -76,12 +76,18 @@ void edt_1d(float* f, int n, std::size_t stride, std::vector<float>& buf, std::v
 
 Grid2D make_local_map(const Grid2D& projected, const Eigen::Vector2d& drone, const Eigen::Vector2d& target,
                       double d_corner_m, const LocalMapParams& p) {
+  const Eigen::Vector2d c(d_corner_m, d_corner_m);
+  return make_local_map_box(projected, drone.cwiseMin(target) - c, drone.cwiseMax(target) + c, p);
+}
+
+Grid2D make_local_map_box(const Grid2D& projected, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+                          const LocalMapParams& p) {
   const double res = projected.resolution;
   auto cell = [&](double x, double o) { return static_cast<int>(std::floor((x - o) / res)); };
-  const int ix0 = cell(std::min(drone.x(), target.x()) - d_corner_m, projected.origin_x);
-  const int ix1 = cell(std::max(drone.x(), target.x()) + d_corner_m, projected.origin_x);
-  const int iy0 = cell(std::min(drone.y(), target.y()) - d_corner_m, projected.origin_y);
-  const int iy1 = cell(std::max(drone.y(), target.y()) + d_corner_m, projected.origin_y);
+  const int ix0 = cell(lo.x(), projected.origin_x);
+  const int ix1 = cell(hi.x(), projected.origin_x);
+  const int iy0 = cell(lo.y(), projected.origin_y);
+  const int iy1 = cell(hi.y(), projected.origin_y);
   const int m = static_cast<int>(std::ceil(p.d_safe_m / res - 1e-9));
   const int ow = ix1 - ix0 + 1, oh = iy1 - iy0 + 1;
   const int w = ow + 2 * m, h = oh + 2 * m;

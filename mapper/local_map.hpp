@@ -20,5 +20,8 @@ struct LocalMapParams {
 // The crop is aligned with the projected grid's cells; outside the projected grid is unknown.
 Grid2D make_local_map(const Grid2D& projected, const Eigen::Vector2d& drone, const Eigen::Vector2d& target,
                       double d_corner_m, const LocalMapParams& params);
+// The same over the box [lo, hi] (world x-y), e.g. everything seen: the projected grid's extent.
+Grid2D make_local_map_box(const Grid2D& projected, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+                          const LocalMapParams& params);
 
 }  // namespace detour::mapper

@@ -40,6 +40,23 @@ Mapper::Mapper(const MapperOptions& options)
       integrator_(tree_.get(), &projection_) {
   const std::string problem = set_band(options_.band_min_z, options_.band_max_z);
   if (!problem.empty()) throw std::invalid_argument("mapper: " + problem);
+  following_ = options_.band_follow == "altitude";
+}
+
+bool Mapper::follow_altitude(double z) {
+  if (!following_ || !std::isfinite(z)) return false;
+  const double centre = options_.band_min_z + 0.5 * (options_.band_max_z - options_.band_min_z);
+  const double want = z + 0.5 * (options_.band_above_m - options_.band_below_m);
+  if (std::abs(want - centre) < options_.band_follow_step_m) return false;
+  const int z0 = band_z0_, z1 = band_z1_;
+  if (!set_band(z - options_.band_below_m, z + options_.band_above_m).empty()) return false;
+  return z0 != band_z0_ || z1 != band_z1_;
+}
+
+std::string Mapper::fix_band(double min_z, double max_z) {
+  std::string why = set_band(min_z, max_z);
+  if (why.empty()) following_ = false;
+  return why;
 }
 
 std::string Mapper::set_band(double min_z, double max_z) {
@@ -103,6 +120,10 @@ IntegrateResult Mapper::integrate(const DepthFrame& frame) {
 Grid2D Mapper::local_map(const Eigen::Vector2d& drone, const Eigen::Vector2d& target) {
   if (last_target_ && (target - *last_target_).norm() > options_.target_tolerance_m) growths_ = 0;
   last_target_ = target;
+  return make_local_map(projection_.grid(), drone, target, d_corner(), local_params());
+}
+
+LocalMapParams Mapper::local_params() const {
   LocalMapParams p;
   p.d_safe_m = options_.d_safe_m;
   p.rim_width_m = options_.rim_width_m;
@@ -110,7 +131,19 @@ Grid2D Mapper::local_map(const Eigen::Vector2d& drone, const Eigen::Vector2d& ta
   p.unknown = options_.unknown_as == "occupied" ? LocalMapParams::Unknown::kOccupied
               : options_.unknown_as == "unknown" ? LocalMapParams::Unknown::kUnknown
                                                  : LocalMapParams::Unknown::kFree;
-  return make_local_map(projection_.grid(), drone, target, d_corner(), p);
+  return p;
+}
+
+Grid2D Mapper::whole_map(const Eigen::Vector2d& drone, const Eigen::Vector2d& target) {
+  last_target_ = target;
+  const Eigen::Vector2d c(d_corner(), d_corner());
+  Eigen::Vector2d lo = drone.cwiseMin(target) - c, hi = drone.cwiseMax(target) + c;
+  const Grid2D& g = projection_.grid();
+  if (g.width > 0 && g.height > 0) {
+    lo = lo.cwiseMin(Eigen::Vector2d(g.origin_x, g.origin_y));
+    hi = hi.cwiseMax(Eigen::Vector2d(g.max_x(), g.max_y()));
+  }
+  return make_local_map_box(g, lo, hi, local_params());
 }
 
 bool Mapper::maximize_map() {

@@ -12,6 +12,7 @@
 #include "mapper/band_integrator.hpp"
 #include "mapper/depth_frame.hpp"
 #include "mapper/grid2d.hpp"
+#include "mapper/local_map.hpp"
 #include "mapper/mapper_options.hpp"
 #include "mapper/projected_map.hpp"
 
@@ -43,9 +44,17 @@ class Mapper {
   // LOCAL_MAP around drone and target (x, y). A target farther than target_tolerance_m from
   // the previous call's resets the maximize_map growth.
   Grid2D local_map(const Eigen::Vector2d& drone, const Eigen::Vector2d& target);
+  // The local map over everything seen (the projected grid's extent, plus d_corner around drone and
+  // target): the master's last resort before it skips a blocked part of the mission.
+  Grid2D whole_map(const Eigen::Vector2d& drone, const Eigen::Vector2d& target);
   // Grows d_corner by d_corner_step_m; false (and no change) after max_growths requests.
   bool maximize_map();
   void reset_growth() { growths_ = 0; }
+  // All max_growths at once, for the target given (the next local_map() for it keeps them).
+  void grow_fully(const Eigen::Vector2d& target) {
+    last_target_ = target;
+    growths_ = options_.max_growths;
+  }
   double d_corner() const { return options_.d_corner_m + growths_ * options_.d_corner_step_m; }
   int growths() const { return growths_; }
 
@@ -54,6 +63,12 @@ class Mapper {
   std::string set_band(double min_z, double max_z);
   double band_min_z() const { return options_.band_min_z; }
   double band_max_z() const { return options_.band_max_z; }
+  // band_follow altitude: re-centres the band on altitude z once z is band_follow_step_m off its
+  // centre (a climb re-projects every step; what the new slices hold was never seen: unknown).
+  // True when the band changed. No-op with band_follow fixed, or after fix_band().
+  bool follow_altitude(double z);
+  // A band set from outside (MAPPER_CONFIG): it stays until the next set_band; following stops.
+  std::string fix_band(double min_z, double max_z);
   // z keys of the band's voxels (inclusive).
   int band_key_min() const { return band_z0_; }
   int band_key_max() const { return band_z1_; }
@@ -69,11 +84,13 @@ class Mapper {
   void rebuild_projection();
 
  private:
+  LocalMapParams local_params() const;
   MapperOptions options_;
   std::unique_ptr<BandOcTree> tree_;
   ProjectedMap projection_;
   BandIntegrator integrator_;
   int band_z0_ = -1, band_z1_ = -1;  // -1: not set yet
+  bool following_ = true;            // band_follow altitude and no fix_band() yet
   int growths_ = 0;
   std::optional<Eigen::Vector2d> last_target_;
 };

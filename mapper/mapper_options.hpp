@@ -10,6 +10,10 @@ struct MapperOptions {
   double resolution_m = 0.2;      // OctoMap voxel edge = projected/local map cell size
   double band_min_z = 3.5;        // [m] lower edge of the altitude band (flight altitude − 1.5)
   double band_max_z = 6.5;        // [m] upper edge of the altitude band (flight altitude + 1.5)
+  std::string band_follow = "altitude";  // altitude: the band is re-centred on the drone's altitude | fixed
+  double band_below_m = 1.5;      // [m] band_follow altitude: band from altitude − this ...
+  double band_above_m = 1.5;      // [m] ... to altitude + this
+  double band_follow_step_m = 0.5;  // [m] re-centre once the drone is this far from the band's centre
   double max_range_m = 10.0;      // insertion range: longer returns only clear free space up to it
   bool clear_no_return = true;    // a pixel with no return (0) clears its ray up to max range
   double d_safe_m = 3.0;          // inflation of obstacles in the local map
@@ -31,6 +35,13 @@ struct MapperOptions {
     v.param("resolution_m", resolution_m, 0.02, 2.0, "m", "voxel edge of the OctoMap and cell size of the 2-D maps");
     v.param("band_min_z", band_min_z, -1000.0, 10000.0, "m", "lower edge of the altitude band; set_band changes it at run time");
     v.param("band_max_z", band_max_z, -1000.0, 10000.0, "m", "upper edge of the altitude band");
+    v.choice("band_follow", band_follow, {"altitude", "fixed"},
+             "altitude: the band follows the drone's altitude (band_below_m/band_above_m around it); fixed: "
+             "band_min_z..band_max_z until a MAPPER_CONFIG message sets another");
+    v.param("band_below_m", band_below_m, 0.0, 1000.0, "m", "band_follow altitude: lower edge this far below the drone");
+    v.param("band_above_m", band_above_m, 0.0, 1000.0, "m", "band_follow altitude: upper edge this far above the drone");
+    v.param("band_follow_step_m", band_follow_step_m, 0.01, 100.0, "m",
+            "band_follow altitude: re-centre the band when the drone is this far from its centre");
     v.param("max_range_m", max_range_m, 0.1, 1000.0, "m", "insertion range; farther returns clear their ray up to it and add no obstacle");
     v.param("clear_no_return", clear_no_return, "pixels without a return (0) clear free space along their ray up to max range");
     v.param("d_safe_m", d_safe_m, 0.0, 100.0, "m", "safety distance: obstacles are inflated by it in the local map");
@@ -51,6 +62,7 @@ struct MapperOptions {
 
   std::string check() const {
     if (!(band_min_z < band_max_z)) return "band_min_z must be below band_max_z";
+    if (!(band_below_m + band_above_m > 0)) return "band_below_m + band_above_m must be above 0";
     if (d_corner_m < d_safe_m) return "d_corner_m must be at least d_safe_m (cells beyond the map are not inflated)";
     if (rim_width_m > d_safe_m) return "rim_width_m must not exceed d_safe_m";
     if (!(clamp_min < occupancy_threshold && occupancy_threshold < clamp_max))

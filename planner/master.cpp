@@ -43,6 +43,19 @@ const char* mode_name(Mode m) {
     case Mode::kReturning: return "returning";
     case Mode::kHolding: return "holding";
     case Mode::kDone: return "done";
+    case Mode::kAborted: return "aborted";
+  }
+  return "?";
+}
+
+const char* escalation_name(Escalation e) {
+  switch (e) {
+    case Escalation::kNone: return "none";
+    case Escalation::kGrowMap: return "grow map";
+    case Escalation::kCrossRim: return "cross rim";
+    case Escalation::kRetarget: return "re-target";
+    case Escalation::kWholeMap: return "whole map";
+    case Escalation::kSkip: return "skip segment";
   }
   return "?";
 }
@@ -62,16 +75,25 @@ Master::Master(const MasterOptions& opts, const Mission& mission) : opts_(opts),
   rules_.rim_value = opts.rim_value;
   rules_.rim_weight = opts.rim_weight;
   if (mission_.waypoints.empty()) throw config::Error("master: the mission has no waypoints");
-  // Arc length of each photo along the mission: the nearest leg, never going back in flight order.
-  std::vector<double> leg_start(1, 0.0);
-  const auto& w = mission_.waypoints;
-  for (std::size_t i = 0; i + 1 < w.size(); ++i) leg_start.push_back(leg_start.back() + (w[i + 1] - w[i]).norm());
-  std::size_t from_leg = 0;
   for (const auto& p : mission_.photos) {
     PhotoRecord r;
     r.planned = p;
+    photos_.push_back(r);
+  }
+  assign_arc_lengths(mission_.waypoints);
+}
+
+void Master::assign_arc_lengths(const std::vector<Eigen::Vector3d>& w) {
+  // Arc length of each photo along the line w (s = 0 at w[0]): the nearest leg, never going back
+  // in flight order.
+  std::vector<double> leg_start(1, 0.0);
+  for (std::size_t i = 0; i + 1 < w.size(); ++i) leg_start.push_back(leg_start.back() + (w[i + 1] - w[i]).norm());
+  std::size_t from_leg = 0;
+  for (PhotoRecord& r : photos_) {
+    const Eigen::Vector3d& p = r.planned;
     double best = kInf;
     std::size_t best_leg = from_leg;
+    r.s = 0.0;
     for (std::size_t i = from_leg; i + 1 < w.size(); ++i) {
       const Eigen::Vector3d d = w[i + 1] - w[i];
       const double t = std::clamp((p - w[i]).dot(d) / std::max(d.squaredNorm(), 1e-12), 0.0, 1.0);
@@ -82,9 +104,7 @@ Master::Master(const MasterOptions& opts, const Mission& mission) : opts_(opts),
         r.s = leg_start[i] + t * d.norm();
       }
     }
-    if (w.size() < 2) r.s = 0.0;
     from_leg = best_leg;
-    photos_.push_back(r);
   }
 }
 
@@ -175,24 +195,37 @@ void Master::build(const Eigen::Vector3d& start) {
   built_ = true;
   const auto& w = mission_.waypoints;
   std::vector<Eigen::Vector3d> line;
-  std::vector<int> legs;
   const bool lead_in = !resume_ && (start - w.front()).norm() > opts_.acceptance_m;
+  if (lead_in) line.push_back(start);
+  line.insert(line.end(), w.begin(), w.end());
+  // The forward camera sees only the band around the altitude flown: a leg that changes altitude
+  // and moves sideways would fly into space never seen. It climbs (or descends) in place first.
+  std::vector<Eigen::Vector3d> split{line.front()};
+  std::vector<bool> from_lead_in{lead_in};
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const Eigen::Vector3d& a = line[i];
+    const Eigen::Vector3d& b = line[i + 1];
+    const bool lead = lead_in && i == 0;
+    if (opts_.climb_in_place && std::abs(b.z() - a.z()) > opts_.acceptance_m &&
+        (b - a).head<2>().norm() > opts_.acceptance_m) {
+      split.push_back(Eigen::Vector3d(a.x(), a.y(), b.z()));
+      from_lead_in.push_back(lead);
+    }
+    split.push_back(b);
+    from_lead_in.push_back(false);
+  }
+  line = split;
+  // Segment i runs from line[i] to line[i + 1]; lead-in segments are numbered ..., -2, -1, mission
+  // segments 0, 1, ... (a vertical part is a segment of its own, so the setpoint never leads across).
+  const int n_lead = static_cast<int>(std::count(from_lead_in.begin(), from_lead_in.end() - 1, true));
   double s0 = 0.0;
-  if (lead_in) {
-    line.push_back(start);
-    legs.push_back(-1);
-    s0 = -(w.front() - start).norm();
-  }
-  for (std::size_t i = 0; i < w.size(); ++i) {
-    line.push_back(w[i]);
-    legs.push_back(static_cast<int>(i));
-  }
-  // legs[i] of a line point is the segment that starts there; the lead-in is segment -1.
-  inc_.push_back({line.front(), s0, 0.0, lead_in ? -1 : 0});
+  for (int i = 0; i < n_lead; ++i) s0 -= (line[i + 1] - line[i]).norm();
+  assign_arc_lengths(std::vector<Eigen::Vector3d>(line.begin() + n_lead, line.end()));
+  inc_.push_back({line.front(), s0, 0.0, -n_lead});
   double s = s0;
   for (std::size_t i = 0; i + 1 < line.size(); ++i) {
     const double len = (line[i + 1] - line[i]).norm();
-    const int leg = lead_in ? static_cast<int>(i) - 1 : static_cast<int>(i);
+    const int leg = static_cast<int>(i) - n_lead;
     const Eigen::Vector2d d = (line[i + 1] - line[i]).head<2>();
     const double yaw = d.norm() > 1e-6 ? std::atan2(d.y(), d.x()) : std::numeric_limits<double>::quiet_NaN();
     const int m = std::max(1, static_cast<int>(std::ceil(len / opts_.increment_m - 1e-9)));
@@ -225,6 +258,10 @@ Master::Output Master::step(double t) {
     sp = setpoint_at(inc_.empty() ? mission_.waypoints.back() : inc_.back().position);
     sp->yaw = last_yaw_;
     activity_ = "hovering at the last waypoint";
+  } else if (mode_ == Mode::kAborted) {
+    sp = setpoint_at(hold_position_);
+    sp->yaw = last_yaw_;
+    activity_ = "mission aborted: holding";
   } else if (const std::string stale = stale_reason(t); !stale.empty()) {
     // Keep asking, so that a restarted planner learns of the request.
     if (request_active_ && opts_.request_resend_s > 0.0 && t - request_sent_t_ >= opts_.request_resend_s)
@@ -267,6 +304,9 @@ Master::Output Master::step(double t) {
   st.request_id = active_request_id();
   st.reason = reason_;
   st.activity = activity_;
+  st.escalation = detour_ ? escalation_ : Escalation::kNone;
+  st.segments_skipped = static_cast<int>(skipped_.size());
+  st.photos_skipped = photos_given_up_;
   out.status_changed = first_status_ || mode_ != last_status_mode_ || reason_ != last_status_reason_;
   first_status_ = false;
   last_status_mode_ = mode_;
@@ -289,7 +329,9 @@ SetpointOut Master::mission_step(double t) {
   };
   while (k_ < n && passed(k_)) pass_inc(k_++);
   if (k_ >= n) {
-    set_mode(t, Mode::kDone, "last waypoint reached");
+    set_mode(t, Mode::kDone, skipped_.empty() ? std::string("last waypoint reached")
+                                              : "last waypoint reached with " + std::to_string(skipped_.size()) +
+                                                    " segment(s) skipped");
     activity_ = "done";
     path_cost_ = 0.0;
     return setpoint_at(inc_.back().position);
@@ -431,7 +473,139 @@ void Master::begin_detour(double t, const Target& target, const std::string& cau
   incoming_.reset();
   if (target.inc >= 0) missed_mark_ = missed_order_.size();
   deactivate_request();
+  escalation_ = Escalation::kNone;
+  no_path_since_ = t;
+  progress_t_ = t;
+  best_distance_ = (target.position - pos()).norm();
   if (request_now) send_request(t, true);
+}
+
+void Master::note_progress(double t, bool have_path) {
+  if (have_path) no_path_since_ = -1.0;
+  else if (no_path_since_ < 0.0) no_path_since_ = t;
+  const double d = (target_.position - pos()).norm();
+  if (d < best_distance_ - opts_.progress_m) {
+    best_distance_ = d;
+    progress_t_ = t;
+  }
+}
+
+int Master::first_free_inc(int from) const {
+  for (int j = std::max(from, 0); j < static_cast<int>(inc_.size()); ++j) {
+    const Eigen::Vector3d& p = inc_[j].position;
+    if (map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.rim_value) return j;
+  }
+  return -1;
+}
+
+void Master::abort_mission(double t, const std::string& why) {
+  detour_ = false;
+  deactivate_request();
+  path_.reset();
+  incoming_.reset();
+  hold_position_ = pos();
+  have_hold_ = true;
+  path_cost_ = 0.0;
+  set_mode(t, Mode::kAborted, why);
+}
+
+// The no-path ladder. A detour that has had no valid path for escalate_after_s, or has not come
+// progress_m closer to its target for stuck_s, takes the next step, each named in the status:
+// grow the map; let the planner cross outer-rim cells (a drone that got into a pocket through the
+// rim leaves the way it came); re-target past the blocked part; plan on everything seen; skip the
+// blocked segment (the next leg, e.g. the next stripe; the last waypoint of a line), or abort when
+// nothing of the mission is left to fly.
+bool Master::escalate_if_stuck(double t) {
+  if (target_.inc < 0) return false;  // a re-fly has its own timeout
+  const bool no_path = no_path_since_ >= 0.0 && t - no_path_since_ >= opts_.escalate_after_s;
+  const bool stuck = t - progress_t_ >= opts_.stuck_s;
+  if (!no_path && !stuck) return false;
+  const std::string why = no_path ? "no valid path for " + fmt(t - no_path_since_, 1) + " s"
+                                  : "no progress toward the target for " + fmt(t - progress_t_, 1) + " s";
+  auto step_to = [&](Escalation e, const std::string& what) {
+    escalation_ = e;
+    no_path_since_ = no_path ? t : no_path_since_;
+    progress_t_ = t;
+    best_distance_ = (target_.position - pos()).norm();
+    set_mode(t, Mode::kAvoiding,
+             "escalation " + std::to_string(static_cast<int>(e)) + " (" + escalation_name(e) + "): " + why + "; " + what,
+             true);
+  };
+  const int n = static_cast<int>(inc_.size());
+  switch (escalation_) {
+    case Escalation::kNone:
+      step_to(Escalation::kGrowMap, "local map grown to its largest");
+      send_request(t, false);
+      return true;
+    case Escalation::kGrowMap:
+      step_to(Escalation::kCrossRim, "the planner may cross outer-rim cells");
+      send_request(t, false);
+      return true;
+    case Escalation::kCrossRim: {
+      int from = target_.inc + 1;
+      while (from < n && inc_[from].s < inc_[target_.inc].s + opts_.retarget_ahead_m) ++from;
+      const int j = first_free_inc(from);
+      if (j >= 0 && j != target_.inc) {
+        target_ = Target{inc_[j].position, j, -1};
+        path_.reset();
+        incoming_.reset();
+        deactivate_request();
+        step_to(Escalation::kRetarget, "target moved on to incremental waypoint " + std::to_string(j));
+        send_request(t, true);
+        return true;
+      }
+      [[fallthrough]];
+    }
+    case Escalation::kRetarget:
+      step_to(Escalation::kWholeMap, "planning on everything seen");
+      send_request(t, false);
+      return true;
+    case Escalation::kWholeMap:
+    case Escalation::kSkip: {
+      // The next leg after the target's (the next stripe); on the last leg, the last waypoint.
+      int j = -1;
+      for (int q = target_.inc + 1; q < n; ++q)
+        if (inc_[q].leg != inc_[target_.inc].leg) {
+          j = first_free_inc(q);
+          break;
+        }
+      if (j < 0 && target_.inc != n - 1 && first_free_inc(n - 1) == n - 1) j = n - 1;
+      if (j < 0) {
+        abort_mission(t, "escalation 5 (skip segment): " + why + " at the last leg; nothing of the mission is left to fly");
+        return true;
+      }
+      SkippedSegment sk;
+      sk.t = t;
+      sk.from_inc = k_;
+      sk.to_inc = j;
+      sk.from = inc_[std::min(k_, n - 1)].position;
+      sk.to = inc_[j].position;
+      // Photos still pending between the last waypoint passed and the new target go with it (those
+      // missed earlier in this detour keep their re-fly chance).
+      const double s_from = inc_[std::max(0, std::min(k_, n - 1) - 1)].s;
+      for (std::size_t i = 0; i < photos_.size(); ++i) {
+        PhotoRecord& r = photos_[i];
+        if (r.state == PhotoRecord::State::kPending && r.s >= s_from - 1e-6 && r.s < inc_[j].s - 1e-6) {
+          r.state = PhotoRecord::State::kGivenUp;
+          sk.photos.push_back(static_cast<int>(i));
+        }
+      }
+      photos_given_up_ += static_cast<int>(sk.photos.size());
+      std::string list;
+      for (int p : sk.photos) list += (list.empty() ? "" : ",") + std::to_string(p);
+      sk.reason = "escalation 5 (skip segment): " + why + "; skipped segment from incremental waypoint " +
+                  std::to_string(sk.from_inc) + " " + fmt_xy(sk.from.head<2>()) + " to " + std::to_string(j) + " " +
+                  fmt_xy(sk.to.head<2>()) + ", photos given up: " + (list.empty() ? "none" : list);
+      skipped_.push_back(sk);
+      k_ = j;
+      missed_mark_ = missed_order_.size();
+      begin_detour(t, Target{inc_[j].position, j, -1}, sk.reason, true);
+      set_mode(t, Mode::kAvoiding, sk.reason, true);
+      cause_.clear();
+      return true;
+    }
+  }
+  return false;
 }
 
 SetpointOut Master::detour_step(double t) {
@@ -465,6 +639,10 @@ SetpointOut Master::detour_step(double t) {
       cause_.clear();
     }
   }
+  if (escalate_if_stuck(t) && mode_ == Mode::kAborted) {
+    activity_ = "mission aborted: holding";
+    return setpoint_at(hold_position_);
+  }
   auto reason = [&](const std::string& what) { return cause_.empty() ? what : cause_ + "; " + what; };
   const Eigen::Vector2d p2 = pos2(), t2 = target_.position.head<2>();
   consume_incoming();
@@ -475,6 +653,7 @@ SetpointOut Master::detour_step(double t) {
     cause_.clear();
     activity_ = "flying directly to the target";
     path_cost_ = (t2 - p2).norm();
+    note_progress(t, true);
     if (request_active_ && opts_.request_resend_s > 0.0 && t - request_sent_t_ >= opts_.request_resend_s)
       send_request(t, false);
     return setpoint_at(target_.position);
@@ -493,6 +672,7 @@ SetpointOut Master::detour_step(double t) {
       activity_ = "following path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur) + "/" +
                   std::to_string(P.nodes.size() - 1);
       path_cost_ = c.cost;
+      note_progress(t, true);
       return setpoint_at(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), target_.position.z()));
     }
     path_.reset();
@@ -500,6 +680,7 @@ SetpointOut Master::detour_step(double t) {
   set_mode(t, Mode::kAvoiding, reason("waiting for a path"));
   cause_.clear();
   path_cost_ = -1.0;  // none
+  note_progress(t, false);
   // No valid path: stop if the braking distance ahead is blocked, else creep up to the block and wait.
   const double v = speed_h();
   const double brake = braking_distance(v, opts_.brake_accel, opts_.brake_jerk) + opts_.brake_margin_m;
@@ -574,14 +755,14 @@ void Master::send_request(double t, bool new_id) {
   if (!request_active_ && deactivated_t_ != last_step_t_) request_begin_t_ = t;
   request_active_ = true;
   request_sent_t_ = t;
-  requests_out_.push_back({request_id_, true, pos(), target_.position});
+  requests_out_.push_back({request_id_, true, escalation_, pos(), target_.position});
 }
 
 void Master::deactivate_request() {
   if (!request_active_) return;
   request_active_ = false;
   deactivated_t_ = last_step_t_;
-  requests_out_.push_back({request_id_, false, pos(), target_.position});
+  requests_out_.push_back({request_id_, false, escalation_, pos(), target_.position});
 }
 
 // ---- photos ---------------------------------------------------------------------------------

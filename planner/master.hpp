@@ -19,7 +19,7 @@
 namespace detour {
 
 // Values match master_status_t.MODE_*.
-enum class Mode : int8_t { kIdle = 0, kMission = 1, kAvoiding = 2, kReturning = 3, kHolding = 4, kDone = 5 };
+enum class Mode : int8_t { kIdle = 0, kMission = 1, kAvoiding = 2, kReturning = 3, kHolding = 4, kDone = 5, kAborted = 6 };
 const char* mode_name(Mode m);
 
 struct MasterOptions {
@@ -47,6 +47,13 @@ struct MasterOptions {
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
   double escape_max_m = 1.5;         // a straight segment may start with at most this much safety zone
+  // The no-path ladder (escalation): each step is taken after escalate_after_s without a valid path,
+  // or stuck_s without getting progress_m closer to the target.
+  double escalate_after_s = 3.0;     // no valid path this long -> next step
+  double stuck_s = 20.0;             // no progress this long (with or without a path) -> next step
+  double progress_m = 1.0;           // progress: this much closer to the detour target than ever before
+  double retarget_ahead_m = 6.0;     // the re-target step moves the target at least this far along the mission
+  bool climb_in_place = true;        // altitude changes between legs fly vertically (then level), never diagonally
 
   template <class V>
   void visit(V& v) {
@@ -78,6 +85,14 @@ struct MasterOptions {
             "straight segments from inside the safety zone: longest run of safety cells allowed before leaving it");
     v.param("planner_silent_s", planner_silent_s, 0.05, 60.0, "s",
             "hold when an active plan request has had no SAFE_PATH (of any outcome) for this long");
+    v.param("escalate_after_s", escalate_after_s, 0.1, 600.0, "s",
+            "no-path ladder: this long without a valid path -> next step (grow map, cross rim, re-target, whole map, skip)");
+    v.param("stuck_s", stuck_s, 1.0, 3600.0, "s", "no-path ladder: this long without progress toward the target -> next step");
+    v.param("progress_m", progress_m, 0.01, 100.0, "m", "progress: getting this much closer to the detour target");
+    v.param("retarget_ahead_m", retarget_ahead_m, 0.0, 1000.0, "m",
+            "no-path ladder: the re-target step moves the target at least this far along the mission");
+    v.param("climb_in_place", climb_in_place,
+            "a leg that changes altitude climbs or descends vertically at its start, then flies level");
   }
   std::string check() const;
 };
@@ -97,9 +112,14 @@ struct VehicleIn {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   double yaw = 0.0;
 };
+// Steps of the no-path ladder; values match plan_request_t.ESCALATION_* (kSkip is the master's own).
+enum class Escalation : int8_t { kNone = 0, kGrowMap = 1, kCrossRim = 2, kRetarget = 3, kWholeMap = 4, kSkip = 5 };
+const char* escalation_name(Escalation e);
+
 struct PlanRequestOut {
   int64_t request_id = 0;
   bool active = false;
+  Escalation escalation = Escalation::kNone;
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
 };
@@ -126,6 +146,18 @@ struct MasterStatusOut {
   int64_t request_id = 0;  // active plan request, 0 when none
   std::string reason;      // why the last mode change happened
   std::string activity;    // what the master does right now (braking, following plan 7, ...)
+  Escalation escalation = Escalation::kNone;  // step of the no-path ladder of the current detour
+  int segments_skipped = 0;
+  int photos_skipped = 0;
+};
+
+// A part of the mission given up by the last step of the no-path ladder.
+struct SkippedSegment {
+  double t = 0.0;
+  int from_inc = 0, to_inc = 0;  // incremental waypoints [from_inc, to_inc) were not flown
+  Eigen::Vector3d from = Eigen::Vector3d::Zero(), to = Eigen::Vector3d::Zero();
+  std::vector<int> photos;       // photo indices given up with it
+  std::string reason;
 };
 
 struct IncrementalWaypoint {
@@ -136,8 +168,9 @@ struct IncrementalWaypoint {
 };
 
 struct PhotoRecord {
-  // kSkipped: behind the drone when a restarted master resumed (its predecessor's business).
-  enum class State { kPending, kTaken, kMissed, kReflown, kSkipped };
+  // kSkipped: behind the drone when a restarted master resumed (its predecessor's business);
+  // kGivenUp: in a mission segment the no-path ladder skipped.
+  enum class State { kPending, kTaken, kMissed, kReflown, kSkipped, kGivenUp };
   Eigen::Vector3d planned = Eigen::Vector3d::Zero();
   double s = 0.0;  // arc length along the mission
   State state = State::kPending;
@@ -191,6 +224,9 @@ class Master {
   int paths_rejected() const { return paths_rejected_; }
   int paths_ignored() const { return paths_ignored_; }
   const MapRules& map_rules() const { return rules_; }
+  Escalation escalation() const { return escalation_; }
+  const std::vector<SkippedSegment>& skipped() const { return skipped_; }
+  int photos_given_up() const { return photos_given_up_; }
 
  private:
   struct Target {
@@ -219,12 +255,19 @@ class Master {
   std::string stale_reason(double t) const;
   void look_before_turning(SetpointOut* sp) const;
   void skip_behind();
+  void assign_arc_lengths(const std::vector<Eigen::Vector3d>& line);
   void build(const Eigen::Vector3d& start);
   SetpointOut mission_step(double t);
   SetpointOut detour_step(double t);
   SetpointOut finish_detour(double t);
   SetpointOut next_leg(double t, const std::string& why);
   void begin_detour(double t, const Target& target, const std::string& cause, bool request_now);
+  // The no-path ladder: true when it changed the detour (a new step, target, skip or abort).
+  bool escalate_if_stuck(double t);
+  void note_progress(double t, bool have_path);
+  void abort_mission(double t, const std::string& why);
+  // First incremental waypoint from `from` on whose cell is free (below the rim); -1 when none.
+  int first_free_inc(int from) const;
   void consume_incoming();
   Block check_ahead() const;
   int next_free_inc(int from) const;
@@ -289,6 +332,12 @@ class Master {
   int64_t last_plan_id_ = -1;
   std::deque<int> refly_;
   int paths_accepted_ = 0, paths_rejected_ = 0, paths_ignored_ = 0;
+  Escalation escalation_ = Escalation::kNone;
+  double no_path_since_ = -1.0;   // step time the detour last lost (or began without) a valid path
+  double progress_t_ = 0.0;       // step time of the last progress toward the target
+  double best_distance_ = 0.0;    // closest the drone has come to the detour target
+  std::vector<SkippedSegment> skipped_;
+  int photos_given_up_ = 0;
 
   Eigen::Vector3d hold_position_ = Eigen::Vector3d::Zero();
   bool have_hold_ = false;

@@ -32,6 +32,7 @@ struct RrtOptions {
   bool shortcut = true;                // shorten each new best path on the grid and insert it into the tree
   bool warm_start = true;              // replan(): seed the tree with the still-valid part of the last path
   int blocked_from = 30;               // cell values >= this may not be entered (30: outer rim and up)
+  int escalated_blocked_from = 80;     // process: the same once the master's ladder lets it cross the rim
   bool unknown_is_free = true;         // unknown (-1) cells count as free
   double max_rate_hz = 500.0;          // process: publish at most this often while a request is active
   int max_failures_before_maximize = 3;  // process: consecutive plans without a path before maximize_map
@@ -61,6 +62,9 @@ struct RrtOptions {
             "shorten every new best path (line-of-sight shortcuts, corner cutting) and add it to the tree");
     v.param("warm_start", warm_start, "replan() seeds the tree with the still-valid prefix of the last path");
     v.param("blocked_from", blocked_from, 1, 127, "", "cell values from this up may not be entered");
+    v.param("escalated_blocked_from", escalated_blocked_from, 1, 127, "",
+            "process: blocked_from for a plan request at ESCALATION_CROSS_RIM and up (80: the rim may be crossed, "
+            "never the safety zone)");
     v.param("unknown_is_free", unknown_is_free, "unknown (-1) cells count as free");
     v.param("max_rate_hz", max_rate_hz, 0.1, 100000.0, "Hz", "process: highest rate at which paths are published");
     v.param("max_failures_before_maximize", max_failures_before_maximize, 1, 1000000, "",

@@ -10,7 +10,7 @@
 namespace detour::faults {
 
 const std::vector<std::string>& mode_names() {
-  static const std::vector<std::string> names{"idle", "mission", "avoiding", "returning", "holding", "done"};
+  static const std::vector<std::string> names{"idle", "mission", "avoiding", "returning", "holding", "done", "aborted"};
   return names;
 }
 

@@ -33,7 +33,7 @@ struct FaultEvent {
     v.choice("action", action, {"kill", "freeze", "gust", "load"}, "what happens");
     v.choice("component", component, {"sim", "mapper", "planner", "master"}, "process killed or frozen");
     v.param("at_s", at_s, -1.0, 1e6, "s", "sim time it happens (-1: when the master enters when_mode)");
-    v.choice("when_mode", when_mode, {"", "mission", "avoiding", "returning", "holding", "done"},
+    v.choice("when_mode", when_mode, {"", "mission", "avoiding", "returning", "holding", "done", "aborted"},
              "trigger when the master enters this mode");
     v.param("occurrence", occurrence, 1, 1000, "", "the n-th entry into when_mode");
     v.param("after_s", after_s, 0.0, 1e4, "s", "sim time from the trigger to the fault");

@@ -89,7 +89,8 @@ void list(Fields& f, const master_status_t& m) {
   f("utime", m.utime), f("run_id", m.run_id), f("mode", m.mode);
   f("waypoint_index", m.waypoint_index), f("num_waypoints", m.num_waypoints), f("target", m.target);
   f("deviation", m.deviation), f("path_cost", m.path_cost), f("request_id", m.request_id);
-  f("reason", m.reason);
+  f("reason", m.reason), f("escalation", m.escalation), f("segments_skipped", m.segments_skipped);
+  f("photos_skipped", m.photos_skipped);
 }
 void list(Fields& f, const mission_t& m) {
   f("utime", m.utime), f("run_id", m.run_id), f("num_waypoints", m.num_waypoints);
@@ -111,7 +112,7 @@ void list(Fields& f, const path_t& m) {
 }
 void list(Fields& f, const plan_request_t& m) {
   f("utime", m.utime), f("run_id", m.run_id), f("request_id", m.request_id);
-  f.flag("active", m.active), f("start", m.start), f("target", m.target);
+  f.flag("active", m.active), f("start", m.start), f("target", m.target), f("escalation", m.escalation);
 }
 void list(Fields& f, const run_event_t& m) {
   f("utime", m.utime), f("run_id", m.run_id), f("event", m.event), f("component", m.component);

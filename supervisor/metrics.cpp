@@ -42,7 +42,12 @@ void sort_by_utime(std::vector<T>& v) {
 }
 
 // The pieces of each message the analysis uses (depth pixels and full grids are not kept).
-struct StatusRec { int64_t utime; Mode mode; };
+struct StatusRec {
+  int64_t utime;
+  Mode mode;
+  std::string reason;
+  int segments_skipped = 0, photos_skipped = 0;
+};
 struct FrameRec {
   int64_t utime;
   int width, height;
@@ -133,7 +138,7 @@ class LogReader {
     } else if (ch == "MASTER_STATUS") {
       detour::master_status_t m{};
       if (!decode(m, data, len)) return false;
-      r_.statuses.push_back({m.utime, static_cast<Mode>(m.mode)});
+      r_.statuses.push_back({m.utime, static_cast<Mode>(m.mode), m.reason, m.segments_skipped, m.photos_skipped});
     } else if (ch == "DEPTH_IMAGE") {
       detour::depth_image_t m{};
       if (!decode(m, data, len) || m.fx <= 0 || m.fy <= 0) return false;
@@ -248,10 +253,23 @@ void compute(LogRecords& r, const sim::World& world, const MetricsOptions& o, Ru
   };
 
   // Mission window: the master leaving IDLE (else the supervisor's START_MISSION, else the log).
-  std::optional<int64_t> start, done;
+  std::optional<int64_t> start, done, aborted;
+  std::string last_reason;
   for (const auto& s : r.statuses) {
     if (!start && s.mode != Mode::kIdle) start = s.utime;
     if (!done && s.mode == Mode::kDone) done = s.utime;
+    if (!aborted && !done && s.mode == Mode::kAborted) {
+      aborted = s.utime;
+      m.aborted_reason = s.reason;
+    }
+    // The ladder's steps and skips, once each (the status repeats at 10 Hz).
+    if (s.reason != last_reason && s.reason.rfind("escalation ", 0) == 0) {
+      ++m.escalations;
+      if (s.reason.find("skipped segment") != std::string::npos) m.skipped_segments.push_back(s.reason);
+    }
+    last_reason = s.reason;
+    m.segments_skipped = std::max(m.segments_skipped, s.segments_skipped);
+    m.photos_skipped = std::max(m.photos_skipped, s.photos_skipped);
   }
   bool completed_event = false, collided_event = false;
   for (const auto& e : r.events) {
@@ -263,12 +281,19 @@ void compute(LogRecords& r, const sim::World& world, const MetricsOptions& o, Ru
     if (e.event == detour::run_event_t::EVENT_COLLIDED) collided_event = true;
   }
   m.collided = m.collided || collided_event;
-  m.completed = !m.collided && (completed_event || done.has_value());
+  const bool finished = completed_event || done.has_value();
+  m.completed = !m.collided && finished && m.segments_skipped == 0;
+  m.outcome = m.collided                       ? "collided"
+              : finished && m.segments_skipped ? "completed_with_skips"
+              : finished                       ? "completed"
+              : aborted                        ? "aborted"
+                                               : "not_completed";
   const int64_t log_end = samples.empty() ? 0 : samples.back().utime;
   if (!start) start = samples.empty() ? 0 : samples.front().utime;
   int64_t end = log_end;
   if (done) end = std::min(end, *done);
   if (r.collision_utime) end = std::min(end, *r.collision_utime);
+  if (aborted && !done) end = std::min(end, *aborted);
   tr.mission_start_utime = *start;
   tr.mission_end_utime = end;
   if (done) m.mission_time_s = seconds(*done - *start);
@@ -495,8 +520,17 @@ std::string metrics_json(const RunMetrics& m) {
     point = "[" + json_number(p.x()) + ", " + json_number(p.y()) + ", " + json_number(p.z()) + "]";
   }
   JsonObject o;
-  o.add("completed", json_bool(m.completed))
+  std::string skips = "[";
+  for (std::size_t i = 0; i < m.skipped_segments.size(); ++i) skips += (i ? ", " : "") + json_string(m.skipped_segments[i]);
+  skips += "]";
+  o.add("outcome", json_string(m.outcome))
+      .add("completed", json_bool(m.completed))
       .add("collided", json_bool(m.collided))
+      .add("aborted_reason", m.aborted_reason.empty() ? "null" : json_string(m.aborted_reason))
+      .add("escalations", std::to_string(m.escalations))
+      .add("segments_skipped", std::to_string(m.segments_skipped))
+      .add("photos_skipped", std::to_string(m.photos_skipped))
+      .add("skipped_segments", skips)
       .add("partial", json_bool(m.partial))
       .add("v_max", json_number(m.v_max))
       .add("v_mean_rrt", json_number(m.v_mean_rrt))
@@ -569,6 +603,14 @@ RunMetrics read_metrics_json(const std::string& path) {
   RunMetrics m;
   m.partial = flag(j["partial"]);
   m.completed = flag(j["completed"]);
+  m.outcome = text(j["outcome"]).value_or(m.completed ? "completed" : "not_completed");
+  m.aborted_reason = text(j["aborted_reason"]).value_or("");
+  m.escalations = integer(j["escalations"]).value_or(0);
+  m.segments_skipped = integer(j["segments_skipped"]).value_or(0);
+  m.photos_skipped = integer(j["photos_skipped"]).value_or(0);
+  if (const YAML::Node s = j["skipped_segments"]; s && s.IsSequence())
+    for (const auto& e : s)
+      if (e.IsScalar()) m.skipped_segments.push_back(e.Scalar());
   m.collided = flag(j["collided"]);
   m.collision_object = text(j["collision_object"]);
   if (const YAML::Node p = j["collision_point"]; p && p.IsSequence() && p.size() == 3)

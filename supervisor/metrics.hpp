@@ -38,7 +38,7 @@ struct MetricsOptions {
 };
 
 // master_status_t::MODE_* (kept here so the analysis does not depend on generated headers).
-enum class Mode : int8_t { kIdle = 0, kMission = 1, kAvoiding = 2, kReturning = 3, kHolding = 4, kDone = 5 };
+enum class Mode : int8_t { kIdle = 0, kMission = 1, kAvoiding = 2, kReturning = 3, kHolding = 4, kDone = 5, kAborted = 6 };
 
 // For the first obstacle the camera sees: sim-time latencies of the system's reaction.
 struct ReactionLatency {
@@ -51,7 +51,15 @@ struct ReactionLatency {
 // Every figure is std::nullopt when the log lacks the data for it (written as JSON null).
 struct RunMetrics {
   bool partial = false;     // the log ends in a broken event (killed run); read up to it
-  bool completed = false;   // RUN_EVENT COMPLETED or MASTER_STATUS DONE, and no collision
+  // completed | completed_with_skips (DONE after the no-path ladder skipped a segment) | aborted
+  // (MASTER_STATUS ABORTED) | collided | not_completed (the log ends first: timeout, fault)
+  std::string outcome = "not_completed";
+  bool completed = false;   // RUN_EVENT COMPLETED or MASTER_STATUS DONE, no collision, nothing skipped
+  std::string aborted_reason;                 // the ABORTED status's reason
+  int escalations = 0;                        // steps of the master's no-path ladder taken
+  int segments_skipped = 0;                   // mission segments given up
+  int photos_skipped = 0;                     // planned photos given up with them
+  std::vector<std::string> skipped_segments;  // the reason of each skip (where, why, photos)
   bool collided = false;    // SIM_STATUS collided or RUN_EVENT COLLIDED
   std::optional<std::string> collision_object;
   std::optional<Eigen::Vector3d> collision_point;
