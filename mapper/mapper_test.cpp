@@ -177,6 +177,63 @@ TEST(Mapper, BandChangesAtRunTime) {
   EXPECT_EQ(m.band_min_z(), 3.5);
 }
 
+// A survey at 20 m: the band follows the drone up, so a 40 m pillar is mapped there, and a 12 m
+// block (lower than the band) is not an obstacle; a fixed band at 5 m sees neither at 20 m.
+TEST(Mapper, BandFollowsTheAltitude) {
+  Scene s;
+  s.ground = false;
+  s.boxes.push_back({{6.0, -1.0, 0.0}, {7.0, 1.0, 40.0}});   // tall pillar ahead
+  s.boxes.push_back({{6.0, 2.0, 0.0}, {7.0, 3.5, 12.0}});    // low block beside it
+  const Eigen::Vector3d at20(0.0, 0.0, 20.0);
+
+  Mapper fixed([] {
+    MapperOptions o;
+    o.band_follow = "fixed";
+    return o;
+  }());
+  EXPECT_FALSE(fixed.follow_altitude(20.0));
+  ASSERT_TRUE(fixed.integrate(look_ahead(s, at20)).accepted);
+  for (int8_t c : fixed.projected().cells) EXPECT_NE(c, cell::kOccupied);  // the paper's fixed band: blind
+
+  Mapper m;  // band_follow: altitude (the default)
+  EXPECT_TRUE(m.follow_altitude(20.0));
+  EXPECT_DOUBLE_EQ(m.band_min_z(), 18.5);
+  EXPECT_DOUBLE_EQ(m.band_max_z(), 21.5);
+  EXPECT_FALSE(m.follow_altitude(20.3));  // within band_follow_step_m: no re-projection
+  ASSERT_TRUE(m.integrate(look_ahead(s, at20)).accepted);
+  EXPECT_EQ(m.projected().value_at(6.1, 0.0), cell::kOccupied);
+  EXPECT_NE(m.projected().value_at(6.1, 2.8, cell::kUnknown), cell::kOccupied);  // 8 m below the band
+  const Grid2D lm = m.local_map({0.0, 0.0}, {12.0, 0.0});
+  EXPECT_EQ(lm.value_at(6.1, 0.0), cell::kOccupied);  // the face seen
+  EXPECT_EQ(lm.value_at(4.0, 0.0), cell::kSafety);
+  EXPECT_EQ(lm.value_at(2.0, 0.0), cell::kFree);  // the way ahead is free up to the pillar's zone
+
+  // Climbing to 40 m: the 40 m pillar's top is inside the new band only partly; at 45 m it is below.
+  EXPECT_TRUE(m.follow_altitude(45.0));
+  EXPECT_DOUBLE_EQ(m.band_min_z(), 43.5);
+  ASSERT_TRUE(m.integrate(look_ahead(s, {0.0, 0.0, 45.0})).accepted);
+  for (int8_t c : m.projected().cells) EXPECT_NE(c, cell::kOccupied);  // lower than the band: no block
+
+  // A band set from outside (MAPPER_CONFIG) stays.
+  EXPECT_EQ(m.fix_band(3.5, 6.5), "");
+  EXPECT_FALSE(m.follow_altitude(20.0));
+  EXPECT_DOUBLE_EQ(m.band_min_z(), 3.5);
+}
+
+TEST(Mapper, WholeMapCoversEverythingSeen) {
+  Mapper m;
+  m.follow_altitude(5.0);
+  ASSERT_TRUE(m.integrate(look_ahead(wall_at_8m())).accepted);
+  const Grid2D& p = m.projected();
+  const Grid2D crop = m.local_map({0.0, 0.0}, {1.0, 0.0});
+  const Grid2D all = m.whole_map({0.0, 0.0}, {1.0, 0.0});
+  EXPECT_LT(crop.max_x(), 8.0);  // the wall lies outside the crop ...
+  EXPECT_GE(all.max_x(), p.max_x());
+  EXPECT_LE(all.origin_x, p.origin_x);
+  EXPECT_EQ(all.value_at(8.1, 0.0), cell::kOccupied);  // ... and inside the whole map, inflated
+  EXPECT_EQ(all.value_at(7.0, 0.0), cell::kSafety);
+}
+
 TEST(Mapper, IncrementalProjectionEqualsARewalk) {
   Mapper m;
   const Scene s = synthetic::pillars_and_wall();
