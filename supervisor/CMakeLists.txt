@@ -49,3 +49,14 @@ target_compile_definitions(detour_sweep PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOUR
 add_library(detour_faults faults.cpp)
 target_include_directories(detour_faults PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_faults PUBLIC detour_config)
+
+# ---- generated worlds and the shortest safe route (detour_worlds), detour-worlds ----
+add_library(detour_worlds safe_route.cpp world_gen.cpp)
+target_include_directories(detour_worlds PUBLIC ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_worlds PUBLIC detour_planner detour_master detour_sim_world detour_config
+  PRIVATE detour_metrics ${OpenCV_LIBS})
+add_executable(detour-worlds worlds_main.cpp)
+target_link_libraries(detour-worlds PRIVATE detour_worlds)
+detour_test(safe_route_test SOURCES safe_route_test.cpp LIBS detour_worlds)
+detour_test(world_gen_test SOURCES world_gen_test.cpp LIBS detour_worlds)
+target_compile_definitions(detour-worlds PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")

@@ -353,4 +353,30 @@ void plot_sweep(const std::map<std::string, std::vector<Trajectory>>& runs_by_la
   view.save(png_path);
 }
 
+void plot_world_route(const sim::World& world, const Grid2D& zone, const Trajectory& mission, const Trajectory& photos,
+                      const std::vector<Eigen::Vector2d>& route, const std::string& png_path, const std::string& title) {
+  Trajectory route3;
+  for (const auto& p : route) route3.emplace_back(p.x(), p.y(), 0.0);
+  TopView view(scene_box(world, {&mission, &route3}));
+  view.grid();
+  view.local_maps({zone}, 0.45);
+  view.obstacles(world);
+  std::vector<LegendEntry> legend{{"d_safe zone (flight altitude)", cv::Scalar(80, 150, 250), LegendEntry::kFill},
+                                  {"obstacle (true)", kObstacleColor, LegendEntry::kFill}};
+  view.polyline(mission, kMissionColor, 1);
+  legend.push_back({"mission", kMissionColor, LegendEntry::kThinLine});
+  for (const auto& p : photos) view.marker(p, kPhotoColor, LegendEntry::kRing, 6);
+  if (!photos.empty()) legend.push_back({"photo planned", kPhotoColor, LegendEntry::kRing});
+  view.polyline(route3, kTrajectoryColor, 3);
+  legend.push_back({"shortest safe route", kTrajectoryColor, LegendEntry::kLine});
+  if (!mission.empty()) {
+    view.marker(mission.front(), kStartColor, LegendEntry::kDot, 8);
+    view.marker(mission.back(), kGoalColor, LegendEntry::kRing, 10);
+    legend.push_back({"start", kStartColor, LegendEntry::kDot});
+    legend.push_back({"goal", kGoalColor, LegendEntry::kRing});
+  }
+  view.frame(title, legend);
+  view.save(png_path);
+}
+
 }  // namespace detour::supervisor

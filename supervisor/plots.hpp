@@ -33,4 +33,9 @@ void plot_speed(const RunTrace& trace, const sim::World& world, const std::strin
 void plot_sweep(const std::map<std::string, std::vector<Trajectory>>& runs_by_label, const sim::World& world,
                 const std::string& png_path, const std::string& title = "");
 
+// A world without a run: obstacle footprints over `zone` (an inflated slice, e.g. true_inflated_slice), the
+// mission line with its photo positions, and `route` (e.g. the shortest safe route) on top.
+void plot_world_route(const sim::World& world, const Grid2D& zone, const Trajectory& mission, const Trajectory& photos,
+                      const std::vector<Eigen::Vector2d>& route, const std::string& png_path, const std::string& title);
+
 }  // namespace detour::supervisor
