@@ -105,9 +105,9 @@ class Builder {
     } else {
       x0_ = 0.0, x1_ = o.field_length_m, yc_ = 0.5 * o.field_width_m, spread_ = 0.5 * o.field_width_m;
       for (std::size_t i = 1; i < m.waypoints.size(); i += 2) legs_.push_back({m.waypoints[i - 1].head<2>(), m.waypoints[i].head<2>()});
+      // The corners and every stripe end: no waypoint of the survey falls inside a zone.
       keep_clear_ = mission.polygon;
-      keep_clear_.push_back(m.waypoints.front().head<2>());
-      keep_clear_.push_back(m.waypoints.back().head<2>());
+      for (const auto& p : m.waypoints) keep_clear_.push_back(p.head<2>());
     }
   }
 
