@@ -443,6 +443,159 @@ TEST(MasterLoopTest, DetoursAroundABoxReturnsAndFinishes) {
   }
 }
 
+// ---- the no-path ladder ------------------------------------------------------------------
+
+bool history_has(const testkit::LoopResult& r, const std::string& what) {
+  return std::any_of(r.history.begin(), r.history.end(),
+                     [&](const ModeChange& c) { return c.reason.find(what) != std::string::npos; });
+}
+
+Mission waypoint_mission(const std::vector<Eigen::Vector3d>& w, double photo_spacing = 5.0) {
+  MissionSpec spec;
+  spec.waypoints = w;
+  spec.photo_spacing_m = photo_spacing;
+  return build_mission(spec);
+}
+
+TEST(MasterLadderTest, AltitudeChangesFlyVerticallyThenLevel) {
+  const Grid2D g = free_grid();
+  for (bool in_place : {true, false}) {
+    MasterOptions o;
+    o.climb_in_place = in_place;
+    Master m = flying_at(o, waypoint_mission({{0, 0, 5}, {20, 0, 5}, {40, 0, 20}, {40, 10, 8}}), g, {0, 0, 5});
+    m.step(0.05);
+    int diagonal = 0;
+    for (const auto& w : m.incremental_waypoints()) {
+      const bool level_5 = std::abs(w.position.z() - 5) < 1e-9 && w.position.x() <= 20 + 1e-9;
+      const bool climb = std::abs(w.position.x() - 20) < 1e-9 && std::abs(w.position.y()) < 1e-9;
+      const bool level_20 = std::abs(w.position.z() - 20) < 1e-9 && std::abs(w.position.y()) < 1e-9;
+      const bool descend = std::abs(w.position.x() - 40) < 1e-9 && std::abs(w.position.y()) < 1e-9;
+      const bool level_8 = std::abs(w.position.z() - 8) < 1e-9 && std::abs(w.position.x() - 40) < 1e-9;
+      diagonal += !(level_5 || climb || level_20 || descend || level_8);
+    }
+    if (in_place) EXPECT_EQ(diagonal, 0) << "every incremental waypoint is on a level or a vertical part";
+    else EXPECT_GT(diagonal, 0);
+  }
+  // The setpoint never leads across the corner at the top of a climb (a vertical part is a leg).
+  MasterOptions o;
+  Master m = flying_at(o, waypoint_mission({{0, 0, 5}, {0, 0, 25}, {30, 0, 25}}), g, {0, 0, 10});
+  const auto out = m.step(0.1);
+  ASSERT_TRUE(out.setpoint);
+  EXPECT_NEAR(out.setpoint->position.x(), 0.0, 1e-9);
+  EXPECT_GT(out.setpoint->position.z(), 10.0);
+}
+
+TEST(MasterLadderTest, ATargetInAnInflatedZoneIsNeverKept) {
+  MasterOptions o;
+  o.look_before_turn_deg = 0.0;
+  Master m = flying_at(o, line_mission(), grid_with_box({18, 20, -1, 1}), {10, 0, 5});
+  auto out = m.step(0.05);
+  ASSERT_EQ(out.plan_requests.size(), 1u);
+  EXPECT_NEAR(out.plan_requests[0].target.x(), 24.0, 1e-9);
+  // More of the obstacle is seen: the zone now covers the target; the master moves on at once.
+  m.on_local_map(grid_with_box({18, 23, -1, 1}), 0.1);
+  out = m.step(0.1);
+  ASSERT_FALSE(out.plan_requests.empty());
+  const PlanRequestOut& r = out.plan_requests.back();
+  EXPECT_TRUE(r.active);
+  EXPECT_GT(r.request_id, 1);
+  EXPECT_NEAR(r.target.x(), 27.0, 1e-9);
+  EXPECT_THAT(out.status.reason, HasSubstr("no longer free"));
+}
+
+// Every step of the ladder in turn while no path ever comes (a wall across the whole map): each
+// step is named, the plan request carries it, and the run ends as aborted, never hovering on.
+TEST(MasterLadderTest, StepsUpWhileNoPathComesAndAbortsWhenNothingIsLeft) {
+  Grid2D g = free_grid();
+  testkit::paint_box(g, {30, 31, -25, 25}, 3.0, 0.6);
+  MasterOptions o;
+  o.look_before_turn_deg = 0.0;
+  Master m = flying_at(o, line_mission(), g, {20, 0, 5});
+  std::vector<Escalation> seen;
+  std::vector<int64_t> ids;
+  double aborted_t = -1;
+  for (double t = 0.05; t < 60.0; t += 0.05) {
+    m.on_vehicle({t, {20, 0, 5}, {0, 0, 0}, 0.0});
+    m.on_local_map(g, t);
+    if (m.active_request_id() > 0) m.on_path({m.active_request_id(), static_cast<int64_t>(t * 100), {}, 0.0, 1});
+    const auto out = m.step(t);
+    for (const auto& r : out.plan_requests)
+      if (r.active && (seen.empty() || seen.back() != r.escalation)) {
+        seen.push_back(r.escalation);
+        ids.push_back(r.request_id);
+      }
+    if (out.status.mode == Mode::kAborted) {
+      aborted_t = t;
+      EXPECT_THAT(out.status.reason, HasSubstr("nothing of the mission is left"));
+      ASSERT_TRUE(out.setpoint);
+      EXPECT_NEAR((out.setpoint->position - Eigen::Vector3d(20, 0, 5)).norm(), 0.0, 1e-9);  // holds
+      break;
+    }
+  }
+  ASSERT_GT(aborted_t, 0.0) << "still " << mode_name(m.mode()) << ": " << m.reason();
+  // 0 → grow → cross rim → re-target (a new request) → whole map → skip to the goal (a new detour,
+  // ladder from 0 again) → ... → abort: the goal is the last waypoint.
+  ASSERT_GE(seen.size(), 5u);
+  EXPECT_EQ(seen[0], Escalation::kNone);
+  EXPECT_EQ(seen[1], Escalation::kGrowMap);
+  EXPECT_EQ(seen[2], Escalation::kCrossRim);
+  EXPECT_EQ(seen[3], Escalation::kRetarget);
+  EXPECT_GT(ids[3], ids[2]);
+  EXPECT_EQ(seen[4], Escalation::kWholeMap);
+  EXPECT_NEAR(aborted_t, 3.0 * 9, 1.5);  // 5 steps to the skip, 4 more to the abort, 3 s each
+  ASSERT_EQ(m.skipped().size(), 1u);
+  EXPECT_THAT(m.skipped()[0].reason, HasSubstr("skipped segment"));
+  EXPECT_NEAR(m.skipped()[0].to.x(), 50.0, 1e-9);
+  EXPECT_GT(m.photos_given_up(), 0);
+  bool named = true;
+  for (const char* step : {"escalation 1 (grow map)", "escalation 2 (cross rim)", "escalation 3 (re-target)",
+                           "escalation 4 (whole map)", "escalation 5 (skip segment)"})
+    named = named && std::any_of(m.history().begin(), m.history().end(),
+                                 [&](const ModeChange& c) { return c.reason.find(step) != std::string::npos; });
+  EXPECT_TRUE(named);
+}
+
+// The trap of the issue: a free pocket whose every way out is outer rim (inflated obstacles nearly
+// touch). The planner may not enter the rim, so no path comes; the ladder's second step lets it
+// cross the rim, and the drone leaves the way it came, never touching the safety zone.
+TEST(MasterLadderTest, ADroneInARimPocketGetsOut) {
+  testkit::LoopConfig c;
+  c.mission = waypoint_mission({{25, 0, 5}, {50, 0, 5}});
+  c.start = {25, 0, 5};
+  // Walls round (25, 0); the gaps at the corners are 5.6 m: rim (2.4-3 m) from both sides, no safety.
+  c.boxes = {{18, 19, -10, 10}, {31, 32, -10, 10}, {24.6, 25.4, 9, 10}, {24.6, 25.4, -10, -9}};
+  c.range = 40.0;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_TRUE(history_has(r, "escalation 2 (cross rim)"));
+  EXPECT_FALSE(history_has(r, "skip segment"));
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_EQ(r.steps_safety, 0);
+  EXPECT_GT(r.trajectory.back().x(), 49.0);
+}
+
+// A goal behind a wall: a closed room on the first stripe of a survey-like mission. Its inside is
+// free but unreachable; the ladder skips the rest of that stripe and flies the next ones.
+TEST(MasterLadderTest, AClosedRoomIsSkippedAndTheMissionGoesOn) {
+  testkit::LoopConfig c;
+  c.mission = waypoint_mission({{0, 0, 5}, {40, 0, 5}, {40, 14, 5}, {0, 14, 5}});
+  c.opts.retarget_ahead_m = 1000.0;  // nothing to re-target to on the stripe: straight to the skip
+  c.boxes = {{22, 23, -6, 6}, {33, 34, -6, 6}, {22, 34, 5, 6}, {22, 34, -6, -5}};
+  c.range = 40.0;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  ASSERT_EQ(r.skipped.size(), 1u);
+  EXPECT_THAT(r.skipped[0].reason, HasSubstr("skipped segment"));
+  EXPECT_NEAR(r.skipped[0].to.x(), 40.0, 1e-9);  // the first free waypoint of the next leg
+  EXPECT_GT(r.skipped[0].to.y(), 0.0);
+  EXPECT_FALSE(r.skipped[0].photos.empty());
+  for (int i : r.skipped[0].photos) EXPECT_EQ(r.photos[i].state, PhotoRecord::State::kGivenUp);
+  EXPECT_THAT(r.history.back().reason, HasSubstr("1 segment(s) skipped"));
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_EQ(r.steps_safety, 0);
+  EXPECT_LT(r.trajectory.back().x(), 1.0);  // the last stripe was flown to its end
+}
+
 TEST(MasterLoopTest, ReflysMissedPhotosWhereReachable) {
   auto c = box_world(4.0);
   c.opts.refly_missed = true;

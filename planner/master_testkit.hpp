@@ -102,12 +102,13 @@ class RevealedWorld {
   double d_safe_, rim_;
 };
 
-// 8-connected A* over cells the planner may use (below the rim), shortcut by line of sight. Like the
-// real planner, a start inside the inflation is moved to the nearest free cell (the path begins
-// there; the master gets out along its first segment). Empty: no path.
+// 8-connected A* over cells the planner may use (below blocked_from: the rim, or the safety zone
+// once the master's ladder lets it cross the rim), shortcut by line of sight. Like the real
+// planner, a start inside the inflation is moved to the nearest free cell (the path begins there;
+// the master gets out along its first segment). Empty: no path.
 inline std::vector<Eigen::Vector2d> astar_path(const Grid2D& g, const Eigen::Vector2d& start_in,
-                                               const Eigen::Vector2d& goal) {
-  auto passable = [&](int ix, int iy) { return g.inside(ix, iy) && g.at(ix, iy) < cell::kOuterRim; };
+                                               const Eigen::Vector2d& goal, int blocked_from = cell::kOuterRim) {
+  auto passable = [&](int ix, int iy) { return g.inside(ix, iy) && g.at(ix, iy) < blocked_from; };
   Eigen::Vector2d start = start_in;
   int sx = g.cell_x(start.x()), sy = g.cell_y(start.y());
   const int gx = g.cell_x(goal.x()), gy = g.cell_y(goal.y());
@@ -162,7 +163,7 @@ inline std::vector<Eigen::Vector2d> astar_path(const Grid2D& g, const Eigen::Vec
   cells.back() = goal;
   // Line-of-sight shortcut with the planner's rule: the rim blocks.
   MapRules planner_rules;
-  planner_rules.blocked_value = cell::kOuterRim;
+  planner_rules.blocked_value = blocked_from;
   std::vector<Eigen::Vector2d> out = {cells.front()};
   std::size_t a = 0;
   while (a + 1 < cells.size()) {
@@ -206,6 +207,7 @@ struct LoopConfig {
 
 struct LoopResult {
   bool done = false;
+  bool aborted = false;
   double t = 0.0;
   double distance = 0.0;
   double max_speed = 0.0;
@@ -218,6 +220,7 @@ struct LoopResult {
   std::vector<TriggerOut> triggers;
   std::vector<PhotoRecord> photos;
   std::vector<ModeChange> history;
+  std::vector<SkippedSegment> skipped;
   std::vector<Eigen::Vector3d> trajectory;
   std::vector<double> yaw_errors;  // |vehicle yaw - flight direction| while moving fast
   std::vector<double> yaws;        // vehicle yaw every step
@@ -254,8 +257,11 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
       next_map_t = t + cfg.map_period;
     }
     if (request && request->active && t >= next_plan_t - 1e-9) {
-      auto pts = astar_path(world.map(), request->start.head<2>(), request->target.head<2>());
+      const int blocked_from = request->escalation >= Escalation::kCrossRim ? cell::kSafety : cell::kOuterRim;
+      auto pts = astar_path(world.map(), request->start.head<2>(), request->target.head<2>(), blocked_from);
+      // Like the real planner, a failed plan is published too (status no solution): the planner is alive.
       if (!pts.empty()) master.on_path({request->request_id, ++plan_id, pts, polyline_length(pts), 0});
+      else master.on_path({request->request_id, ++plan_id, {}, 0.0, 1});
       next_plan_t = t + cfg.plan_period;
     }
     const auto w0 = std::chrono::steady_clock::now();
@@ -272,6 +278,11 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
     }
     for (const auto& tr : out.triggers) res.triggers.push_back(tr);
     if (res.modes.empty() || res.modes.back() != out.status.mode) res.modes.push_back(out.status.mode);
+    if (out.status.mode == Mode::kAborted) {
+      res.aborted = true;
+      res.t = t;
+      break;
+    }
     if (out.status.mode == Mode::kDone) {
       res.done = true;
       res.t = t;
@@ -308,6 +319,7 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
   }
   res.photos = master.photos();
   res.history = master.history();
+  res.skipped = master.skipped();
   res.paths_accepted = master.paths_accepted();
   res.paths_rejected = master.paths_rejected();
   return res;
