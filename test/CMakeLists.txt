@@ -19,6 +19,11 @@ detour_test(e2e_test SOURCES e2e_test.cpp LIBS detour_runtime yaml-cpp ISOLATED 
 if(TARGET e2e_test)
   add_dependencies(e2e_test ${FLIGHT_DEPS})
 endif()
+detour_test(e2e_generality_test SOURCES e2e_generality_test.cpp LIBS detour_runtime yaml-cpp ISOLATED SERIAL LABELS e2e
+            TIMEOUT 450)
+if(TARGET e2e_generality_test)
+  add_dependencies(e2e_generality_test ${FLIGHT_DEPS} detour-worlds)
+endif()
 detour_test(supervisor_test SOURCES supervisor_test.cpp LIBS detour_runtime yaml-cpp ISOLATED SERIAL LABELS integration TIMEOUT 450)
 if(TARGET supervisor_test)
   add_dependencies(supervisor_test ${FLIGHT_DEPS})
