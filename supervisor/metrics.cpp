@@ -42,7 +42,7 @@ void sort_by_utime(std::vector<T>& v) {
 }
 
 // The pieces of each message the analysis uses (depth pixels and full grids are not kept).
-struct StatusRec { int64_t utime; Mode mode; };
+struct StatusRec { int64_t utime; Mode mode; std::string reason; };
 struct FrameRec {
   int64_t utime;
   int width, height;
@@ -133,7 +133,7 @@ class LogReader {
     } else if (ch == "MASTER_STATUS") {
       detour::master_status_t m{};
       if (!decode(m, data, len)) return false;
-      r_.statuses.push_back({m.utime, static_cast<Mode>(m.mode)});
+      r_.statuses.push_back({m.utime, static_cast<Mode>(m.mode), m.reason});
     } else if (ch == "DEPTH_IMAGE") {
       detour::depth_image_t m{};
       if (!decode(m, data, len) || m.fx <= 0 || m.fy <= 0) return false;
@@ -253,6 +253,7 @@ void compute(LogRecords& r, const sim::World& world, const MetricsOptions& o, Ru
     if (!start && s.mode != Mode::kIdle) start = s.utime;
     if (!done && s.mode == Mode::kDone) done = s.utime;
   }
+  if (!r.statuses.empty() && !r.statuses.back().reason.empty()) m.last_reason = r.statuses.back().reason;
   bool completed_event = false, collided_event = false;
   for (const auto& e : r.events) {
     if (!start && e.event == detour::run_event_t::EVENT_START_MISSION && e.utime > 0) start = e.utime;
@@ -482,6 +483,13 @@ RunMetrics compute_metrics(const std::string& log_path, const sim::World& world,
   return analyse_log(log_path, world, options).metrics;
 }
 
+void set_shortest_safe(RunMetrics& m, std::optional<double> shortest_safe_m) {
+  m.shortest_safe_m = shortest_safe_m;
+  m.dtrv_ratio.reset();
+  if (m.completed && m.distance_m && shortest_safe_m && *shortest_safe_m > 0)
+    m.dtrv_ratio = *m.distance_m / *shortest_safe_m;
+}
+
 std::string metrics_json(const RunMetrics& m) {
   const ReactionLatency& rl = m.reaction_latency;
   JsonObject reaction;
@@ -508,6 +516,9 @@ std::string metrics_json(const RunMetrics& m) {
       .add("min_clearance_airframe_m", json_number(m.min_clearance_airframe_m))
       .add("time_inside_dsafe_s", json_number(m.time_inside_dsafe_s))
       .add("d_safe_m", json_number(m.d_safe_m))
+      .add("shortest_safe_m", json_number(m.shortest_safe_m))
+      .add("dtrv_ratio", json_number(m.dtrv_ratio))
+      .add("last_reason", m.last_reason ? json_string(*m.last_reason) : "null")
       .add("cruise_speed", json_number(m.cruise_speed))
       .add("photos_planned", json_int(m.photos_planned))
       .add("photos_taken", std::to_string(m.photos_taken))
@@ -583,6 +594,9 @@ RunMetrics read_metrics_json(const std::string& path) {
   m.min_clearance_airframe_m = num(j["min_clearance_airframe_m"]);
   m.time_inside_dsafe_s = num(j["time_inside_dsafe_s"]);
   m.d_safe_m = num(j["d_safe_m"]).value_or(0.0);
+  m.shortest_safe_m = num(j["shortest_safe_m"]);
+  m.dtrv_ratio = num(j["dtrv_ratio"]);
+  m.last_reason = text(j["last_reason"]);
   m.cruise_speed = num(j["cruise_speed"]);
   m.photos_planned = integer(j["photos_planned"]);
   m.photos_taken = integer(j["photos_taken"]).value_or(0);

@@ -69,6 +69,12 @@ struct RunMetrics {
   std::optional<double> min_clearance_airframe_m;  // min_clearance_m − airframe radius
   std::optional<double> time_inside_dsafe_s;  // sim time with clearance < d_safe
   double d_safe_m = 0.0;                      // the d_safe used
+  // Shortest path that keeps mapper.d_safe_m from the true obstacles through the mission's
+  // planned waypoints (supervisor/safe_route.hpp); null when the log has no mission or no route
+  // exists. dtrv_ratio = distance_m / shortest_safe_m for a completed run, else null.
+  std::optional<double> shortest_safe_m;
+  std::optional<double> dtrv_ratio;
+  std::optional<std::string> last_reason;     // reason of the last MASTER_STATUS (why it last changed mode)
 
   std::optional<double> cruise_speed;         // MISSION cruise speed [m/s]
 
@@ -133,6 +139,9 @@ struct RunAnalysis {
 // cannot be opened.
 RunAnalysis analyse_log(const std::string& log_path, const sim::World& world, const MetricsOptions& options);
 RunMetrics compute_metrics(const std::string& log_path, const sim::World& world, const MetricsOptions& options);
+
+// Sets shortest_safe_m and, when the run completed and the route is longer than 0, dtrv_ratio.
+void set_shortest_safe(RunMetrics& m, std::optional<double> shortest_safe_m);
 
 // metrics.json: every RunMetrics field, missing values as null; reaction_latency_ms is an
 // object {obstacle, seen_s, to_path, to_turn}.

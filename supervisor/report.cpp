@@ -9,6 +9,7 @@
 #include <functional>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "supervisor/plots.hpp"
 
@@ -83,6 +84,7 @@ std::string outcome(const RunMetrics& m) {
   } else {
     s = "not completed";
   }
+  if (m.last_reason && !m.completed) s += " — master's last reason: " + *m.last_reason;
   if (m.partial) s += " — log cut short (partial)";
   if (m.decode_errors_total > 0) s += " — undecodable messages: " + std::to_string(m.decode_errors_total);
   return s;
@@ -107,6 +109,8 @@ std::string summary_markdown(const RunMetrics& m, const RunInfo& info) {
       {"mission time", opt(m.mission_time_s, "%.2f"), "s"},
       {"min clearance (vehicle centre)", opt(m.min_clearance_m), "m"},
       {"min clearance (airframe)", opt(m.min_clearance_airframe_m), "m"},
+      {"shortest safe route through the waypoints", opt(m.shortest_safe_m, "%.2f"), "m"},
+      {"D_trv / shortest safe route", opt(m.dtrv_ratio), ""},
       {"time inside d_safe = " + fmt("%g", m.d_safe_m) + " m", opt(m.time_inside_dsafe_s, "%.2f"), "s"},
       {"photos planned", opt(m.photos_planned), ""},
       {"photos taken", std::to_string(m.photos_taken), ""},
@@ -174,11 +178,100 @@ std::string paper_table(const std::vector<RunRow>& rows) {
   return o.str();
 }
 
+namespace {
+
+// Outcomes with a column of their own in kind_table even when no run ended so.
+const std::vector<std::string>& main_outcomes() {
+  static const std::vector<std::string> k{"completed", "completed_with_skips", "aborted", "collided", "timed_out"};
+  return k;
+}
+
+std::string min_of(const std::vector<const RunRow*>& runs, const std::function<std::optional<double>(const RunMetrics&)>& get) {
+  std::optional<double> best;
+  for (const RunRow* r : runs)
+    if (auto x = get(r->metrics)) best = best ? std::min(*best, *x) : *x;
+  return opt(best, "%.2f");
+}
+
+std::vector<double> values_of(const std::vector<const RunRow*>& runs,
+                              const std::function<std::optional<double>(const RunMetrics&)>& get) {
+  std::vector<double> v;
+  for (const RunRow* r : runs)
+    if (auto x = get(r->metrics)) v.push_back(*x);
+  return v;
+}
+
+// "value (k/n)" when only k of the n runs have the value.
+std::string counted(const std::string& s, std::size_t have, std::size_t of) {
+  return have < of && have > 0 ? s + " (" + std::to_string(have) + "/" + std::to_string(of) + ")" : s;
+}
+
+}  // namespace
+
+std::string kind_table(const std::vector<RunRow>& rows) {
+  std::vector<std::string> outcomes = main_outcomes();
+  for (const auto& r : rows)
+    if (std::find(outcomes.begin(), outcomes.end(), r.outcome) == outcomes.end()) outcomes.push_back(r.outcome);
+  std::sort(outcomes.begin() + static_cast<long>(main_outcomes().size()), outcomes.end());
+
+  using Key = std::tuple<std::string, std::string, double, double>;  // kind, mission, altitude, cruise
+  auto key_of = [](const RunRow& r) { return Key(r.kind, r.mission, r.altitude.value_or(-1.0), r.cruise); };
+  std::vector<Key> keys;
+  for (const auto& r : rows)
+    if (std::find(keys.begin(), keys.end(), key_of(r)) == keys.end()) keys.push_back(key_of(r));
+  std::sort(keys.begin(), keys.end());
+
+  std::ostringstream o;
+  o << "| kind | mission | altitude | cruise | runs |";
+  for (const auto& oc : outcomes) o << " " << oc << " |";
+  o << " min clearance centre (m) | min clearance airframe (m) | D_trv / shortest safe, median | max "
+       "| mission time median (s) |\n|";
+  for (std::size_t i = 0; i < 5 + outcomes.size() + 5; ++i) o << "---|";
+  o << "\n";
+  auto line = [&](const std::vector<const RunRow*>& runs, const std::string& head) {
+    o << head << " | " << runs.size() << " |";
+    for (const auto& oc : outcomes)
+      o << " " << std::count_if(runs.begin(), runs.end(), [&](const RunRow* r) { return r->outcome == oc; }) << " |";
+    std::vector<double> ratio = values_of(runs, [](const RunMetrics& m) { return m.dtrv_ratio; });
+    std::vector<double> time = values_of(runs, [](const RunMetrics& m) { return m.mission_time_s; });
+    o << " " << min_of(runs, [](const RunMetrics& m) { return m.min_clearance_m; }) << " | "
+      << min_of(runs, [](const RunMetrics& m) { return m.min_clearance_airframe_m; }) << " | "
+      << counted(opt(percentile(ratio, 0.5), "%.2f"), ratio.size(), runs.size()) << " | "
+      << (ratio.empty() ? std::string("–") : fmt("%.2f", *std::max_element(ratio.begin(), ratio.end()))) << " | "
+      << counted(opt(percentile(time, 0.5), "%.1f"), time.size(), runs.size()) << " |\n";
+  };
+  std::vector<const RunRow*> all;
+  for (const auto& r : rows) all.push_back(&r);
+  for (const auto& k : keys) {
+    std::vector<const RunRow*> runs;
+    for (const auto& r : rows)
+      if (key_of(r) == k) runs.push_back(&r);
+    const auto& [kind, mission, altitude, cruise] = k;
+    line(runs, "| " + kind + " | " + (mission.empty() ? "–" : mission) + " | " +
+                   (altitude < 0 ? std::string("–") : fmt("%g m", altitude)) + " | " + fmt("%g m/s", cruise));
+  }
+  line(all, "| **total** | | |");
+  return o.str();
+}
+
+std::string incomplete_runs(const std::vector<RunRow>& rows) {
+  std::ostringstream o;
+  for (const auto& r : rows) {
+    if (r.outcome == "completed") continue;
+    o << "- `" << r.dir << "` (" << r.label << "): **" << r.outcome << "**";
+    if (!r.detail.empty()) o << " — " << r.detail;
+    o << "\n";
+  }
+  return o.str().empty() ? "Every run completed.\n" : o.str();
+}
+
 RunAnalysis write_run_report(const std::string& run_dir, const sim::World& world, const MetricsOptions& options,
                              RunInfo info) {
   namespace fs = std::filesystem;
   const fs::path dir(run_dir);
   RunAnalysis a = analyse_log((dir / kLogFile).string(), world, options);
+  if (info.shortest_safe && !a.trace.mission_waypoints.empty())
+    set_shortest_safe(a.metrics, info.shortest_safe(a.trace.mission_waypoints));
   write_metrics_json(a.metrics, (dir / kMetricsFile).string());
   const std::string title = info.title.empty() ? world.name() : info.title;
   plot_trajectory(a.trace, world, (dir / kTrajectoryPlot).string(), title + " — trajectory");

@@ -2,6 +2,8 @@
 // paper's numbers), and the one call that turns a run folder's log into all its outputs.
 #pragma once
 
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,17 +16,30 @@ namespace detour::supervisor {
 struct RunInfo {
   std::string title;               // heading, e.g. "world1, 4 m/s, seed 3"
   std::vector<std::string> plots;  // PNG file names relative to the summary
+  // Length of the shortest safe route through the mission's planned waypoints (nullopt: none);
+  // fills shortest_safe_m and dtrv_ratio. Unset: not computed (see supervisor/run_route.hpp).
+  std::function<std::optional<double>(const std::vector<Eigen::Vector3d>& waypoints)> shortest_safe;
 };
 
 // summary.md: outcome line, a table of every metric with its unit, links to the plots.
 std::string summary_markdown(const RunMetrics& m, const RunInfo& info);
 
-// One run of a sweep.
+// One run of a sweep. Every run of the grid is a row: a run without metrics.json keeps default
+// metrics (not completed, no figures) and says why in outcome and detail.
 struct RunRow {
   std::string world;   // "world1", "world2", ... ("1" and "2" also match the paper)
   double cruise = 0;   // [m/s]
   int seed = 0;
   RunMetrics metrics;
+  std::string outcome = "missing";  // manifest outcome (completed, completed_with_skips, aborted, collided,
+                                    // timed_out, fault, ...), "failed" when the run left no metrics.json
+  std::string detail;               // manifest detail, else the master's last reason
+  std::string kind;                 // generator kind, or the scenario stem
+  std::string mission;              // line | survey | waypoints
+  std::optional<double> altitude;   // [m]
+  std::string label;                // e.g. "forest-line-w1 4 m/s seed 1"
+  std::string dir;                  // run folder relative to the sweep folder
+  std::string host, cpu_model;      // where it ran (manifest host.name, host.cpu_model)
 };
 
 // The paper's table (world, cruise, V_max, V̄ during RRT*, RRT* rate, D_trv, completed k/n)
@@ -32,6 +47,15 @@ struct RunRow {
 // paper's value beside each of ours. A metric some runs lack is averaged over the runs that
 // have it, and the count is shown.
 std::string paper_table(const std::vector<RunRow>& rows);
+
+// The generalization table: one row per (kind, mission, altitude, cruise) and a total row, with
+// runs, a count per outcome (completed, completed_with_skips, aborted, collided, timed_out always;
+// a column for every other outcome seen), min clearance of the vehicle centre and the airframe
+// (minimum over the runs), median and max D_trv / shortest safe path, median mission time.
+std::string kind_table(const std::vector<RunRow>& rows);
+
+// Markdown list of the runs whose outcome is not `completed`: folder, label, outcome, detail.
+std::string incomplete_runs(const std::vector<RunRow>& rows);
 
 // Output names inside a run folder.
 inline constexpr const char* kLogFile = "bus.lcmlog";

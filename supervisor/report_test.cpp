@@ -51,6 +51,60 @@ TEST(PaperTable, WorldsWithoutAPaperRowShowADash) {
   EXPECT_NE(t.find("| world1_full | 4 m/s | 1 | 3.80 | – |"), std::string::npos) << t;
 }
 
+RunRow kind_row(const std::string& kind, double cruise, const std::string& outcome, std::optional<double> ratio,
+              double clearance, std::optional<double> time) {
+  RunRow r;
+  r.world = kind + "-line-w1";
+  r.kind = kind;
+  r.mission = "line";
+  r.altitude = 5;
+  r.cruise = cruise;
+  r.outcome = outcome;
+  r.metrics.completed = outcome == "completed";
+  r.metrics.dtrv_ratio = ratio;
+  r.metrics.min_clearance_m = clearance;
+  r.metrics.min_clearance_airframe_m = clearance - 0.36;
+  r.metrics.mission_time_s = time;
+  r.dir = r.world + "-v" + std::to_string(static_cast<int>(cruise));
+  r.label = r.world;
+  return r;
+}
+
+std::vector<std::string> lines_of(const std::string& t) {
+  std::istringstream in(t);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+TEST(KindTable, CountsEveryOutcomeAndTakesMinimaAndMedians) {
+  std::vector<RunRow> rows{
+      kind_row("forest", 4, "completed", 1.10, 2.5, 40),
+      kind_row("forest", 4, "completed", 1.30, 2.1, 44),
+      kind_row("forest", 4, "collided", std::nullopt, 0.2, std::nullopt),
+      kind_row("walls", 6, "completed_with_skips", std::nullopt, 1.9, 50),
+      kind_row("walls", 6, "failed", std::nullopt, 9, std::nullopt),
+  };
+  rows.back().metrics = RunMetrics{};  // a run without metrics.json
+  auto lines = lines_of(kind_table(rows));
+  ASSERT_EQ(lines.size(), 5u) << kind_table(rows);  // header, rule, two kinds, total
+  EXPECT_EQ(lines[0],
+            "| kind | mission | altitude | cruise | runs | completed | completed_with_skips | aborted | collided | "
+            "timed_out | failed | min clearance centre (m) | min clearance airframe (m) | D_trv / shortest safe, "
+            "median | max | mission time median (s) |");
+  EXPECT_EQ(std::count(lines[1].begin(), lines[1].end(), '|'), 17);
+  EXPECT_EQ(lines[2], "| forest | line | 5 m | 4 m/s | 3 | 2 | 0 | 0 | 1 | 0 | 0 | 0.20 | -0.16 | 1.20 (2/3) | 1.30 | 42.0 (2/3) |");
+  EXPECT_EQ(lines[3], "| walls | line | 5 m | 6 m/s | 2 | 0 | 1 | 0 | 0 | 0 | 1 | 1.90 | 1.54 | – | – | 50.0 (1/2) |");
+  EXPECT_EQ(lines[4], "| **total** | | | | 5 | 2 | 1 | 0 | 1 | 0 | 1 | 0.20 | -0.16 | 1.20 (2/5) | 1.30 | 44.0 (3/5) |");
+}
+
+TEST(KindTable, ListsTheRunsThatDidNotComplete) {
+  std::vector<RunRow> rows{kind_row("forest", 4, "completed", 1.1, 2.5, 40), kind_row("walls", 4, "failed", {}, 1, {})};
+  rows[1].detail = "no manifest.json";
+  EXPECT_EQ(incomplete_runs(rows), "- `walls-line-w1-v4` (walls-line-w1): **failed** — no manifest.json\n");
+  EXPECT_EQ(incomplete_runs({rows[0]}), "Every run completed.\n");
+}
+
 TEST(Summary, TableWithUnitsOutcomeAndPlots) {
   RunMetrics m = run(3.81, std::nullopt, 0, 86.6, true);
   m.mission_time_s = 20.25;
@@ -85,9 +139,41 @@ TEST(RunReport, WritesEveryOutputIntoTheRunFolder) {
   for (const char* f : {kMetricsFile, kSummaryFile, kTrajectoryPlot, kSpeedPlot})
     EXPECT_GT(fs::file_size(dir / f), 100u) << f;
   EXPECT_TRUE(YAML::LoadFile((dir / kMetricsFile).string())["completed"].as<bool>());
+  EXPECT_TRUE(YAML::LoadFile((dir / kMetricsFile).string())["dtrv_ratio"].IsNull());  // no route computed
   std::ifstream in(dir / kSummaryFile);
   std::string summary((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(summary.find("![speed.png](speed.png)"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(RunReport, DtrvRatioIsTheDistanceOverTheShortestSafeRoute) {
+  fs::path dir = fs::temp_directory_path() / ("detour_report_dtrv_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  testing::write_synthetic_log((dir / kLogFile).string());
+  sim::World world(testing::synthetic_world());
+  RunInfo info{"synthetic", {}, {}};
+  std::vector<Eigen::Vector3d> seen;
+  info.shortest_safe = [&](const std::vector<Eigen::Vector3d>& w) {
+    seen = w;
+    return std::optional<double>(40.0);
+  };
+  RunAnalysis a = write_run_report(dir.string(), world, MetricsOptions{}, info);
+  EXPECT_FALSE(seen.empty());  // the MISSION's waypoints
+  ASSERT_TRUE(a.metrics.dtrv_ratio);
+  EXPECT_NEAR(*a.metrics.dtrv_ratio, testing::Expected::kDistance / 40.0, 1e-6);
+  YAML::Node j = YAML::LoadFile((dir / kMetricsFile).string());
+  EXPECT_DOUBLE_EQ(j["shortest_safe_m"].as<double>(), 40.0);
+  EXPECT_NEAR(j["dtrv_ratio"].as<double>(), testing::Expected::kDistance / 40.0, 1e-6);
+  EXPECT_EQ(j["last_reason"].as<std::string>(), "synthetic");
+
+  // No route, or a run that did not complete: no ratio.
+  info.shortest_safe = [](const std::vector<Eigen::Vector3d>&) { return std::optional<double>(); };
+  EXPECT_FALSE(write_run_report(dir.string(), world, MetricsOptions{}, info).metrics.dtrv_ratio);
+  RunMetrics crashed = a.metrics;
+  crashed.completed = false;
+  set_shortest_safe(crashed, 40.0);
+  EXPECT_FALSE(crashed.dtrv_ratio);
+  EXPECT_EQ(*crashed.shortest_safe_m, 40.0);
   fs::remove_all(dir);
 }
 
