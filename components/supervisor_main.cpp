@@ -47,6 +47,7 @@
 #include "supervisor/faults.hpp"
 #include "supervisor/inspect.hpp"
 #include "supervisor/report.hpp"
+#include "supervisor/run_route.hpp"
 #include "supervisor/supervisor_options.hpp"
 #include "supervisor/sweep.hpp"
 
@@ -186,7 +187,8 @@ struct Manifest {
       << "  \"run_id\": " << run_id << ",\n  \"seed\": " << seed << ",\n"
       << "  \"started_at\": " << inspect::json_escape(started_at) << ",\n"
       << "  \"host\": {\"name\": " << inspect::json_escape(u.nodename) << ", \"system\": " << inspect::json_escape(std::string(u.sysname) + " " + u.release)
-      << ", \"machine\": " << inspect::json_escape(u.machine) << ", \"cores\": " << std::thread::hardware_concurrency() << "},\n"
+      << ", \"machine\": " << inspect::json_escape(u.machine) << ", \"cpu_model\": " << inspect::json_escape(cpu_model())
+      << ", \"cores\": " << std::thread::hardware_concurrency() << "},\n"
       << "  \"lcm_url\": " << inspect::json_escape(lcm_url) << ",\n"
       << "  \"message_types\": " << type_hashes_json() << ",\n"
       << "  \"partial\": " << (partial ? "true" : "false") << ",\n"
@@ -478,6 +480,7 @@ class Run {
         sim::World world(config::load<sim::WorldSpec>(doc_, "world"));
         RunInfo info;
         info.title = fs::path(scenario_).stem().string() + ", seed " + std::to_string(seed_) + ", outcome " + outcome_;
+        info.shortest_safe = shortest_safe_length(world, config::load<mapper::MapperOptions>(doc_, "mapper").d_safe_m);
         auto analysis = write_run_report(dir_.string(), world, config::load<MetricsOptions>(doc_, "metrics"), info);
         print_summary(analysis.metrics);
         manifest_.messages_json = messages_json(analysis.metrics.messages);

@@ -29,7 +29,7 @@ target_link_libraries(detour_metrics PUBLIC detour_lcmtypes detour_runtime detou
 # zero-initialised doubles (every decoded position read 0). Needed wherever messages are coded.
 target_compile_options(detour_metrics PUBLIC -fno-strict-aliasing)
 add_executable(detour-report report_main.cpp)
-target_link_libraries(detour-report PRIVATE detour_metrics)
+target_link_libraries(detour-report PRIVATE detour_metrics detour_sweep)
 detour_test(metrics_test SOURCES metrics_test.cpp synthetic_run.cpp LIBS detour_metrics)
 detour_test(plots_test SOURCES plots_test.cpp synthetic_run.cpp LIBS detour_metrics ${OpenCV_LIBS})
 detour_test(report_test SOURCES report_test.cpp synthetic_run.cpp LIBS detour_metrics)
@@ -40,10 +40,12 @@ if(DETOUR_BUILD_BENCHMARKS)
 endif()
 
 # ---- supervisor: runs and sweeps (detour_sweep), detour-supervisor ----
-add_library(detour_sweep sweep.cpp)
+# (run_route: the shortest safe route of a run report, from detour_worlds below.)
+add_library(detour_sweep sweep.cpp run_route.cpp)
 target_include_directories(detour_sweep PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_sweep PUBLIC detour_metrics detour_runtime)
+target_link_libraries(detour_sweep PUBLIC detour_metrics detour_runtime detour_worlds detour_master)
 target_compile_definitions(detour_sweep PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")
+detour_test(sweep_test SOURCES sweep_test.cpp synthetic_run.cpp LIBS detour_sweep)
 
 # ---- fault injection schedule and figures (detour_faults) ----
 add_library(detour_faults faults.cpp)

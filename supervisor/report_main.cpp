@@ -9,7 +9,9 @@
 
 #include "components/config.hpp"
 #include "sim/world.hpp"
+#include "mapper/mapper_options.hpp"
 #include "supervisor/report.hpp"
+#include "supervisor/run_route.hpp"
 
 namespace fs = std::filesystem;
 using namespace detour;
@@ -22,7 +24,8 @@ constexpr const char* kUsage =
     "trajectory.png and speed.png into RUN_DIR.\n"
     "manifest.json keys used: config.world (the resolved world section) or world_file (a YAML file\n"
     "with a `world:` section, relative to RUN_DIR or the working directory); config.metrics\n"
-    "(metrics options); title, else scenario/seed/outcome, for the heading. --world overrides the\n"
+    "(metrics options); config.mapper (its d_safe_m for the shortest safe route); title, else\n"
+    "scenario/seed/outcome, for the heading. --world overrides the\n"
     "manifest. Exit status: 0 written, 1 error, 2 usage.\n";
 
 std::string resolve(const fs::path& run_dir, const std::string& file) {
@@ -99,6 +102,9 @@ int main(int argc, char** argv) {
       if (!outcome.empty()) info.title += ", outcome " + outcome;
     }
     sim::World world(spec);
+    mapper::MapperOptions mapper_options;  // d_safe of the shortest safe route
+    config::load(manifest.section("config.mapper"), mapper_options);
+    info.shortest_safe = supervisor::shortest_safe_length(world, mapper_options.d_safe_m);
     supervisor::RunAnalysis a = supervisor::write_run_report(dir.string(), world, options, info);
     const auto& m = a.metrics;
     std::printf("%s: %s%s, metrics.json, summary.md, %s, %s written\n", run_dir.c_str(),

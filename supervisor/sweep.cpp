@@ -13,9 +13,11 @@
 #include <thread>
 
 #include "components/child_process.hpp"
+#include "planner/mission.hpp"
 #include "sim/world.hpp"
 #include "supervisor/plots.hpp"
 #include "supervisor/report.hpp"
+#include "supervisor/world_gen.hpp"
 
 namespace fs = std::filesystem;
 
@@ -67,7 +69,71 @@ std::string csv_cell(const std::string& s) {
 
 }  // namespace
 
-std::vector<SweepRun> expand_sweep(const SweepSpec& spec, const std::string& sweep_file) {
+namespace {
+
+// One scenario: what its runs share (scenario, world, kind, mission, altitude, sets) and its speeds;
+// expand_sweep adds speed, grid values and seed.
+struct Cell {
+  SweepRun run;
+  std::vector<double> speeds;
+};
+
+std::optional<double> mission_altitude(const MissionSpec& m) {
+  if (m.type == "survey") return m.altitude;
+  if (!m.waypoints.empty()) return m.waypoints.front().z();
+  return std::nullopt;
+}
+
+std::string world_name(const std::string& kind, const std::string& mission, int seed, std::optional<double> altitude) {
+  std::string n = kind + "-" + mission + "-w" + std::to_string(seed);
+  if (altitude) n += "-a" + fmt_speed(*altitude);
+  return n;
+}
+
+// Generates (deterministically) and writes every world of the spec's `generated` entries.
+std::vector<Cell> generated_cells(const SweepSpec& spec, const std::string& sweep_file, const fs::path& worlds_dir) {
+  std::vector<Cell> cells;
+  const std::string config_dir = std::string(DETOUR_SOURCE_DIR) + "/config";
+  for (std::size_t gi = 0; gi < spec.generated.size(); ++gi) {
+    const GeneratedGroup& g = spec.generated[gi];
+    const std::string where = sweep_file + ": sweep.generated[" + std::to_string(gi) + "]";
+    std::vector<std::optional<double>> altitudes;
+    for (double a : g.altitudes) altitudes.emplace_back(a);
+    if (altitudes.empty()) altitudes.emplace_back(std::nullopt);
+    for (const auto& kind : g.kinds) {
+      const auto& known = world_kinds();
+      if (std::find(known.begin(), known.end(), kind) == known.end())
+        throw config::Error(where + ".kinds: unknown kind '" + kind + "'");
+      for (double ws : g.world_seeds)
+        for (const auto& alt : altitudes) {
+          config::Document d = config::Document::from_string("{}", where);
+          d.apply_set("gen.kind=" + kind);
+          d.apply_set("gen.mission=" + g.mission);
+          d.apply_set("gen.seed=" + std::to_string(static_cast<int>(ws)));
+          if (alt) d.apply_set("gen.altitude_m=" + fmt_speed(*alt));
+          for (const auto& kv : g.options) d.apply_set("gen." + kv);
+          WorldGenOptions o = config::load<WorldGenOptions>(d, "gen");
+          GeneratedWorld w = generate_world(o);
+          w.name = world_name(kind, g.mission, o.seed, alt);
+          Cell c;
+          c.run.scenario = write_generated(w, worlds_dir.string(), config_dir);
+          c.run.world = w.name;
+          c.run.kind = kind;
+          c.run.mission = g.mission;
+          c.run.altitude = mission_altitude(w.mission);
+          c.run.sets = spec.set;
+          c.run.sets.insert(c.run.sets.end(), g.set.begin(), g.set.end());
+          c.speeds = g.speeds.empty() ? spec.speeds : g.speeds;
+          cells.push_back(c);
+        }
+    }
+  }
+  return cells;
+}
+
+}  // namespace
+
+std::vector<SweepRun> expand_sweep(const SweepSpec& spec, const std::string& sweep_file, const std::string& sweep_dir) {
   fs::path base = fs::absolute(sweep_file).parent_path();
   // Extra grid axes: the cartesian product of every key's values.
   std::vector<std::vector<std::string>> combos{{}};
@@ -84,19 +150,33 @@ std::vector<SweepRun> expand_sweep(const SweepSpec& spec, const std::string& swe
       }
     combos = next;
   }
-  std::vector<SweepRun> runs;
+  std::vector<Cell> cells;
   for (const auto& sc : spec.scenarios) {
     fs::path p = fs::path(sc).is_absolute() ? fs::path(sc) : base / sc;
     if (!fs::exists(p)) throw config::Error(sweep_file + ": sweep.scenarios: " + p.string() + ": file not found");
-    for (double v : spec.speeds)
+    Cell c;
+    c.run.scenario = fs::canonical(p).string();
+    c.run.world = c.run.kind = p.stem().string();
+    MissionSpec m = config::load<MissionSpec>(config::Document::load_file(c.run.scenario), "mission");
+    c.run.mission = m.type;
+    c.run.altitude = mission_altitude(m);
+    c.run.sets = spec.set;
+    c.speeds = spec.speeds;
+    cells.push_back(c);
+  }
+  if (!spec.generated.empty()) {
+    if (sweep_dir.empty()) throw config::Error(sweep_file + ": sweep.generated needs the sweep folder");
+    auto g = generated_cells(spec, sweep_file, fs::absolute(sweep_dir) / "worlds");
+    cells.insert(cells.end(), g.begin(), g.end());
+  }
+  std::vector<SweepRun> runs;
+  for (const auto& c : cells)
+    for (double v : c.speeds)
       for (const auto& combo : combos)
         for (int s = spec.first_seed; s < spec.first_seed + spec.seeds; ++s) {
-          SweepRun r;
-          r.scenario = fs::canonical(p).string();
-          r.world = p.stem().string();
+          SweepRun r = c.run;
           r.speed = v;
           r.seed = s;
-          r.sets = spec.set;
           r.sets.push_back("mission.cruise_speed=" + fmt_speed(v));
           r.sets.push_back("vehicle.MPC_XY_CRUISE=" + fmt_speed(v));
           r.sets.push_back("seed=" + std::to_string(s));
@@ -114,8 +194,88 @@ std::vector<SweepRun> expand_sweep(const SweepSpec& spec, const std::string& swe
           r.dir = d.str();
           runs.push_back(r);
         }
-  }
   return runs;
+}
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      auto colon = line.find(':');
+      if (colon != std::string::npos) return line.substr(line.find_first_not_of(" \t", colon + 1));
+    }
+  return "";
+}
+
+namespace {
+
+std::string last_line(const fs::path& file) {
+  std::ifstream in(file);
+  std::string last;
+  for (std::string line; std::getline(in, line);)
+    if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
+  return last;
+}
+
+std::string scalar_or(const YAML::Node& n, const std::string& fallback = "") {
+  return n && n.IsScalar() ? n.Scalar() : fallback;
+}
+
+}  // namespace
+
+std::vector<RunRow> sweep_rows(const std::vector<SweepRun>& runs, const std::string& sweep_dir) {
+  std::vector<RunRow> rows;
+  const std::string here = cpu_model();
+  for (const auto& r : runs) {
+    const fs::path d = fs::path(sweep_dir) / r.dir;
+    RunRow row;
+    row.world = r.world;
+    row.cruise = r.speed;
+    row.seed = r.seed;
+    row.kind = r.kind;
+    row.mission = r.mission;
+    row.altitude = r.altitude;
+    row.label = r.label;
+    row.dir = r.dir;
+    row.cpu_model = here;
+    if (fs::exists(d / "manifest.json")) {
+      try {
+        YAML::Node man = YAML::LoadFile((d / "manifest.json").string());
+        row.outcome = scalar_or(man["outcome"], "failed");
+        row.detail = scalar_or(man["detail"]);
+        row.host = scalar_or(man["host"]["name"]);
+        row.cpu_model = scalar_or(man["host"]["cpu_model"], here);
+        if (row.outcome == "running") {
+          row.outcome = "failed";
+          row.detail = "the supervisor ended before the run did (manifest still partial)";
+        }
+      } catch (const std::exception& e) {
+        row.outcome = "failed";
+        row.detail = std::string("unreadable manifest.json: ") + e.what();
+      }
+    } else if (fs::exists(d)) {
+      row.outcome = "failed";
+      row.detail = "no manifest.json; supervisor.log ends: " + last_line(d / "supervisor.log");
+    } else {
+      row.detail = "not run";
+    }
+    bool have_metrics = false;
+    if (fs::exists(d / kMetricsFile)) {
+      try {
+        row.metrics = read_metrics_json((d / kMetricsFile).string());
+        have_metrics = true;
+      } catch (const std::exception& e) {
+        row.detail += (row.detail.empty() ? "" : "; ") + std::string(e.what());
+      }
+    }
+    if (!have_metrics && row.outcome.rfind("completed", 0) == 0) {
+      row.detail = "outcome " + row.outcome + " but no readable metrics.json" + (row.detail.empty() ? "" : "; " + row.detail);
+      row.outcome = "failed";
+    }
+    if (row.detail.empty() && row.metrics.last_reason) row.detail = "master: " + *row.metrics.last_reason;
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 bool run_finished(const std::string& run_dir) {
@@ -154,10 +314,10 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
     if (k != "sweep") doc.root().fail(k, "unknown section (a sweep file has only `sweep`)");
   SweepSpec spec = config::load<SweepSpec>(doc, "sweep");
   if (jobs_override > 0) spec.jobs = jobs_override;
-  std::vector<SweepRun> runs = expand_sweep(spec, file);
   if (out.empty()) out = (fs::path("runs") / ("sweep-" + fs::path(file).stem().string())).string();
   fs::path root = fs::absolute(out);
   fs::create_directories(root);
+  std::vector<SweepRun> runs = expand_sweep(spec, file, root.string());
 
   const std::string isolate = std::string(DETOUR_SOURCE_DIR) + "/tools/isolate";
   const std::string supervisor = fs::canonical("/proc/self/exe").string();
@@ -233,29 +393,26 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   }
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  // results.csv: one row per run; table.md: the paper's table.
-  std::vector<RunRow> rows;
+  // results.csv: one row per run (every run of the grid, finished or not); table.md.
+  const std::vector<RunRow> rows = sweep_rows(runs, root.string());
   std::vector<std::map<std::string, std::string>> flat;
-  std::vector<std::string> columns{"world", "speed", "seed", "label", "dir", "outcome"};
-  for (const auto& r : runs) {
-    fs::path d = root / r.dir;
-    std::map<std::string, std::string> f{{"world", r.world}, {"speed", fmt_speed(r.speed)},
-                                         {"seed", std::to_string(r.seed)}, {"label", r.label}, {"dir", r.dir}};
-    try {
-      f["outcome"] = YAML::LoadFile((d / "manifest.json").string())["outcome"].as<std::string>();
-    } catch (const std::exception&) {
-      f["outcome"] = "missing";
-    }
+  std::vector<std::string> columns{"world", "kind", "mission", "altitude", "speed", "seed", "label", "dir",
+                                   "outcome", "detail", "host", "cpu_model"};
+  for (const auto& row : rows) {
+    const fs::path d = root / row.dir;
+    std::map<std::string, std::string> f{{"world", row.world}, {"kind", row.kind}, {"mission", row.mission},
+                                         {"altitude", row.altitude ? fmt_speed(*row.altitude) : ""},
+                                         {"speed", fmt_speed(row.cruise)}, {"seed", std::to_string(row.seed)},
+                                         {"label", row.label}, {"dir", row.dir}, {"outcome", row.outcome},
+                                         {"detail", row.detail}, {"host", row.host}, {"cpu_model", row.cpu_model}};
     if (fs::exists(d / kMetricsFile)) {
       try {
-        YAML::Node j = YAML::LoadFile((d / kMetricsFile).string());
         std::map<std::string, std::string> m;
-        flatten(j, "", &m);
+        flatten(YAML::LoadFile((d / kMetricsFile).string()), "", &m);
         for (const auto& [k, v] : m) {
           if (std::find(columns.begin(), columns.end(), k) == columns.end()) columns.push_back(k);
-          f[k] = v;
+          if (!f.count(k)) f[k] = v;
         }
-        rows.push_back({r.world, r.speed, r.seed, read_metrics_json((d / kMetricsFile).string())});
       } catch (const std::exception& e) {
         std::cerr << "sweep: cannot read " << (d / kMetricsFile).string() << ": " << e.what() << std::endl;
       }
@@ -297,7 +454,13 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
     }
   }
   std::ostringstream table;
-  table << "# " << spec.name << "\n\n" << paper_table(rows) << "\n"
+  table << "# " << spec.name << "\n\n";
+  if (spec.generated.empty()) table << paper_table(rows) << "\n";
+  else
+    table << kind_table(rows) << "\nD_trv / shortest safe: the distance flown over the shortest path through the "
+                                 "mission's waypoints that keeps mapper.d_safe_m from the true obstacles (completed "
+                                 "runs only). Clearances are the minimum over the row's runs.\n\n";
+  table << "## Runs that did not complete\n\n" << incomplete_runs(rows) << "\n"
         << "Runs: " << runs.size() << " (" << pending.size() << " run now, " << runs.size() - pending.size()
         << " kept from before). Wall time of this sweep: " << fmt_duration(wall) << " with " << spec.jobs
         << " job(s) at a time.\n";

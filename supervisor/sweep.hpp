@@ -3,18 +3,51 @@
 #pragma once
 
 #include <atomic>
+#include <cmath>
+#include <optional>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "components/config.hpp"
+#include "supervisor/report.hpp"
 
 namespace detour::supervisor {
+
+// One entry of `sweep.generated`: worlds made by supervisor/world_gen.hpp, one per kind × world
+// seed × altitude, each flown at every speed × seed of the sweep.
+struct GeneratedGroup {
+  std::vector<std::string> kinds;    // generator kinds (world_kinds(): forest, walls, buildings, ...)
+  std::string mission = "line";      // line | survey
+  std::vector<double> world_seeds{1};   // generator seeds (integers)
+  std::vector<double> altitudes;     // [m] flight altitudes; empty: the generator's default
+  std::vector<double> speeds;        // [m/s] cruise speeds; empty: sweep.speeds
+  std::vector<std::string> options;  // "key=value" generator knobs (WorldGenOptions keys)
+  std::vector<std::string> set;      // "key=value" applied to these runs (after sweep.set)
+
+  template <class V>
+  void visit(V& v) {
+    v.strings("kinds", kinds, "generator kinds (forest, walls, buildings, utrap, poles, mixed, field)");
+    v.choice("mission", mission, {"line", "survey"}, "mission of the generated worlds");
+    v.vec("world_seeds", world_seeds, 1, 1000, 0.0, 1e6, "", "generator seeds, one world per seed (integers)");
+    v.vec("altitudes", altitudes, 0, 100, 0.5, 500.0, "m", "flight altitudes, one world each (empty: generator default)");
+    v.vec("speeds", speeds, 0, 100, 0.1, 30.0, "m/s", "cruise speeds of these runs (empty: sweep.speeds)");
+    v.strings("options", options, "key=value generator options (see supervisor/world_gen.hpp)");
+    v.strings("set", set, "key=value overrides applied to these runs");
+  }
+  std::string check() const {
+    if (kinds.empty()) return "a generated entry needs at least one kind";
+    for (double s : world_seeds)
+      if (s != std::floor(s)) return "world_seeds must be integers";
+    return "";
+  }
+};
 
 // The `sweep` section of a sweep file.
 struct SweepSpec {
   std::string name = "sweep";              // title of table.md
   std::vector<std::string> scenarios;      // scenario files (relative to the sweep file)
+  std::vector<GeneratedGroup> generated;   // generated worlds (written into <sweep folder>/worlds/)
   std::vector<double> speeds{4.0};         // cruise speeds [m/s]: mission.cruise_speed and vehicle.MPC_XY_CRUISE
   int seeds = 10;                          // seeds 1..seeds
   int first_seed = 1;
@@ -26,6 +59,7 @@ struct SweepSpec {
   void visit(V& v) {
     v.param("name", name, "title of the sweep");
     v.strings("scenarios", scenarios, "scenario files, relative to the sweep file");
+    v.list("generated", generated);
     v.vec("speeds", speeds, 1, 100, 0.1, 30.0, "m/s", "cruise speeds");
     v.param("seeds", seeds, 1, 10000, "", "runs per cell (seeds first_seed, first_seed+1, ...)");
     v.param("first_seed", first_seed, 0, 1000000, "", "first seed");
@@ -33,12 +67,17 @@ struct SweepSpec {
     v.strings("grid", grid, "key=v1,v2,... extra grid axes");
     v.param("jobs", jobs, 1, 64, "", "runs at the same time");
   }
-  std::string check() const { return scenarios.empty() ? "a sweep needs at least one scenario" : ""; }
+  std::string check() const {
+    return scenarios.empty() && generated.empty() ? "a sweep needs at least one scenario or generated entry" : "";
+  }
 };
 
 struct SweepRun {
   std::string scenario;             // absolute path
-  std::string world;                // scenario stem, e.g. world1
+  std::string world;                // scenario stem, e.g. world1 or forest-line-w1
+  std::string kind;                 // generator kind; for a plain scenario its stem
+  std::string mission;              // line | survey (generated), waypoints | survey (plain)
+  std::optional<double> altitude;   // [m] survey altitude, or the first waypoint's height
   double speed = 0;
   int seed = 0;
   std::vector<std::string> sets;    // every --set of the run
@@ -46,8 +85,18 @@ struct SweepRun {
   std::string dir;                  // relative to the sweep folder
 };
 
-// Every run of the grid, in a stable order.
-std::vector<SweepRun> expand_sweep(const SweepSpec& spec, const std::string& sweep_file);
+// Every run of the grid, in a stable order. Generated worlds are generated (deterministically) and
+// written into SWEEP_DIR/worlds/ as <kind>-<mission>-w<seed>[-a<altitude>].yaml; a spec with
+// `generated` entries needs sweep_dir.
+std::vector<SweepRun> expand_sweep(const SweepSpec& spec, const std::string& sweep_file,
+                                   const std::string& sweep_dir = "");
+
+// The sweep's runs as table rows: outcome and detail from each manifest, metrics.json when there
+// is one ("failed" when the manifest is there but metrics.json is not, "missing" without either).
+std::vector<RunRow> sweep_rows(const std::vector<SweepRun>& runs, const std::string& sweep_dir);
+
+// "model name" of /proc/cpuinfo ("" when unknown).
+std::string cpu_model();
 
 // True when the run folder holds a finished, complete run (so a resumed sweep skips it).
 bool run_finished(const std::string& run_dir);

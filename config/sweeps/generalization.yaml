@@ -1,0 +1,30 @@
+# Generalization: does the system survey worlds it was not tuned on? Seeded worlds from
+# supervisor/world_gen (detour-worlds), each checked to have a route that keeps d_safe, written into
+# <sweep folder>/worlds/ (regenerated identically when the sweep resumes).
+#
+# 6 kinds × 4 world seeds × 2 speeds line missions (48 runs, ~40-60 s wall each) + the survey
+# field × 3 altitudes × 4 world seeds at 4 m/s (12 runs, the 40 × 30 m field: ~40 s at 40 m to
+# ~2 min at 10 m) = 60 runs: about 45-55 min with 2 jobs on 2 cores.
+#
+# table.md: one row per kind, mission, altitude and cruise speed: outcomes, the least clearance
+# (vehicle centre and airframe), D_trv over the shortest safe route (median, max), mission time;
+# then every run that did not complete, with its reason.
+sweep:
+  name: "Generalization: generated worlds"
+  generated:
+    # Line missions (50 m along +x at 5 m), flown at sweep.speeds.
+    - kinds: [forest, walls, buildings, utrap, poles, mixed]
+      mission: line
+      world_seeds: [1, 2, 3, 4]
+      set: [supervisor.timeout_s=150]
+    # Surveys of the 40 × 30 m field with tall and low obstacles on the stripes.
+    - kinds: [field]
+      mission: survey
+      altitudes: [10, 20, 40]
+      world_seeds: [1, 2, 3, 4]
+      speeds: [4]
+      set: [supervisor.timeout_s=240]
+  speeds: [4, 6]
+  seeds: 1
+  set: [supervisor.record_depth_images=false]
+  jobs: 2
