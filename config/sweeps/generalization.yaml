@@ -2,9 +2,10 @@
 # supervisor/world_gen (detour-worlds), each checked to have a route that keeps d_safe, written into
 # <sweep folder>/worlds/ (regenerated identically when the sweep resumes).
 #
-# 6 kinds × 4 world seeds × 2 speeds line missions (48 runs, ~40-60 s wall each) + the survey
-# field × 3 altitudes × 4 world seeds at 4 m/s (12 runs, the 40 × 30 m field: ~40 s at 40 m to
-# ~2 min at 10 m) = 60 runs: about 45-55 min with 2 jobs on 2 cores.
+# 6 kinds × 4 world seeds × 2 speeds line missions (48 runs, ~50 s wall each) + the survey
+# field × 3 altitudes × 4 world seeds at 4 m/s (12 runs over the 40 × 30 m field: routes of
+# 109 m at 40 m, 149 m at 20 m, 228 m at 10 m; the 40 m one took 95 s wall here, with the climb
+# and the turns) = 60 runs, ~62 min of runs one at a time: ~35-45 min with 2 jobs on 2 cores.
 #
 # table.md: one row per kind, mission, altitude and cruise speed: outcomes, the least clearance
 # (vehicle centre and airframe), D_trv over the shortest safe route (median, max), mission time;
