@@ -48,7 +48,7 @@ std::string fmt_duration(double s) {
   return o.str();
 }
 
-// Flattens the scalar keys of metrics.json (objects as a.b) into CSV columns.
+// Flattens metrics.json into CSV columns: objects as a.b, lists as one flow-style cell.
 void flatten(const YAML::Node& n, const std::string& prefix, std::map<std::string, std::string>* out) {
   if (n.IsMap()) {
     for (auto it = n.begin(); it != n.end(); ++it)
@@ -57,6 +57,10 @@ void flatten(const YAML::Node& n, const std::string& prefix, std::map<std::strin
     (*out)[prefix] = n.Scalar();
   } else if (n.IsNull()) {
     (*out)[prefix] = "";
+  } else if (n.IsSequence()) {  // e.g. skipped_segments, collision_point: one cell in flow style
+    YAML::Emitter e;
+    e << YAML::Flow << n;
+    (*out)[prefix] = e.c_str();
   }
 }
 
