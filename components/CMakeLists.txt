@@ -5,10 +5,11 @@ target_link_libraries(detour_config PUBLIC yaml-cpp)
 
 detour_test(config_test SOURCES config_test.cpp LIBS detour_config)
 
-add_library(detour_runtime bus.cpp runtime.cpp child_process.cpp)
+add_library(detour_runtime bus.cpp runtime.cpp child_process.cpp lockstep.cpp)
 target_include_directories(detour_runtime PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_runtime PUBLIC detour_config detour_lcmtypes lcm::lcm Threads::Threads)
 detour_test(clock_test SOURCES clock_test.cpp LIBS detour_runtime)
+detour_test(lockstep_test SOURCES lockstep_test.cpp LIBS detour_runtime)
 
 # ---- one thin main per process ----
 add_executable(detour-sim sim_main.cpp)

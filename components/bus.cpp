@@ -1,6 +1,8 @@
 // Typed publish/subscribe over LCM (see bus.hpp).
 #include "bus.hpp"
 
+#include "components/lockstep.hpp"
+
 #include <poll.h>
 
 #include <cstring>
@@ -79,6 +81,14 @@ bool well_formed(const heartbeat_t*, const uint8_t* data, int size) {
   const int64_t k = w.count();
   w.strs(k);
   w.skip(k * kF64);
+  return w.done();
+}
+
+bool well_formed(const lockstep_ack_t*, const uint8_t* data, int size) {
+  Walker w(data, size);
+  w.skip(2 * kI64);
+  w.str();  // component
+  w.skip(kI64 + kI8);
   return w.done();
 }
 
@@ -183,7 +193,32 @@ void Bus::Handler::handleMessage(const lcm::ReceiveBuffer* rb, const std::string
       return;
     }
   }
+  if (bus->deferring_ && std::find(bus->immediate_.begin(), bus->immediate_.end(), ch) == bus->immediate_.end()) {
+    const auto* p = static_cast<const uint8_t*>(rb->data);
+    bus->held_.push_back({this, ch, std::vector<uint8_t>(p, p + rb->data_size), rb->recv_utime});
+    return;
+  }
   fn(rb, ch);
+}
+
+void Bus::defer(std::vector<std::string> immediate, std::vector<std::string> sim_channels) {
+  deferring_ = true;
+  immediate_ = std::move(immediate);
+  sim_channels_ = std::move(sim_channels);
+}
+
+int Bus::flush_deferred() {
+  std::vector<Held> held;
+  held.swap(held_);  // a handler may publish, never receive: nothing is added meanwhile
+  std::vector<std::string> channels;
+  channels.reserve(held.size());
+  for (const auto& h : held) channels.push_back(h.channel);
+  for (std::size_t i : lockstep_order(channels, sim_channels_)) {
+    Held& h = held[i];
+    lcm::ReceiveBuffer rb{h.data.data(), static_cast<uint32_t>(h.data.size()), h.recv_utime};
+    h.handler->fn(&rb, h.channel);
+  }
+  return static_cast<int>(held.size());
 }
 
 void Bus::add_raw(const std::string& channel, RawHandler fn) {

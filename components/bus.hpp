@@ -39,6 +39,7 @@ struct ReceiveInfo {
 class camera_trigger_t;
 class depth_image_t;
 class heartbeat_t;
+class lockstep_ack_t;
 class map_request_t;
 class mapper_config_t;
 class master_status_t;
@@ -61,6 +62,7 @@ class vehicle_state_t;
 namespace wire {
 bool well_formed(const depth_image_t*, const uint8_t* data, int size);
 bool well_formed(const heartbeat_t*, const uint8_t* data, int size);
+bool well_formed(const lockstep_ack_t*, const uint8_t* data, int size);
 bool well_formed(const master_status_t*, const uint8_t* data, int size);
 bool well_formed(const mission_t*, const uint8_t* data, int size);
 bool well_formed(const occupancy_grid_t*, const uint8_t* data, int size);
@@ -151,6 +153,12 @@ class Bus {
   // in arrival order; 0 turns it off (messages already held back are still delivered).
   void set_delay(const std::string& channel, double delay_s);
 
+  // Lockstep (sim.lockstep): from now on, messages of every channel but `immediate` are held until
+  // flush_deferred(), which hands them to their handlers in lockstep_order() (`sim_channels` last,
+  // in arrival order; see components/lockstep.hpp). Returns how many were handed over.
+  void defer(std::vector<std::string> immediate, std::vector<std::string> sim_channels);
+  int flush_deferred();
+
   int64_t run_id() const { return run_id_; }
   const std::string& url() const { return url_; }
   const std::map<std::string, ChannelStats>& stats() const { return stats_; }
@@ -173,6 +181,12 @@ class Bus {
     std::vector<uint8_t> data;
     int64_t recv_utime;
   };
+  struct Held {
+    Handler* handler;
+    std::string channel;
+    std::vector<uint8_t> data;
+    int64_t recv_utime;
+  };
   void add_raw(const std::string& channel, RawHandler fn);
   bool should_drop(const std::string& channel);
   int release_delayed();  // hands over the held-back messages that are due; returns how many
@@ -186,6 +200,9 @@ class Bus {
   std::map<std::string, double> drop_fraction_;
   std::map<std::string, double> delay_s_;
   std::deque<Delayed> delayed_;
+  bool deferring_ = false;
+  std::vector<std::string> immediate_, sim_channels_;
+  std::vector<Held> held_;
   std::mt19937 drop_rng_{1};
   std::vector<uint8_t> buffer_;
   int64_t received_ = 0, published_ = 0, decode_errors_ = 0, foreign_run_ = 0;

@@ -1,7 +1,9 @@
 // detour-mapper: integrates DEPTH_IMAGE frames into the OctoMap band, publishes PROJECTED_MAP and,
 // for the drone and the current target, LOCAL_MAP; grows the map on MAP_REQUEST maximize_map.
+#include <chrono>
 #include <cmath>
 #include <cstring>
+#include <thread>
 
 #include <detour/depth_image_t.hpp>
 #include <detour/map_request_t.hpp>
@@ -50,7 +52,7 @@ std::string to_frame(const depth_image_t& m, mapper::DepthFrame* f) {
 
 class MapperProcess {
  public:
-  MapperProcess(Component& c, const mapper::MapperOptions& opts) : c_(c) {
+  MapperProcess(Component& c, const mapper::MapperOptions& opts) : c_(c), debug_delay_ms_(opts.debug_delay_ms) {
     mapper_ = std::make_unique<mapper::Mapper>(opts);
     c.bus().subscribe<depth_image_t>("DEPTH_IMAGE", std::function<void(const depth_image_t&)>(
                                                         [this](const depth_image_t& m) { on_frame(m); }));
@@ -101,6 +103,7 @@ class MapperProcess {
 
  private:
   void on_frame(const depth_image_t& m) {
+    if (debug_delay_ms_ > 0) std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(debug_delay_ms_));
     std::string why = to_frame(m, &frame_);
     mapper::IntegrateResult r;
     if (why.empty()) {
@@ -150,6 +153,7 @@ class MapperProcess {
   // log, the planner works on LOCAL_MAP, which follows every frame.
   static constexpr int64_t kProjectedEvery = 10;
   Component& c_;
+  double debug_delay_ms_ = 0;
   std::unique_ptr<mapper::Mapper> mapper_;
   mapper::DepthFrame frame_;
   std::optional<Eigen::Vector2d> drone_, request_target_, master_target_;

@@ -162,5 +162,14 @@ int main(int argc, char** argv) {
   return detour::component_main(
       argc, argv, "planner", "RRT* planner: plans while a PLAN_REQUEST is active.",
       [&](detour::Component& c) { p = std::make_unique<detour::PlannerProcess>(c, opts); },
-      [&](const detour::config::Document& d) { opts = detour::load_rrt_options(d.section("planner")); });
+      [&](const detour::config::Document& d) {
+        opts = detour::load_rrt_options(d.section("planner"));
+        if (detour::scenario_lockstep(d)) {
+          // Sim time for every budget: an iteration count instead of the wall-clock budget, so that
+          // the paths do not depend on the machine or its load.
+          opts.time_budget_ms = 0;
+          opts.max_iterations = opts.max_iterations > 0 ? std::min(opts.max_iterations, opts.lockstep_iterations)
+                                                        : opts.lockstep_iterations;
+        }
+      });
 }

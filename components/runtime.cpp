@@ -10,7 +10,11 @@
 #include <iostream>
 
 #include <detour/heartbeat_t.hpp>
+#include <detour/lockstep_ack_t.hpp>
+#include <detour/run_event_t.hpp>
 #include <detour/sim_status_t.hpp>
+
+#include "components/lockstep.hpp"
 
 #include "supervisor/faults.hpp"
 
@@ -44,7 +48,14 @@ void Loop::run_once(int max_wait_ms) {
     if (t.base == TimeBase::kWall && t.next_us >= 0)
       wait_ms = std::min<int>(wait_ms, static_cast<int>(std::max<int64_t>(0, (t.next_us - wall_now) / 1000)));
   bus_.handle(std::max(0, wait_ms));
+  fire(true, !sim_timers_external_);
+}
+
+void Loop::fire_sim_timers() { fire(false, true); }
+
+void Loop::fire(bool wall, bool sim) {
   for (auto& t : timers_) {
+    if (!(t.base == TimeBase::kWall ? wall : sim)) continue;
     int64_t now = now_us(t.base);
     if (now < 0) continue;  // no sim clock yet
     const int64_t period_us = static_cast<int64_t>(t.period_s * 1e6);
@@ -140,6 +151,11 @@ uint64_t scenario_seed(const config::Document& doc) {
   return root.has("seed") ? root.node()["seed"].as<uint64_t>() : 1;
 }
 
+bool scenario_lockstep(const config::Document& doc) {
+  const config::Section sim = doc.section("sim");
+  return sim.has("lockstep") && sim.node()["lockstep"].as<bool>();
+}
+
 std::atomic<bool>& Component::stop_requested() {
   static std::atomic<bool> flag{false};
   return flag;
@@ -158,10 +174,65 @@ Component::Component(std::string name, ProcessArgs args, config::Document config
   bus_ = std::make_unique<Bus>(args_.lcm_url, args_.run_id);
   loop_ = std::make_unique<Loop>(*bus_, clock_);
   bus_->subscribe<sim_status_t>("SIM_STATUS", std::function<void(const sim_status_t&)>([this](const sim_status_t& s) {
-                                  if (follow_clock_) clock_.update(s.utime);
+                                  if (!follow_clock_) return;
+                                  if (lockstep_) on_sim_status(s.utime, s.paused);
+                                  else clock_.update(s.utime);
                                 }));
   loop_->every(0.2, [this] { publish_heartbeat(); }, TimeBase::kWall);
   setup_message_faults();
+  setup_lockstep();
+}
+
+void Component::setup_lockstep() {
+  // Read raw: the simulator and the supervisor check the `sim` section strictly.
+  if (!scenario_lockstep(config_)) return;
+  const config::Section sim = config_.section("sim");
+  std::vector<std::string> members{"mapper", "planner", "master"};
+  if (sim.has("lockstep_components")) members = sim.node()["lockstep_components"].as<std::vector<std::string>>();
+  if (std::find(members.begin(), members.end(), name_) == members.end()) return;
+  lockstep_ = true;
+  // SIM_STATUS steps; RUN_EVENT comes from the supervisor on the wall clock, while the simulator
+  // holds for the mission start (and the start must be handled there, at the first step's time).
+  bus_->defer({"SIM_STATUS", "RUN_EVENT"}, {"VEHICLE_STATE", "DEPTH_IMAGE"});
+  loop_->set_sim_timers_external(true);
+  bus_->subscribe<run_event_t>("RUN_EVENT", std::function<void(const run_event_t&)>([this](const run_event_t& e) {
+    // The same condition as the master's: a start without a clock is not a start.
+    if (e.event == run_event_t::EVENT_START_MISSION && clock_.valid()) mission_started_ = true;
+  }));
+}
+
+// One SIM_STATUS in lockstep. Paused (the simulator holds, e.g. for the mission start): the clock
+// is set, nothing runs. A new step T: the messages held since the last step, in lockstep order,
+// then the clock, then every sim timer due at T, then the acknowledgement. A repeated step (the
+// simulator resends while it waits, for a lost acknowledgement or a component that joins): the
+// acknowledgement again, nothing else (the held messages wait for the next step, so that they
+// are always handled in one batch).
+void Component::on_sim_status(int64_t utime, bool paused) {
+  if (clock_.valid() && utime < clock_.now_us()) return;  // an old step
+  if (paused || (stepped_ && utime == stepped_utime_)) {
+    const bool was_valid = clock_.valid();
+    clock_.update(utime);
+    if (!was_valid) publish_heartbeat();  // now ready (see publish_heartbeat)
+    publish_ack(utime);
+    return;
+  }
+  bus_->flush_deferred();
+  const bool was_valid = clock_.valid();
+  clock_.update(utime);
+  loop_->fire_sim_timers();
+  stepped_ = true;
+  stepped_utime_ = utime;
+  if (!was_valid) publish_heartbeat();
+  publish_ack(utime);
+}
+
+void Component::publish_ack(int64_t utime) {
+  lockstep_ack_t a{};
+  a.utime = utime;
+  a.component = name_;
+  a.progress = bus_->received();
+  a.mission_started = mission_started_;
+  bus_->publish(kLockstepChannel, a);
 }
 
 void Component::setup_message_faults() {
@@ -203,7 +274,9 @@ void Component::publish_heartbeat() {
   hb.wall_utime = wall_utime();
   hb.component = name_;
   hb.pid = static_cast<int32_t>(::getpid());
-  hb.state = static_cast<int8_t>(state_);
+  // Lockstep: not ready before the simulator's clock is known, so that the supervisor starts the
+  // mission only when every lockstep component handles the start at the first step's time.
+  hb.state = static_cast<int8_t>(lockstep_ && !clock_.valid() && state_ == State::kReady ? State::kStarting : state_);
   hb.detail = detail_;
   std::map<std::string, double> c = counters_;
   c["msgs_in"] = static_cast<double>(bus_->received());

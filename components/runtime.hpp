@@ -50,6 +50,10 @@ class Loop {
   void set_idle(std::function<int()> fn) { idle_ = std::move(fn); }
   void run(const std::atomic<bool>& stop);
   void run_once(int max_wait_ms);
+  // Lockstep: run_once() fires only wall-clock timers; the component fires the sim-time timers
+  // itself, through fire_sim_timers(), when it handles a simulator step.
+  void set_sim_timers_external(bool external) { sim_timers_external_ = external; }
+  void fire_sim_timers();
 
  private:
   struct Timer {
@@ -59,6 +63,8 @@ class Loop {
     int64_t next_us = -1;
   };
   int64_t now_us(TimeBase b) const;
+  void fire(bool wall, bool sim);  // the due timers of these bases, in registration order
+  bool sim_timers_external_ = false;
   Bus& bus_;
   const SimClock& clock_;
   std::vector<Timer> timers_;
@@ -83,6 +89,8 @@ config::Document load_scenario(const ProcessArgs& args);
 const std::vector<std::string>& scenario_sections();
 // The scenario's top-level `seed` (default 1).
 uint64_t scenario_seed(const config::Document& doc);
+// sim.lockstep (default false), read without the simulator's options (which check it strictly).
+bool scenario_lockstep(const config::Document& doc);
 
 // One process of detour: bus, clock (from SIM_STATUS), loop, heartbeat and signal handling.
 class Component {
@@ -99,6 +107,10 @@ class Component {
   Loop& loop() { return *loop_; }
   // When false the component publishes the clock itself (the simulator) and does not follow SIM_STATUS.
   void follow_sim_clock(bool follow) { follow_clock_ = follow; }
+  // sim.lockstep and this component is one of sim.lockstep_components: it handles the messages
+  // between two SIM_STATUS steps in a fixed order, fires its sim timers at each step and
+  // acknowledges it on LOCKSTEP (components/lockstep.hpp).
+  bool lockstep() const { return lockstep_; }
 
   void set_state(State s, const std::string& detail = "");
   State state() const { return state_; }
@@ -125,6 +137,14 @@ class Component {
     uint32_t seed = 1;
   };
   void setup_message_faults();  // the scenario's faults.drop / faults.delay entries for this process
+  void setup_lockstep();
+  void on_sim_status(int64_t utime, bool paused);
+  void publish_ack(int64_t utime);
+
+  bool lockstep_ = false;
+  bool stepped_ = false;          // lockstep: a (not paused) step has been handled
+  int64_t stepped_utime_ = -1;
+  bool mission_started_ = false;  // lockstep: RUN_EVENT START_MISSION seen with a valid clock
 
   bool follow_clock_ = true;
   std::vector<MessageFault> message_faults_;

@@ -6,12 +6,14 @@
 #include <deque>
 
 #include <detour/depth_image_t.hpp>
+#include <detour/lockstep_ack_t.hpp>
 #include <detour/run_event_t.hpp>
 #include <detour/setpoint_t.hpp>
 #include <detour/sim_command_t.hpp>
 #include <detour/sim_status_t.hpp>
 #include <detour/vehicle_state_t.hpp>
 
+#include "components/lockstep.hpp"
 #include "components/runtime.hpp"
 #include "components/vec_msg.hpp"
 #include "planner/mission.hpp"
@@ -69,10 +71,11 @@ SimSetup load_sim_setup(const config::Document& doc) {
   return s;
 }
 
-// Paces the simulator against the wall clock at the requested real-time factor.
+// Paces the simulator against the wall clock at the requested real-time factor, or, in lockstep,
+// steps whenever every lockstep component has acknowledged the last step.
 class SimProcess {
  public:
-  SimProcess(Component& c, const SimSetup& s) : c_(c), opts_(s.opts) {
+  SimProcess(Component& c, const SimSetup& s) : c_(c), opts_(s.opts), barrier_(s.opts.lockstep_components) {
     sim_ = std::make_unique<sim::Simulator>(opts_, s.world, s.vehicle, s.camera, s.start,
                                             opts_.start_yaw_deg * M_PI / 180.0);
     c.follow_sim_clock(false);
@@ -83,7 +86,18 @@ class SimProcess {
     }));
     c.bus().subscribe<sim_command_t>("SIM_COMMAND", std::function<void(const sim_command_t&)>(
                                                         [this](const sim_command_t& m) { on_command(m); }));
-    c.loop().set_idle([this] { return advance(); });
+    if (opts_.lockstep) {
+      c.bus().subscribe<lockstep_ack_t>(kLockstepChannel, std::function<void(const lockstep_ack_t&)>(
+                                                               [this](const lockstep_ack_t& a) {
+                                                                 barrier_.on_ack(a.component, a.utime, a.mission_started);
+                                                               }));
+      c.bus().subscribe<run_event_t>("RUN_EVENT", std::function<void(const run_event_t&)>([this](const run_event_t& e) {
+        if (e.event != run_event_t::EVENT_START_MISSION || saw_start_) return;
+        saw_start_ = true;
+        resend_now_ = true;  // ask at once for acknowledgements that have seen it
+      }));
+    }
+    c.loop().set_idle([this] { return opts_.lockstep ? advance_lockstep() : advance(); });
     c.set_counter("physics_hz", opts_.physics_hz);
     wall_start_ = std::chrono::steady_clock::now();
   }
@@ -158,6 +172,77 @@ class SimProcess {
     return std::max(0, static_cast<int>(wait_s * 1000.0));
   }
 
+  // Lockstep. First, silently, the settling time after spawn (no component sees it, so it cannot
+  // depend on who has started yet), then the hold: SIM_STATUS(T0) marked paused until every
+  // lockstep component has acknowledged it having seen the mission start, so that the mission
+  // starts at T0 in every run. Then, per state period: step the physics, publish DEPTH_IMAGE when
+  // due, VEHICLE_STATE and SIM_STATUS last, and wait for every acknowledgement of that step
+  // (handling SETPOINTs meanwhile), resending SIM_STATUS every kResendS of wall time so that a
+  // lost acknowledgement or a respawned component cannot stall the run.
+  int advance_lockstep() {
+    using clock = std::chrono::steady_clock;
+    constexpr double kResendS = 0.2;
+    const auto now = clock::now();
+    if (!settled_) {
+      settle();
+      return 0;
+    }
+    if (waiting_) {
+      const bool done = holding_for_start_ ? saw_start_ && barrier_.started(wait_utime_) : barrier_.acked(wait_utime_);
+      if (!done) {
+        const double since = std::chrono::duration<double>(now - last_status_).count();
+        if (resend_now_ || since >= kResendS) {
+          resend_now_ = false;
+          publish_status();
+          last_status_ = now;
+          ++resends_;
+          c_.set_counter("lockstep_resends", static_cast<double>(resends_));
+          return static_cast<int>(kResendS * 1000);
+        }
+        return std::max(1, static_cast<int>((kResendS - since) * 1000));
+      }
+      waiting_ = false;
+      holding_for_start_ = false;
+    }
+    if (paused_) {
+      publish_status();
+      return 10;
+    }
+    while (sim_->time_us() < next_state_us_) {
+      sim_->step();
+      if (sim_->camera_due()) publish_frame();
+      report_collision();
+    }
+    next_state_us_ += state_period_us_;
+    publish_state();
+    wait_for_step(now);
+    update_rtf(now);
+    return 0;
+  }
+
+  void settle() {
+    // Bounded: a vehicle that never settles leaves the simulator not ready (the supervisor's
+    // ready timeout reports it) rather than stepping forever here.
+    const int64_t max_steps = static_cast<int64_t>(60.0 * opts_.physics_hz);
+    for (int64_t i = 0; i < max_steps && !sim_->ready(); ++i) {
+      sim_->step();
+      if (sim_->camera_due()) sim_->render(&frame_);  // keeps the camera's schedule; not published
+    }
+    settled_ = true;
+    next_state_us_ = sim_->time_us() + state_period_us_;
+    c_.clock().update(sim_->time_us());
+    if (sim_->ready()) c_.set_state(Component::State::kReady);
+    holding_for_start_ = true;
+    wait_for_step(std::chrono::steady_clock::now());
+    publish_status();
+  }
+
+  void wait_for_step(std::chrono::steady_clock::time_point now) {
+    waiting_ = true;
+    wait_utime_ = sim_->time_us();
+    last_status_ = now;
+  }
+
   void update_rtf(std::chrono::steady_clock::time_point now) {
     rtf_samples_.push_back({now, sim_->time_s()});
     while (rtf_samples_.size() > 2 && now - rtf_samples_.front().first > std::chrono::seconds(1)) rtf_samples_.pop_front();
@@ -180,7 +265,7 @@ class SimProcess {
     m.yaw = s.yaw;
     m.holding = sim_->holding();
     c_.bus().publish("VEHICLE_STATE", m);
-    publish_status();
+    publish_status();  // last: in lockstep it closes the step
     c_.clock().update(sim_->time_us());
     if (sim_->ready() && c_.state() == Component::State::kStarting) c_.set_state(Component::State::kReady);
   }
@@ -191,7 +276,7 @@ class SimProcess {
     st.wall_utime = wall_utime();
     st.real_time_factor = opts_.real_time_factor;
     st.achieved_rtf = achieved_rtf_;
-    st.paused = paused_;
+    st.paused = paused_ || holding_for_start_;  // lockstep: time stands still until the mission start
     st.ready = sim_->ready();
     st.holding = sim_->holding();
     st.steps = sim_->steps();
@@ -229,7 +314,7 @@ class SimProcess {
                   col.point.x(), col.point.y(), col.point.z(), col.time_s);
     e.detail = buf;
     c_.bus().publish("RUN_EVENT", e);
-    publish_status();
+    if (!opts_.lockstep) publish_status();  // in lockstep the step's own SIM_STATUS follows
   }
 
   Component& c_;
@@ -243,6 +328,11 @@ class SimProcess {
   double achieved_rtf_ = 0.0;
   double bad_setpoints_ = 0;
   std::chrono::steady_clock::time_point wall_start_;
+  // Lockstep.
+  LockstepBarrier barrier_;
+  bool settled_ = false, waiting_ = false, holding_for_start_ = false, saw_start_ = false, resend_now_ = false;
+  int64_t wait_utime_ = 0, resends_ = 0;
+  std::chrono::steady_clock::time_point last_status_;
   std::deque<std::pair<std::chrono::steady_clock::time_point, double>> rtf_samples_;
 };
 

@@ -24,6 +24,7 @@
 #include <detour/camera_trigger_t.hpp>
 #include <detour/depth_image_t.hpp>
 #include <detour/heartbeat_t.hpp>
+#include <detour/lockstep_ack_t.hpp>
 #include <detour/map_request_t.hpp>
 #include <detour/mapper_config_t.hpp>
 #include <detour/master_status_t.hpp>
@@ -117,6 +118,7 @@ std::string type_hashes_json() {
   add("camera_trigger_t", camera_trigger_t::getHash());
   add("depth_image_t", depth_image_t::getHash());
   add("heartbeat_t", heartbeat_t::getHash());
+  add("lockstep_ack_t", lockstep_ack_t::getHash());
   add("map_request_t", map_request_t::getHash());
   add("mapper_config_t", mapper_config_t::getHash());
   add("master_status_t", master_status_t::getHash());
@@ -451,6 +453,13 @@ class Run {
   }
 
   void finish() {
+    if (bus_ && scenario_lockstep(doc_)) {
+      // Lockstep runs as fast as it can: stop the clock rather than fly on through the grace time.
+      sim_command_t cmd{};
+      cmd.utime = clock_.now_us();
+      cmd.command = sim_command_t::COMMAND_PAUSE;
+      bus_->publish("SIM_COMMAND", cmd);
+    }
     if (bus_) {
       int8_t ev = outcome_ == "completed" || outcome_ == "completed_with_skips" ? run_event_t::EVENT_COMPLETED
                   : outcome_ == "collided"  ? run_event_t::EVENT_COLLIDED

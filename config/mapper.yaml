@@ -24,3 +24,4 @@ mapper:
   clamp_min: 0.12            # OctoMap clamping thresholds (probability), as octomap_server
   clamp_max: 0.97
   occupancy_threshold: 0.5   # a voxel is occupied at or above this probability
+  debug_delay_ms: 0          # [ms] test only: the process sleeps this long per frame (a slow mapper; lockstep test)

@@ -23,5 +23,9 @@ planner:
                                  #   the outer rim (plan_request escalation >= 2); never below blocked_from
   unknown_is_free: true          # unknown (-1) cells count as free
   max_rate_hz: 500.0             # [Hz] process: publish paths at most this often (a plan takes time_budget_ms)
+  lockstep_iterations: 400       # process, sim.lockstep only: iterations per plan instead of time_budget_ms
+                                 #   (then ignored), so that paths do not depend on the machine; 400 is the
+                                 #   median a 2 ms budget gave on the 2-core development machine in a sweep
+                                 #   (max_iterations, when set and lower, still caps it)
   max_failures_before_maximize: 3       # process: consecutive plans without a path before maximize_map
   no_solution_ms_before_maximize: 500.0 # [ms] process: or this long without any path, whichever first

@@ -29,6 +29,7 @@ struct MapperOptions {
   double clamp_min = 0.12;        // OctoMap clamping thresholds (probabilities)
   double clamp_max = 0.97;
   double occupancy_threshold = 0.5;  // occupied at or above this probability
+  double debug_delay_ms = 0.0;    // test only: the process sleeps this long (wall) before each frame
 
   template <class V>
   void visit(V& v) {
@@ -58,6 +59,8 @@ struct MapperOptions {
     v.param("clamp_min", clamp_min, 0.001, 0.5, "", "OctoMap lower clamping threshold (probability)");
     v.param("clamp_max", clamp_max, 0.5, 0.999, "", "OctoMap upper clamping threshold (probability)");
     v.param("occupancy_threshold", occupancy_threshold, 0.001, 0.999, "", "a voxel is occupied at or above this probability");
+    v.param("debug_delay_ms", debug_delay_ms, 0.0, 10000.0, "ms",
+            "test only: detour-mapper sleeps this long (wall clock) before integrating each frame (a slow mapper)");
   }
 
   std::string check() const {

@@ -35,6 +35,7 @@ struct RrtOptions {
   int escalated_blocked_from = 80;     // process: the same once the master's ladder lets it cross the rim
   bool unknown_is_free = true;         // unknown (-1) cells count as free
   double max_rate_hz = 500.0;          // process: publish at most this often while a request is active
+  int lockstep_iterations = 400;        // process, sim.lockstep: iterations per plan (replaces time_budget_ms)
   int max_failures_before_maximize = 3;  // process: consecutive plans without a path before maximize_map
   double no_solution_ms_before_maximize = 500.0;  // process: or this long without any path
 
@@ -67,6 +68,9 @@ struct RrtOptions {
             "never the safety zone)");
     v.param("unknown_is_free", unknown_is_free, "unknown (-1) cells count as free");
     v.param("max_rate_hz", max_rate_hz, 0.1, 100000.0, "Hz", "process: highest rate at which paths are published");
+    v.param("lockstep_iterations", lockstep_iterations, 1, 100000000, "",
+            "process, sim.lockstep only: iterations per plan in place of time_budget_ms, so that paths do not "
+            "depend on the machine (400: what 2 ms gave on the 2-core development machine during a sweep)");
     v.param("max_failures_before_maximize", max_failures_before_maximize, 1, 1000000, "",
             "process: consecutive plans without a path before it asks the mapper for a larger map");
     v.param("no_solution_ms_before_maximize", no_solution_ms_before_maximize, 0.0, 600000.0, "ms",

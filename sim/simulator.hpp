@@ -45,9 +45,17 @@ struct SimOptions {
   std::vector<double> start;       // spawn point [x, y, z]; empty: the mission's first waypoint
   double start_yaw_deg = 0.0;      // spawn heading
   std::vector<GustSpec> gusts;     // scheduled gusts
+  // Lockstep (PX4 SITL's lockstep with Gazebo): step on only when every lockstep component has
+  // handled the previous step; as fast as they allow, never paced on the wall clock
+  // (real_time_factor is then ignored). Same scenario and seed: the same flight, bit for bit.
+  bool lockstep = false;
+  std::vector<std::string> lockstep_components{"mapper", "planner", "master"};
   template <class V>
   void visit(V& v) {
     v.param("real_time_factor", real_time_factor, 0.05, 100.0, "", "sim seconds per wall second");
+    v.param("lockstep", lockstep, "step only when every lockstep component has handled the last step (deterministic)");
+    v.strings("lockstep_components", lockstep_components,
+              "components the simulator waits for in lockstep (mapper, planner, master)");
     v.param("physics_hz", physics_hz, 250.0, 2000.0, "Hz", "fixed physics step rate");
     v.param("state_hz", state_hz, 100.0, 1000.0, "Hz", "vehicle state and clock publish rate");
     v.param("stale_setpoint_s", stale_setpoint_s, 0.05, 10.0, "s", "setpoints older than this -> hold");

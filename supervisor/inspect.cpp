@@ -5,6 +5,7 @@
 #include <detour/camera_trigger_t.hpp>
 #include <detour/depth_image_t.hpp>
 #include <detour/heartbeat_t.hpp>
+#include <detour/lockstep_ack_t.hpp>
 #include <detour/map_request_t.hpp>
 #include <detour/mapper_config_t.hpp>
 #include <detour/master_status_t.hpp>
@@ -117,6 +118,10 @@ void list(Fields& f, const plan_request_t& m) {
 void list(Fields& f, const run_event_t& m) {
   f("utime", m.utime), f("run_id", m.run_id), f("event", m.event), f("component", m.component);
   f("detail", m.detail);
+}
+void list(Fields& f, const lockstep_ack_t& m) {
+  f("utime", m.utime), f("run_id", m.run_id), f("component", m.component), f("progress", m.progress);
+  f.flag("mission_started", m.mission_started);
 }
 void list(Fields& f, const setpoint_t& m) {
   f("utime", m.utime), f("run_id", m.run_id), f("position", m.position);
@@ -381,7 +386,7 @@ std::string channel_list(const std::map<std::string, int64_t>& seen) {
 
 const std::vector<TypeInfo>& known_types() {
   static const std::vector<TypeInfo> types = {
-      entry<camera_trigger_t>(), entry<depth_image_t>(),  entry<heartbeat_t>(),
+      entry<camera_trigger_t>(), entry<depth_image_t>(),  entry<heartbeat_t>(),      entry<lockstep_ack_t>(),
       entry<map_request_t>(),    entry<mapper_config_t>(), entry<master_status_t>(),
       entry<mission_t>(),        entry<occupancy_grid_t>(), entry<path_t>(),
       entry<plan_request_t>(),   entry<run_event_t>(),     entry<setpoint_t>(),

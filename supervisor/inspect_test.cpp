@@ -363,7 +363,7 @@ TEST(InspectTypes, EveryLcmTypeIsListedWithAllItsFields) {
       v.push_back(std::string(m[2]) + ":" + kind);
     }
   }
-  ASSERT_EQ(expected.size(), 15u);
+  ASSERT_EQ(expected.size(), 16u);
   ASSERT_EQ(known_types().size(), expected.size());
   for (const TypeInfo& t : known_types()) {
     SCOPED_TRACE(std::string(t.name));

@@ -30,6 +30,7 @@
 #include <detour/vehicle_state_t.hpp>
 
 #include "components/grid_msg.hpp"
+#include "components/lockstep.hpp"
 
 namespace detour::supervisor {
 namespace {
@@ -69,6 +70,7 @@ struct LogRecords {
   std::vector<TriggerRec> triggers;
   std::optional<detour::mission_t> mission;
   std::optional<int64_t> collision_utime;
+  std::map<std::string, std::vector<int64_t>> utimes;  // every event's utime, per channel
   // Last local map per plan target (key: target rounded to 0.5 m), oldest first.
   std::vector<std::pair<std::pair<long, long>, Grid2D>> local_maps;
 };
@@ -94,6 +96,13 @@ class LogReader {
       }
       pos = next;
       ++m_.messages[ev->channel];
+      // Every detour type starts with int64 utime after the 8-byte fingerprint (big endian).
+      if (ev->datalen >= 16) {
+        const auto* b = static_cast<const uint8_t*>(ev->data) + 8;
+        uint64_t u = 0;
+        for (int i = 0; i < 8; ++i) u = (u << 8) | b[i];
+        r_.utimes[ev->channel].push_back(static_cast<int64_t>(u));
+      }
       if (!dispatch_guarded(ev->channel, ev->data, ev->datalen)) {
         ++m_.decode_errors[ev->channel];
         ++m_.decode_errors_total;
@@ -298,6 +307,12 @@ void compute(LogRecords& r, const sim::World& world, const MetricsOptions& o, Ru
   tr.mission_start_utime = *start;
   tr.mission_end_utime = end;
   if (done) m.mission_time_s = seconds(*done - *start);
+  m.lockstep = m.messages.count(kLockstepChannel) > 0;
+  for (const auto& [ch, us] : r.utimes) {
+    if (std::find(kWallTimedChannels.begin(), kWallTimedChannels.end(), ch) != kWallTimedChannels.end()) continue;
+    const auto n = std::count_if(us.begin(), us.end(), [&](int64_t u) { return u >= *start && u <= end; });
+    if (n > 0) m.messages_in_mission[ch] = n;
+  }
   if (samples.size() >= 2) m.sim_duration_s = seconds(samples.back().utime - samples.front().utime);
 
   // Kinematics and clearance over the samples inside the window.
@@ -460,6 +475,8 @@ JsonObject json_map(const Map& m) {
 
 }  // namespace
 
+const std::vector<std::string> kWallTimedChannels{"HEARTBEAT", kLockstepChannel, "RUN_EVENT", "SIM_STATUS"};
+
 std::vector<Eigen::Vector3d> RunTrace::mission_positions() const {
   std::vector<Eigen::Vector3d> out;
   for (const auto& s : samples)
@@ -531,7 +548,10 @@ std::string metrics_json(const RunMetrics& m) {
   std::string skips = "[";
   for (std::size_t i = 0; i < m.skipped_segments.size(); ++i) skips += (i ? ", " : "") + json_string(m.skipped_segments[i]);
   skips += "]";
+  // Lockstep: what the wall clock decides is in metrics_wall.json (see RunMetrics::lockstep).
+  const bool ls = m.lockstep;
   o.add("outcome", json_string(m.outcome))
+      .add("lockstep", json_bool(m.lockstep))
       .add("completed", json_bool(m.completed))
       .add("collided", json_bool(m.collided))
       .add("aborted_reason", m.aborted_reason.empty() ? "null" : json_string(m.aborted_reason))
@@ -563,23 +583,41 @@ std::string metrics_json(const RunMetrics& m) {
       .add("reaction_latency_ms", reaction)
       .add("safe_paths", std::to_string(m.safe_paths))
       .add("safe_paths_avoiding", std::to_string(m.safe_paths_avoiding))
-      .add("planner_time_p50_ms", json_number(m.planner_time_p50_ms))
-      .add("planner_time_p95_ms", json_number(m.planner_time_p95_ms))
+      .add("planner_time_p50_ms", ls ? "null" : json_number(m.planner_time_p50_ms))
+      .add("planner_time_p95_ms", ls ? "null" : json_number(m.planner_time_p95_ms))
       .add("collision_object", m.collision_object ? json_string(*m.collision_object) : "null")
       .add("collision_point", point)
-      .add("sim_duration_s", json_number(m.sim_duration_s))
-      .add("cpu_s", json_map(m.cpu_s))
-      .add("messages", json_map(m.messages))
+      .add("sim_duration_s", ls ? "null" : json_number(m.sim_duration_s))
+      .add("cpu_s", ls ? "null" : json_map(m.cpu_s).str())
+      .add("messages", json_map(ls ? m.messages_in_mission : m.messages))
       .add("decode_errors", json_map(m.decode_errors))
       .add("decode_errors_total", std::to_string(m.decode_errors_total));
   return o.pretty();
 }
 
-void write_metrics_json(const RunMetrics& m, const std::string& path) {
+std::string metrics_wall_json(const RunMetrics& m) {
+  JsonObject o;
+  o.add("planner_time_p50_ms", json_number(m.planner_time_p50_ms))
+      .add("planner_time_p95_ms", json_number(m.planner_time_p95_ms))
+      .add("sim_duration_s", json_number(m.sim_duration_s))
+      .add("cpu_s", json_map(m.cpu_s))
+      .add("messages", json_map(m.messages));
+  return o.pretty();
+}
+
+namespace {
+void write_text(const std::string& text, const std::string& path) {
   std::ofstream f(path);
   if (!f) throw std::runtime_error("cannot write '" + path + "'");
-  f << metrics_json(m);
+  f << text;
   if (!f) throw std::runtime_error("error writing '" + path + "'");
+}
+}  // namespace
+
+void write_metrics_json(const RunMetrics& m, const std::string& path) {
+  write_text(metrics_json(m), path);
+  if (m.lockstep)
+    write_text(metrics_wall_json(m), (std::filesystem::path(path).parent_path() / kMetricsWallFile).string());
 }
 
 RunMetrics read_metrics_json(const std::string& path) {
@@ -658,7 +696,8 @@ RunMetrics read_metrics_json(const std::string& path) {
   m.planner_time_p95_ms = num(j["planner_time_p95_ms"]);
   m.sim_duration_s = num(j["sim_duration_s"]);
   counts(j["cpu_s"], m.cpu_s);
-  counts(j["messages"], m.messages);
+  m.lockstep = flag(j["lockstep"]);
+  counts(j["messages"], m.lockstep ? m.messages_in_mission : m.messages);
   counts(j["decode_errors"], m.decode_errors);
   m.decode_errors_total = integer(j["decode_errors_total"]).value_or(0);
   return m;

@@ -15,6 +15,9 @@
 
 namespace detour::supervisor {
 
+// Beside metrics.json in a lockstep run's folder: the figures measured on the wall clock.
+inline constexpr const char* kMetricsWallFile = "metrics_wall.json";
+
 // Section `metrics` of a scenario.
 struct MetricsOptions {
   double d_safe_m = 3.0;             // clearance below this counts toward time_inside_dsafe_s
@@ -105,7 +108,21 @@ struct RunMetrics {
   std::map<std::string, int64_t> decode_errors;    // undecodable events per channel (only > 0)
   int64_t decode_errors_total = 0;
   std::optional<double> sim_duration_s;            // first → last VEHICLE_STATE
+
+  // A lockstep run (the log has LOCKSTEP acknowledgements): the same scenario and seed give the
+  // same metrics.json. What the wall clock decides — planner_time_p50/p95_ms, cpu_s, sim_duration_s
+  // (the log ends when the supervisor stops it) and `messages` (whole-log counts, with heartbeats,
+  // acknowledgements and resent SIM_STATUS) — goes to metrics_wall.json instead and is null in
+  // metrics.json, whose `messages` are then messages_in_mission.
+  bool lockstep = false;
+  // Messages per channel with a utime inside the mission window, without the channels that
+  // carry wall-timed traffic (kWallTimedChannels).
+  std::map<std::string, int64_t> messages_in_mission;
 };
+
+// Channels whose message counts depend on the wall clock even in lockstep: HEARTBEAT (5 Hz wall),
+// LOCKSTEP and SIM_STATUS (resent while the simulator waits), RUN_EVENT (the supervisor's).
+extern const std::vector<std::string> kWallTimedChannels;
 
 struct TrajectorySample {
   int64_t utime = 0;
@@ -154,6 +171,9 @@ void set_shortest_safe(RunMetrics& m, std::optional<double> shortest_safe_m);
 // metrics.json: every RunMetrics field, missing values as null; reaction_latency_ms is an
 // object {obstacle, seen_s, to_path, to_turn}.
 std::string metrics_json(const RunMetrics& m);
+// metrics_wall.json of a lockstep run: the wall-clock figures left out of metrics.json.
+std::string metrics_wall_json(const RunMetrics& m);
+// Writes metrics.json to path and, for a lockstep run, metrics_wall.json beside it.
 void write_metrics_json(const RunMetrics& m, const std::string& path);
 // Reads a metrics.json back (what sweeps aggregate); unknown keys are ignored, missing ones stay
 // unset. Throws std::runtime_error naming the file when it is not readable JSON.

@@ -1,7 +1,10 @@
 // Sweeps (see sweep.hpp).
 #include "supervisor/sweep.hpp"
 
+#include <sched.h>
 #include <unistd.h>
+
+#include <algorithm>
 
 #include <chrono>
 #include <cmath>
@@ -294,6 +297,13 @@ bool run_finished(const std::string& run_dir) {
   }
 }
 
+int auto_jobs() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  const int n = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 0;
+  return std::clamp(n > 0 ? n : static_cast<int>(std::thread::hardware_concurrency()), 1, 64);
+}
+
 int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   std::string file, out;
   int jobs_override = 0;
@@ -305,7 +315,7 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
     };
     if (a == "--jobs") {
       std::string v = next();
-      jobs_override = std::atoi(v.c_str());
+      jobs_override = v == "auto" ? auto_jobs() : std::atoi(v.c_str());
       if (jobs_override < 1 || jobs_override > 64) throw config::Error("--jobs " + v + ": must be 1 to 64");
     } else if (a == "--out") out = next();
     else if (a.rfind("--", 0) == 0) throw config::Error("unknown argument '" + a + "'");
@@ -316,6 +326,8 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   config::Document doc = config::Document::load_file(file);
   for (const auto& k : doc.root().keys())
     if (k != "sweep") doc.root().fail(k, "unknown section (a sweep file has only `sweep`)");
+  if (const YAML::Node j = doc.root().node()["sweep"]["jobs"]; j && j.IsScalar() && j.Scalar() == "auto")
+    doc.apply_set("sweep.jobs=" + std::to_string(auto_jobs()));
   SweepSpec spec = config::load<SweepSpec>(doc, "sweep");
   if (jobs_override > 0) spec.jobs = jobs_override;
   if (out.empty()) out = (fs::path("runs") / ("sweep-" + fs::path(file).stem().string())).string();

@@ -65,7 +65,7 @@ struct SweepSpec {
     v.param("first_seed", first_seed, 0, 1000000, "", "first seed");
     v.strings("set", set, "key=value overrides applied to every run");
     v.strings("grid", grid, "key=v1,v2,... extra grid axes");
-    v.param("jobs", jobs, 1, 64, "", "runs at the same time");
+    v.param("jobs", jobs, 1, 64, "", "runs at the same time (`auto`: one per core, as nproc)");
   }
   std::string check() const {
     return scenarios.empty() && generated.empty() ? "a sweep needs at least one scenario or generated entry" : "";
@@ -101,7 +101,10 @@ std::string cpu_model();
 // True when the run folder holds a finished, complete run (so a resumed sweep skips it).
 bool run_finished(const std::string& run_dir);
 
-// `detour-supervisor sweep SWEEP.yaml [--jobs N] [--out DIR]`.
+// The runs a sweep starts at once for `jobs: auto` / `--jobs auto`: the cores this process may use (nproc).
+int auto_jobs();
+
+// `detour-supervisor sweep SWEEP.yaml [--jobs N|auto] [--out DIR]`.
 int sweep_main(int argc, char** argv, const std::atomic<bool>& stop);
 
 }  // namespace detour::supervisor

@@ -318,34 +318,6 @@ TEST(MasterPlannerSilence, HoldsAndSaysWhyThenResumesWhenPathsFlowAgain) {
 
 // ---- flights ----------------------------------------------------------------------------------
 
-// The messages a test judges a flight by, decoded from its bus.lcmlog.
-struct FlightLog {
-  std::vector<master_status_t> status;
-  std::vector<sim_status_t> sim;
-  std::vector<heartbeat_t> heartbeats;
-  std::vector<vehicle_state_t> states;
-};
-
-template <class Msg>
-void decode_into(const lcm::LogEvent* ev, std::vector<Msg>* out) {
-  Msg m;
-  if (m.decode(ev->data, 0, ev->datalen) == ev->datalen) out->push_back(m);
-}
-
-FlightLog read_flight_log(const std::string& dir) {
-  FlightLog f;
-  lcm::LogFile log(dir + "/bus.lcmlog", "r");
-  EXPECT_TRUE(log.good()) << dir;
-  if (!log.good()) return f;
-  while (const lcm::LogEvent* ev = log.readNextEvent()) {
-    if (ev->channel == "MASTER_STATUS") decode_into(ev, &f.status);
-    else if (ev->channel == "SIM_STATUS") decode_into(ev, &f.sim);
-    else if (ev->channel == "HEARTBEAT") decode_into(ev, &f.heartbeats);
-    else if (ev->channel == "VEHICLE_STATE") decode_into(ev, &f.states);
-  }
-  return f;
-}
-
 double counter(const heartbeat_t& h, const std::string& name) {
   for (int i = 0; i < h.num_counters; ++i)
     if (h.counter_names[i] == name) return h.counter_values[i];

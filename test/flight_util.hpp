@@ -2,6 +2,8 @@
 // network namespace (the test binary runs under tools/isolate).
 #pragma once
 
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <unistd.h>
@@ -13,6 +15,11 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <detour/heartbeat_t.hpp>
+#include <detour/master_status_t.hpp>
+#include <detour/sim_status_t.hpp>
+#include <detour/vehicle_state_t.hpp>
 
 #include "components/child_process.hpp"
 
@@ -77,6 +84,34 @@ inline bool wait_for_text(const std::string& file, const std::string& text, doub
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   return false;
+}
+
+// The messages a test judges a flight by, decoded from its bus.lcmlog.
+struct FlightLog {
+  std::vector<master_status_t> status;
+  std::vector<sim_status_t> sim;
+  std::vector<heartbeat_t> heartbeats;
+  std::vector<vehicle_state_t> states;
+};
+
+template <class Msg>
+inline void decode_into(const lcm::LogEvent* ev, std::vector<Msg>* out) {
+  Msg m;
+  if (m.decode(ev->data, 0, ev->datalen) == ev->datalen) out->push_back(m);
+}
+
+inline FlightLog read_flight_log(const std::string& dir) {
+  FlightLog f;
+  lcm::LogFile log(dir + "/bus.lcmlog", "r");
+  EXPECT_TRUE(log.good()) << dir;
+  if (!log.good()) return f;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (ev->channel == "MASTER_STATUS") decode_into(ev, &f.status);
+    else if (ev->channel == "SIM_STATUS") decode_into(ev, &f.sim);
+    else if (ev->channel == "HEARTBEAT") decode_into(ev, &f.heartbeats);
+    else if (ev->channel == "VEHICLE_STATE") decode_into(ev, &f.states);
+  }
+  return f;
 }
 
 }  // namespace detour::test

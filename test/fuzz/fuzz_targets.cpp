@@ -5,6 +5,7 @@
 #include <detour/camera_trigger_t.hpp>
 #include <detour/depth_image_t.hpp>
 #include <detour/heartbeat_t.hpp>
+#include <detour/lockstep_ack_t.hpp>
 #include <detour/map_request_t.hpp>
 #include <detour/mapper_config_t.hpp>
 #include <detour/master_status_t.hpp>
@@ -45,7 +46,8 @@ namespace {
 
 using Types = std::tuple<camera_trigger_t, depth_image_t, heartbeat_t, map_request_t, mapper_config_t,
                          master_status_t, mission_t, occupancy_grid_t, path_t, plan_request_t, run_event_t,
-                         setpoint_t, sim_command_t, sim_status_t, vehicle_state_t>;
+                         setpoint_t, sim_command_t, sim_status_t, vehicle_state_t,
+                         lockstep_ack_t>;  // new types at the end: the seeds' type bytes stay valid
 constexpr std::size_t kNumTypes = std::tuple_size_v<Types>;
 
 // Calls f(static_cast<T*>(nullptr)) for the k-th type.

@@ -4,6 +4,7 @@
 #include <detour/camera_trigger_t.hpp>
 #include <detour/depth_image_t.hpp>
 #include <detour/heartbeat_t.hpp>
+#include <detour/lockstep_ack_t.hpp>
 #include <detour/map_request_t.hpp>
 #include <detour/mapper_config_t.hpp>
 #include <detour/master_status_t.hpp>
@@ -187,6 +188,10 @@ void lcm_seeds() {
   vs.utime = 2'000'000, vs.run_id = 42, set3(vs.position, 10, 0.5, 5), set3(vs.velocity, 4, 0, 0);
   vs.orientation[0] = 1, vs.yaw = 0.1;
   write_message(14, "vehicle_state", vs);
+
+  lockstep_ack_t la{};
+  la.utime = 2'010'000, la.run_id = 42, la.component = "mapper", la.progress = 1234, la.mission_started = 1;
+  write_message(15, "lockstep_ack", la);
 }
 
 std::string read_file(const fs::path& p) {
