@@ -475,7 +475,7 @@ JsonObject json_map(const Map& m) {
 
 }  // namespace
 
-const std::vector<std::string> kWallTimedChannels{"HEARTBEAT", kLockstepChannel, "RUN_EVENT", "SIM_STATUS"};
+const std::vector<std::string> kWallTimedChannels{"HEARTBEAT", kLockstepChannel, "RUN_EVENT", "SIM_COMMAND", "SIM_STATUS"};
 
 std::vector<Eigen::Vector3d> RunTrace::mission_positions() const {
   std::vector<Eigen::Vector3d> out;

@@ -121,7 +121,8 @@ struct RunMetrics {
 };
 
 // Channels whose message counts depend on the wall clock even in lockstep: HEARTBEAT (5 Hz wall),
-// LOCKSTEP and SIM_STATUS (resent while the simulator waits), RUN_EVENT (the supervisor's).
+// LOCKSTEP and SIM_STATUS (resent while the simulator waits), RUN_EVENT and SIM_COMMAND (the
+// supervisor's: start, end, pause, injected gusts).
 extern const std::vector<std::string> kWallTimedChannels;
 
 struct TrajectorySample {

@@ -22,7 +22,10 @@ std::vector<std::string> with(std::vector<std::string> sets, const std::vector<s
 // Flies the short scenario in lockstep into a fresh folder; returns the folder.
 std::string fly(const std::string& name, const std::vector<std::string>& sets = {}) {
   const std::string out = fresh_dir(name);
-  ChildProcess run = start_run(scenario("short"), out, with(kLockstep, sets));
+  // 24 m instead of 12: past the first pillar, so that the planner and the master's detour logic
+  // are part of what must repeat.
+  ChildProcess run = start_run(scenario("short"), out,
+                               with(with(kLockstep, {"mission.waypoints=[[0, 0, 5], [24, 0, 5]]"}), sets));
   auto st = run.wait(300.0);
   EXPECT_TRUE(st.has_value()) << "supervisor still running after 300 s\n" << read_file(out + ".log");
   if (st) {
@@ -47,6 +50,7 @@ TEST(LockstepFlight, SameSeedSameTrajectoryAndMetricsWithABusyCore) {
   EXPECT_TRUE(m["completed"].as<bool>()) << read_file(a + ".log");
   EXPECT_TRUE(m["lockstep"].as<bool>());
   EXPECT_TRUE(m["planner_time_p50_ms"].IsNull());  // wall clock: in metrics_wall.json
+  EXPECT_GT(m["safe_paths"].as<int>(), 0);          // the planner took part
   YAML::Node w = read_json(a + "/metrics_wall.json");
   EXPECT_TRUE(w["cpu_s"].IsMap());
   EXPECT_TRUE(w["messages"]["HEARTBEAT"]);
@@ -76,6 +80,9 @@ TEST(LockstepFlight, SameSeedSameTrajectoryAndMetricsWithABusyCore) {
 
 TEST(LockstepFlight, SlowMapperCompletesWithoutHoldOrFault) {
   const std::string out = fly("lockstep-slow-mapper", {"mapper.debug_delay_ms=50"});
+  // Slower, but the same flight as without the delay.
+  const std::string ref = fly("lockstep-fast-mapper");
+  EXPECT_EQ(read_file(out + "/metrics.json"), read_file(ref + "/metrics.json"));
   YAML::Node m = read_json(out + "/metrics.json");
   EXPECT_TRUE(m["completed"].as<bool>()) << read_file(out + ".log");
   YAML::Node man = read_json(out + "/manifest.json");
@@ -86,6 +93,8 @@ TEST(LockstepFlight, SlowMapperCompletesWithoutHoldOrFault) {
   for (const auto& s : f.status) {
     if (start < 0 && s.mode != master_status_t::MODE_IDLE) start = s.utime;
     if (done < 0 && s.mode == master_status_t::MODE_DONE) done = s.utime;
+    // Every run starts so, until the first depth frame is in a local map.
+    if (s.reason == "no local map received yet") continue;
     EXPECT_NE(static_cast<int>(s.mode), static_cast<int>(master_status_t::MODE_HOLDING))
         << "master held at t = " << s.utime * 1e-6 << " s: " << s.reason;
   }
