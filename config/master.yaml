@@ -19,8 +19,16 @@ master:
   turn_in_place: true         # stop and turn in place, where braking straight on is free of the safety zone
   look_speed_mps: 1.0         # [m/s] otherwise fly the way ahead this slowly while the camera turns
   photo_tolerance_m: 1.0    # [m] a photo is taken when the drone passes within this of its planned position
-  refly_missed: false       # after a detour, fly back to the photos it skipped where they are reachable
-  refly_timeout_s: 60.0     # [s] give up re-flying one photo after this long
+  # Photos are not given up silently: missed photos are re-flown in a short order (nearest neighbour,
+  # then 2-opt on the local map); one whose position lies in an inflated zone (cell >= rim_value) is taken
+  # from the closest free cell that still sees its ground, else reported "photo N unreachable: <why>".
+  refly_missed: true        # fly back to missed photos where reachable (MASTER_STATUS counts the others)
+  refly_when: after_detour  # after_detour: each detour's missed photos right after it | end_of_mission: one pass
+  refly_timeout_s: 60.0     # [s] give up re-flying one photo after this long (it is then reported unreachable)
+  refly_shift_max_m: 1.5    # [m] line missions (no footprint): how far from its planned position a photo may be taken
+  refly_overlap_min: 0.9    # survey: a shifted photo's footprint overlaps the planned one by this share, so the shift
+                            #   is at most footprint * (1 - share); 20 m altitude, 1" camera: 20 m footprint -> 2 m
+  refly_shift_cap_m: 5.0    # [m] survey: the shift never exceeds this, whatever the footprint (min(footprint*0.1, 5 m))
   request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never
   escape_max_m: 1.5         # [m] a straight segment may start with at most this much safety zone (leaving it)
   # The no-path ladder: a detour with no valid path for escalate_after_s (or no progress_m closer to its

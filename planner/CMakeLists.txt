@@ -20,7 +20,7 @@ if(TARGET planner_test)
 endif()
 
 # ---- detour_master (helper "master"): missions, survey generation, the master's decision logic ----
-add_library(detour_master mission.cpp master.cpp path_smoothing.cpp)
+add_library(detour_master mission.cpp master.cpp path_smoothing.cpp refly.cpp)
 target_include_directories(detour_master PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_master PUBLIC Eigen3::Eigen detour_config)
 detour_test(mission_test SOURCES mission_test.cpp LIBS detour_master)

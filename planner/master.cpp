@@ -6,6 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include "planner/refly.hpp"
+
 namespace detour {
 namespace {
 
@@ -307,6 +309,7 @@ Master::Output Master::step(double t) {
   st.escalation = detour_ ? escalation_ : Escalation::kNone;
   st.segments_skipped = static_cast<int>(skipped_.size());
   st.photos_skipped = photos_given_up_;
+  st.photos_unreachable = photos_unreachable();
   out.status_changed = first_status_ || mode_ != last_status_mode_ || reason_ != last_status_reason_;
   first_status_ = false;
   last_status_mode_ = mode_;
@@ -329,9 +332,15 @@ SetpointOut Master::mission_step(double t) {
   };
   while (k_ < n && passed(k_)) pass_inc(k_++);
   if (k_ >= n) {
-    set_mode(t, Mode::kDone, skipped_.empty() ? std::string("last waypoint reached")
-                                              : "last waypoint reached with " + std::to_string(skipped_.size()) +
-                                                    " segment(s) skipped");
+    std::string why = skipped_.empty() ? std::string("last waypoint reached")
+                                       : "last waypoint reached with " + std::to_string(skipped_.size()) +
+                                             " segment(s) skipped";
+    // Every missed photo not tried yet (all of them with refly_when: end_of_mission) in one pass.
+    if (opts_.refly_missed) {
+      why += queue_refly(true);
+      if (!refly_.empty()) return next_leg(t, why);
+    }
+    set_mode(t, Mode::kDone, why);
     activity_ = "done";
     path_cost_ = 0.0;
     return setpoint_at(inc_.back().position);
@@ -612,15 +621,31 @@ SetpointOut Master::detour_step(double t) {
   const double tol = target_.photo >= 0 ? opts_.photo_tolerance_m : opts_.acceptance_m;
   if (reached(target_.position, tol)) return finish_detour(t);
   if (target_.photo >= 0) {
+    const int i = target_.photo;
+    PhotoRecord& r = photos_[i];
+    std::string why;
     const Eigen::Vector3d& p = target_.position;
-    const bool unreachable = map_->value_at(p.x(), p.y(), cell::kUnknown) >= rules_.rim_value;
-    if (unreachable || t - detour_start_t_ > opts_.refly_timeout_s) {
-      photos_[target_.photo].refly_failed = true;
+    if (map_->value_at(p.x(), p.y(), cell::kUnknown) >= rules_.rim_value) {
+      // More of the obstacle was seen and covers the re-fly position: the closest free one again.
+      const double limit = refly_shift_limit_m();
+      if (const auto q = reachable_photo_position(*map_, rules_.rim_value, r.planned.head<2>(), limit)) {
+        r.refly_position = Eigen::Vector3d(q->x(), q->y(), r.planned.z());
+        r.refly_shift_m = (*q - r.planned.head<2>()).norm();
+        target_.position = *r.refly_position;
+        path_.reset();
+        incoming_.reset();
+        deactivate_request();
+      } else {
+        why = "its position is no longer free and no free cell lies within " + fmt(limit, 1) + " m of it";
+      }
+    }
+    if (why.empty() && t - detour_start_t_ > opts_.refly_timeout_s)
+      why = "re-fly timed out after " + fmt(opts_.refly_timeout_s, 0) + " s";
+    if (!why.empty()) {
       refly_.pop_front();
       detour_ = false;
       deactivate_request();
-      return next_leg(t, "gave up re-flying photo " + std::to_string(target_.photo) +
-                             (unreachable ? " (its position is no longer free)" : " (timeout)"));
+      return next_leg(t, give_up_photo(i, why));
     }
   }
   if (target_.inc >= 0) {
@@ -728,8 +753,9 @@ SetpointOut Master::finish_detour(double t) {
   if (done.inc >= 0) {
     for (int j = k_; j <= done.inc; ++j) pass_inc(j);
     k_ = std::max(k_, done.inc + 1);
-    if (opts_.refly_missed) queue_refly();
-    return next_leg(t, "detour target (incremental waypoint " + std::to_string(done.inc) + ") reached");
+    std::string why = "detour target (incremental waypoint " + std::to_string(done.inc) + ") reached";
+    if (opts_.refly_missed && opts_.refly_when == "after_detour") why += queue_refly(false);
+    return next_leg(t, why);
   }
   if (photos_[done.photo].state == PhotoRecord::State::kMissed) take_photo(done.photo, true);
   refly_.pop_front();
@@ -739,7 +765,11 @@ SetpointOut Master::finish_detour(double t) {
 SetpointOut Master::next_leg(double t, const std::string& why) {
   if (!refly_.empty()) {
     const int i = refly_.front();
-    begin_detour(t, Target{photos_[i].planned, -1, i}, why + "; re-flying missed photo " + std::to_string(i), false);
+    const PhotoRecord& r = photos_[i];
+    const std::string shifted =
+        r.refly_shift_m > 0.0 ? " from " + fmt(r.refly_shift_m, 1) + " m beside it (its position is in an inflated zone)" : "";
+    begin_detour(t, Target{r.refly_position.value_or(r.planned), -1, i},
+                 why + "; re-flying missed photo " + std::to_string(i) + shifted, false);
     return detour_step(t);
   }
   set_mode(t, Mode::kMission, why + "; back on the mission line");
@@ -803,28 +833,61 @@ void Master::update_photos(double dt) {
   }
 }
 
-void Master::queue_refly() {
-  std::vector<int> queue;
-  for (std::size_t m = missed_mark_; m < missed_order_.size(); ++m) {
-    const int i = missed_order_[m];
-    const Eigen::Vector3d& p = photos_[i].planned;
-    if (map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.rim_value) {
-      queue.push_back(i);
-    } else {
-      photos_[i].refly_failed = true;
-    }
+std::string Master::queue_refly(bool all) {
+  std::vector<int> candidates;
+  if (all) {
+    for (std::size_t i = 0; i < photos_.size(); ++i)
+      if (photos_[i].state == PhotoRecord::State::kMissed && !photos_[i].refly_failed &&
+          std::find(refly_.begin(), refly_.end(), static_cast<int>(i)) == refly_.end())
+        candidates.push_back(static_cast<int>(i));
+  } else {
+    for (std::size_t m = missed_mark_; m < missed_order_.size(); ++m)
+      if (!photos_[missed_order_[m]].refly_failed) candidates.push_back(missed_order_[m]);
   }
   missed_mark_ = missed_order_.size();
-  // Nearest first from where the drone is, then from each re-flown photo.
-  Eigen::Vector3d from = pos();
-  while (!queue.empty()) {
-    auto it = std::min_element(queue.begin(), queue.end(), [&](int a, int b) {
-      return (photos_[a].planned - from).norm() < (photos_[b].planned - from).norm();
-    });
-    refly_.push_back(*it);
-    from = photos_[*it].planned;
-    queue.erase(it);
+  std::string notes;
+  const double limit = refly_shift_limit_m();
+  std::vector<int> queue;
+  std::vector<Eigen::Vector2d> points{pos2()};
+  for (int i : candidates) {
+    PhotoRecord& r = photos_[i];
+    const Eigen::Vector2d planned = r.planned.head<2>();
+    const auto q = reachable_photo_position(*map_, rules_.rim_value, planned, limit);
+    if (!q) {
+      notes += "; " + give_up_photo(i, "its position " + fmt_xy(planned) + " is in an inflated zone (cell " +
+                                           std::to_string(map_->value_at(planned.x(), planned.y(), cell::kUnknown)) +
+                                           ") and no free cell lies within " + fmt(limit, 1) + " m of it");
+      continue;
+    }
+    r.refly_position = Eigen::Vector3d(q->x(), q->y(), r.planned.z());
+    r.refly_shift_m = (*q - planned).norm();
+    queue.push_back(i);
+    points.push_back(*q);
   }
+  if (queue.empty()) return notes;
+  // After a detour the tour ends where the mission resumes; at the end of the mission it is open.
+  const int n = static_cast<int>(inc_.size());
+  const bool has_end = !all && k_ < n;
+  if (has_end) points.push_back(inc_[k_].position.head<2>());
+  const LegMatrix legs = refly_legs(*map_, rules_, points);
+  for (int k : refly_order(legs, static_cast<int>(queue.size()), has_end)) refly_.push_back(queue[k]);
+  return notes;
+}
+
+std::string Master::give_up_photo(int i, const std::string& why) {
+  photos_[i].refly_failed = true;
+  photos_[i].unreachable_reason = why;
+  return "photo " + std::to_string(i) + " unreachable: " + why;
+}
+
+int Master::photos_unreachable() const {
+  return static_cast<int>(
+      std::count_if(photos_.begin(), photos_.end(), [](const PhotoRecord& r) { return r.refly_failed; }));
+}
+
+double Master::refly_shift_limit_m() const {
+  return refly_shift_limit(mission_.footprint_m, opts_.refly_overlap_min, opts_.refly_shift_cap_m,
+                           opts_.refly_shift_max_m);
 }
 
 // ---- heading and setpoints ------------------------------------------------------------------

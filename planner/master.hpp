@@ -42,8 +42,12 @@ struct MasterOptions {
   bool turn_in_place = true;          // stop and turn where braking straight on is free of the safety zone
   double look_speed_mps = 1.0;        // otherwise: speed along the way ahead while the camera turns
   double photo_tolerance_m = 1.0;    // a photo is taken when the drone passes within this of its position
-  bool refly_missed = false;         // after a detour, fly back to the photos it skipped (where reachable)
+  bool refly_missed = true;          // fly back to missed photos (where reachable); none is given up silently
+  std::string refly_when = "after_detour";  // after_detour (each detour's, then back to the line) | end_of_mission
   double refly_timeout_s = 60.0;     // give up re-flying one photo after this long
+  double refly_shift_max_m = 1.5;    // line missions: a missed photo in an inflated zone may be taken this far away
+  double refly_overlap_min = 0.9;    // survey: a shifted photo's footprint still overlaps the planned one this much
+  double refly_shift_cap_m = 5.0;    // survey: shift at most min(footprint * (1 - refly_overlap_min), this)
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
   double escape_max_m = 1.5;         // a straight segment may start with at most this much safety zone
@@ -78,8 +82,15 @@ struct MasterOptions {
     v.param("look_speed_mps", look_speed_mps, 0.1, 30.0, "m/s",
             "speed along the way ahead while the camera turns (no turn in place, or braking straight on is blocked)");
     v.param("photo_tolerance_m", photo_tolerance_m, 0.01, 50.0, "m", "photo trigger distance from its planned position");
-    v.param("refly_missed", refly_missed, "fly back to photos skipped during a detour");
+    v.param("refly_missed", refly_missed, "fly back to missed photos where reachable (report the others)");
+    v.choice("refly_when", refly_when, {"after_detour", "end_of_mission"},
+             "re-fly each detour's missed photos after it, or all of them in one pass at the end");
     v.param("refly_timeout_s", refly_timeout_s, 1.0, 3600.0, "s", "give up re-flying one photo after this long");
+    v.param("refly_shift_max_m", refly_shift_max_m, 0.0, 100.0, "m",
+            "line missions: a missed photo inside an inflated zone may be re-flown from a free cell this close");
+    v.param("refly_overlap_min", refly_overlap_min, 0.0, 1.0, "",
+            "survey: share of the planned footprint a shifted photo must still cover (shift <= footprint * (1 - share))");
+    v.param("refly_shift_cap_m", refly_shift_cap_m, 0.0, 100.0, "m", "survey: the largest shift, whatever the footprint");
     v.param("request_resend_s", request_resend_s, 0.0, 60.0, "s", "repeat the active plan request (0: never)");
     v.param("escape_max_m", escape_max_m, 0.0, 100.0, "m",
             "straight segments from inside the safety zone: longest run of safety cells allowed before leaving it");
@@ -149,6 +160,7 @@ struct MasterStatusOut {
   Escalation escalation = Escalation::kNone;  // step of the no-path ladder of the current detour
   int segments_skipped = 0;
   int photos_skipped = 0;
+  int photos_unreachable = 0;  // missed photos whose re-fly was given up (PhotoRecord::refly_failed)
 };
 
 // A part of the mission given up by the last step of the no-path ladder.
@@ -176,6 +188,11 @@ struct PhotoRecord {
   State state = State::kPending;
   Eigen::Vector3d actual = Eigen::Vector3d::Zero();
   bool refly_failed = false;  // a re-fly was attempted and given up (or the position is not reachable)
+  std::string unreachable_reason;  // why, when refly_failed
+  // Where the re-fly flew to: the planned position, or the closest free one that still sees its
+  // ground when the planned one lies in an inflated zone (refly_shift_m away).
+  std::optional<Eigen::Vector3d> refly_position;
+  double refly_shift_m = 0.0;
 };
 
 struct ModeChange {
@@ -227,6 +244,9 @@ class Master {
   Escalation escalation() const { return escalation_; }
   const std::vector<SkippedSegment>& skipped() const { return skipped_; }
   int photos_given_up() const { return photos_given_up_; }
+  int photos_unreachable() const;
+  // How far a missed photo may be moved out of an inflated zone (from the options and the mission's footprint).
+  double refly_shift_limit_m() const;
 
  private:
   struct Target {
@@ -284,7 +304,12 @@ class Master {
   void pass_inc(int j);
   void update_photos(double dt);
   void take_photo(int i, bool reflown);
-  void queue_refly();
+  // Queues missed photos for a re-fly in the order of refly_order(): with all, every missed photo
+  // never tried (end of mission), else the current detour's. Returns "; photo N unreachable: ..."
+  // for each one that cannot be reached.
+  std::string queue_refly(bool all);
+  // Marks photo i unreachable and returns "photo i unreachable: why".
+  std::string give_up_photo(int i, const std::string& why);
   double mission_yaw() const;
   double yaw_for(const Eigen::Vector3d& setpoint) const;
   SetpointOut setpoint_at(const Eigen::Vector3d& p) const;

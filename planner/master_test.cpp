@@ -240,6 +240,7 @@ TEST(MasterTest, BlockedLineRequestsPlanToNextFreeWaypointAndFollowsPaths) {
   const Grid2D g = grid_with_box({18, 20, -1, 1});  // safety zone x 15.6..22.4, rim out to 15.0 / 23.0
   MasterOptions o;
   o.look_before_turn_deg = 0.0;  // the vehicle's yaw stays 0 here: setpoints along the path, no turning first
+  o.refly_missed = false;        // back on the line at the target, not off to the photos the detour missed
   Master m = flying_at(o, line_mission(), g, {10, 0, 5});
   auto out = m.step(0.05);
   EXPECT_EQ(out.status.mode, Mode::kAvoiding);
@@ -422,7 +423,9 @@ bool saw(const testkit::LoopResult& r, Mode m) { return std::find(r.modes.begin(
 
 TEST(MasterLoopTest, DetoursAroundABoxReturnsAndFinishes) {
   for (double cruise : {4.0, 6.0}) {
-    const auto r = testkit::run_loop(box_world(cruise));
+    auto c = box_world(cruise);
+    c.opts.refly_missed = false;  // the detour alone (its distance bound); re-flying is tested below
+    const auto r = testkit::run_loop(c);
     SCOPED_TRACE("cruise " + std::to_string(cruise));
     ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
     EXPECT_TRUE(saw(r, Mode::kAvoiding));

@@ -247,6 +247,7 @@ Mission build_mission(const MissionSpec& spec) {
     return m;
   }
   const SurveyGeometry geo = survey_geometry(spec);
+  m.footprint_m = std::min(geo.footprint_side_m, geo.footprint_front_m);
   const Eigen::Vector2d u(std::cos(geo.stripe_angle_rad), std::sin(geo.stripe_angle_rad));
   const Eigen::Vector2d n(-u.y(), u.x());
   double bmin = 1e300, bmax = -1e300;

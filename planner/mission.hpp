@@ -81,6 +81,7 @@ struct Mission {
   std::vector<Eigen::Vector3d> waypoints;
   std::vector<Eigen::Vector3d> photos;  // planned photo positions, in flight order
   double cruise_speed = 4.0;
+  double footprint_m = 0.0;  // survey: the photo footprint's shorter side on the ground [m]; 0 for waypoint lines
 };
 
 // Reads section `section` of `doc` strictly (unknown keys, ranges, check()); throws config::Error

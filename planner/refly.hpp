@@ -1,0 +1,48 @@
+// Re-flying missed photos: the visiting order (nearest neighbour, then 2-opt) and, for a photo whose
+// planned position lies in an inflated zone, the closest free position that still sees its ground.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <vector>
+
+#include "mapper/grid2d.hpp"
+#include "planner/path_smoothing.hpp"
+
+namespace detour {
+
+// A straight line the local map blocks costs this many times its length (a detour around what
+// blocks it): the order then prefers legs known to be free without forbidding the others.
+constexpr double kBlockedLegFactor = 2.0;
+
+// Symmetric leg lengths between the tour's points: index 0 is the start, then the photos, then the
+// end when the tour has one. dist[i][j] in metres.
+using LegMatrix = std::vector<std::vector<double>>;
+
+// Straight-line lengths; a leg with a cell >= rules.blocked_value on it is multiplied by kBlockedLegFactor.
+LegMatrix refly_legs(const Grid2D& g, const MapRules& rules, const std::vector<Eigen::Vector2d>& points);
+
+// Length of start -> photos in `order` (indices 0..n-1 into the photos) -> end (when has_end).
+// The matrix holds 1 + n (+ 1) points as above.
+double tour_length(const LegMatrix& d, const std::vector<int>& order, bool has_end);
+
+// Nearest first from the start, then from each photo in turn (what the master did before 2-opt).
+std::vector<int> nearest_first_order(const LegMatrix& d, int n);
+
+// Nearest neighbour, then 2-opt: reverse any run of the order that shortens the tour, until none does.
+// The start is fixed; the end is fixed too when has_end (the point where the mission resumes), else open.
+std::vector<int> refly_order(const LegMatrix& d, int n, bool has_end);
+
+// Where a missed photo can be re-flown: its planned position when that cell is below rim_value
+// (not in an inflated zone), else the centre of the closest such cell within max_shift_m; none
+// when there is no such cell.
+std::optional<Eigen::Vector2d> reachable_photo_position(const Grid2D& g, int rim_value, const Eigen::Vector2d& planned,
+                                                        double max_shift_m);
+
+// How far a photo may move and still see the planned ground: a survey's footprint (footprint_m > 0,
+// its shorter side) shifted by d still overlaps the planned one by (footprint - d) / footprint, so
+// d <= footprint * (1 - overlap_min), at most cap_m; a line mission (no footprint) allows line_m.
+double refly_shift_limit(double footprint_m, double overlap_min, double cap_m, double line_m);
+
+}  // namespace detour
