@@ -668,13 +668,14 @@ SetpointOut Master::detour_step(double t) {
     activity_ = "mission aborted: holding";
     return setpoint_at(hold_position_);
   }
+  // A new detour or target (cause_ set) is recorded even in the same mode (one re-fly after another).
   auto reason = [&](const std::string& what) { return cause_.empty() ? what : cause_ + "; " + what; };
   const Eigen::Vector2d p2 = pos2(), t2 = target_.position.head<2>();
   consume_incoming();
 
   const SegmentScan direct = escape_scan(p2, t2);
   if (!direct.blocked) {
-    set_mode(t, Mode::kReturning, reason("direct way to the target is free"));
+    set_mode(t, Mode::kReturning, reason("direct way to the target is free"), !cause_.empty());
     cause_.clear();
     activity_ = "flying directly to the target";
     path_cost_ = (t2 - p2).norm();
@@ -692,7 +693,7 @@ SetpointOut Master::detour_step(double t) {
     P.cur = skip_nodes(P.nodes, P.cur);
     const PathCost c = path_cost(*map_, p2, P.nodes, P.cur, rules_);
     if (c.valid) {
-      set_mode(t, Mode::kAvoiding, reason("following planner path " + std::to_string(P.plan_id)));
+      set_mode(t, Mode::kAvoiding, reason("following planner path " + std::to_string(P.plan_id)), !cause_.empty());
       cause_.clear();
       activity_ = "following path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur) + "/" +
                   std::to_string(P.nodes.size() - 1);
@@ -702,7 +703,7 @@ SetpointOut Master::detour_step(double t) {
     }
     path_.reset();
   }
-  set_mode(t, Mode::kAvoiding, reason("waiting for a path"));
+  set_mode(t, Mode::kAvoiding, reason("waiting for a path"), !cause_.empty());
   cause_.clear();
   path_cost_ = -1.0;  // none
   note_progress(t, false);

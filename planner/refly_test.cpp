@@ -1,0 +1,259 @@
+// Photos are not given up silently: the re-fly order (nearest neighbour + 2-opt), the reachable
+// position of a photo inside an inflated zone, and closed loops that re-fly (refly_when both ways).
+#include "planner/refly.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <numeric>
+#include <random>
+
+#include "planner/master_testkit.hpp"
+
+namespace detour {
+namespace {
+
+using ::testing::HasSubstr;
+using testkit::Box;
+
+Grid2D free_grid() { return Grid2D(-10.0, -20.0, 0.2, 350, 200, cell::kFree); }
+
+double brute_force_best(const LegMatrix& d, int n, bool has_end) {
+  std::vector<int> p(n);
+  std::iota(p.begin(), p.end(), 0);
+  double best = 1e300;
+  do best = std::min(best, tour_length(d, p, has_end));
+  while (std::next_permutation(p.begin(), p.end()));
+  return best;
+}
+
+TEST(ReflyOrderTest, TwoOptBeatsNearestFirstAndFindsTheKnownOptimum) {
+  // Photos on both sides of the drone at 0: nearest first goes 0 -> 1 -> -2.5 -> 5 (12 m); the best
+  // open tour takes the far side first: 0 -> -2.5 -> 1 -> 5 (10 m).
+  const std::vector<Eigen::Vector2d> pts = {{0, 0}, {1, 0}, {-2.5, 0}, {5, 0}};
+  const LegMatrix d = refly_legs(free_grid(), MapRules{}, pts);
+  const auto nf = nearest_first_order(d, 3);
+  EXPECT_EQ(nf, (std::vector<int>{0, 1, 2}));
+  EXPECT_NEAR(tour_length(d, nf, false), 12.0, 1e-9);
+  const auto best = refly_order(d, 3, false);
+  EXPECT_EQ(best, (std::vector<int>{1, 0, 2}));
+  EXPECT_NEAR(tour_length(d, best, false), 10.0, 1e-9);
+  EXPECT_NEAR(brute_force_best(d, 3, false), 10.0, 1e-9);
+}
+
+TEST(ReflyOrderTest, NeverWorseThanNearestFirstAndOftenOptimalOnRandomSets) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-8.0, 8.0);
+  int optimal = 0, better = 0;
+  const int trials = 200;
+  for (int trial = 0; trial < trials; ++trial) {
+    const bool has_end = trial % 2 == 1;
+    const int n = 3 + trial % 5;
+    std::vector<Eigen::Vector2d> pts;
+    for (int i = 0; i < n + 1 + (has_end ? 1 : 0); ++i) pts.push_back({u(rng), u(rng)});
+    const LegMatrix d = refly_legs(free_grid(), MapRules{}, pts);
+    const double nf = tour_length(d, nearest_first_order(d, n), has_end);
+    const double two_opt = tour_length(d, refly_order(d, n, has_end), has_end);
+    const double opt = brute_force_best(d, n, has_end);
+    EXPECT_LE(two_opt, nf + 1e-9);
+    EXPECT_GE(two_opt, opt - 1e-9);
+    optimal += two_opt < opt + 1e-6;
+    better += two_opt < nf - 1e-6;
+  }
+  EXPECT_GT(optimal, trials * 8 / 10) << "2-opt found the optimum in " << optimal << " of " << trials;
+  EXPECT_GT(better, 0);
+  std::printf("random sets of 3-7 photos: 2-opt optimal in %d/%d, shorter than nearest first in %d\n", optimal, trials,
+              better);
+}
+
+TEST(ReflyOrderTest, AFixedEndIsRespected) {
+  // Start at 0, resume at 10: visiting 9 then 1 would end next to the resume point only after a long
+  // way back; the tour goes 1 -> 9 -> 10.
+  const std::vector<Eigen::Vector2d> pts = {{0, 0}, {9, 0}, {1, 0}, {10, 0}};
+  const LegMatrix d = refly_legs(free_grid(), MapRules{}, pts);
+  EXPECT_EQ(refly_order(d, 2, true), (std::vector<int>{1, 0}));
+  EXPECT_NEAR(tour_length(d, refly_order(d, 2, true), true), 10.0, 1e-9);
+}
+
+TEST(ReflyOrderTest, ABlockedLegCostsMoreThanItsLength) {
+  Grid2D g = free_grid();
+  testkit::paint_box(g, {4, 6, -5, 5}, 3.0, 0.6);
+  const LegMatrix d = refly_legs(g, MapRules{}, {{0, 0}, {10, 0}, {0, 10}});
+  EXPECT_NEAR(d[0][1], kBlockedLegFactor * 10.0, 1e-9);
+  EXPECT_NEAR(d[0][2], 10.0, 1e-9);
+}
+
+TEST(ReflyShiftTest, APhotoInAZoneMovesToTheClosestFreeCellWithinTheLimit) {
+  Grid2D g = free_grid();
+  testkit::paint_box(g, {24, 26, 2, 6}, 3.0, 0.6);  // zone down to y = -1, safety below -0.4
+  MapRules rules;
+  ASSERT_GE(g.value_at(25, 0), cell::kSafety);
+  const auto q = reachable_photo_position(g, rules.rim_value, {25, 0}, 1.5);
+  ASSERT_TRUE(q);
+  EXPECT_LT(g.value_at(q->x(), q->y()), rules.rim_value);
+  EXPECT_LE((*q - Eigen::Vector2d(25, 0)).norm(), 1.5);
+  EXPECT_NEAR(q->x(), 25.0, 0.1 + 1e-9);  // straight down out of the zone (a cell centre beside x = 25)
+  EXPECT_LT(q->y(), -1.0);
+  // Deeper inside (the box itself, 3 m from the edge of the zone's side): none within 1.5 m.
+  EXPECT_FALSE(reachable_photo_position(g, rules.rim_value, {25, 4}, 1.5));
+  // A free position stays where it is.
+  EXPECT_EQ(*reachable_photo_position(g, rules.rim_value, {10, 0}, 1.5), Eigen::Vector2d(10, 0));
+}
+
+TEST(ReflyShiftTest, TheLimitComesFromTheFootprint) {
+  EXPECT_DOUBLE_EQ(refly_shift_limit(0.0, 0.9, 5.0, 1.5), 1.5);   // a line: no footprint
+  EXPECT_NEAR(refly_shift_limit(20.0, 0.9, 5.0, 1.5), 2.0, 1e-9);  // 20 m altitude, 1" camera
+  EXPECT_DOUBLE_EQ(refly_shift_limit(120.0, 0.9, 5.0, 1.5), 5.0);  // capped
+  MissionSpec spec;
+  spec.type = "survey";
+  spec.polygon = {{0, 0}, {40, 0}, {40, 30}, {0, 30}};
+  spec.altitude = 20.0;
+  const Mission m = build_mission(spec);
+  EXPECT_NEAR(m.footprint_m, 20.0, 0.1);  // 20 * 8.8 mm / 8.8 mm: the sensor's short side
+}
+
+// ---- closed loops ----
+
+Mission line_mission(double cruise = 4.0) {
+  MissionSpec spec;
+  spec.cruise_speed = cruise;
+  spec.photo_spacing_m = 5.0;
+  return build_mission(spec);
+}
+
+bool history_has(const testkit::LoopResult& r, const std::string& what) {
+  return std::any_of(r.history.begin(), r.history.end(),
+                     [&](const ModeChange& c) { return c.reason.find(what) != std::string::npos; });
+}
+
+// Every photo is taken, re-flown within photo_tolerance_m of the position used, or reported
+// unreachable with its reason; none is left missed without a word.
+void expect_no_photo_given_up_silently(const testkit::LoopResult& r, double tol) {
+  for (std::size_t i = 0; i < r.photos.size(); ++i) {
+    const PhotoRecord& p = r.photos[i];
+    SCOPED_TRACE("photo " + std::to_string(i));
+    EXPECT_NE(p.state, PhotoRecord::State::kPending);
+    if (p.state == PhotoRecord::State::kMissed) {
+      EXPECT_TRUE(p.refly_failed);
+      EXPECT_FALSE(p.unreachable_reason.empty());
+      EXPECT_TRUE(history_has(r, "photo " + std::to_string(i) + " unreachable: " + p.unreachable_reason));
+    }
+    if (p.state == PhotoRecord::State::kReflown) {
+      ASSERT_TRUE(p.refly_position);
+      EXPECT_LE((p.actual - *p.refly_position).norm(), tol + 1e-9);
+      EXPECT_TRUE(history_has(r, "re-flying missed photo " + std::to_string(i)));
+    }
+    if (p.state == PhotoRecord::State::kTaken) EXPECT_LE((p.actual - p.planned).norm(), tol + 1e-9);
+  }
+}
+
+TEST(ReflyLoopTest, BoxWorldTakesEveryReachablePhotoByDefault) {
+  for (double fov : {360.0, 87.0}) {
+    SCOPED_TRACE("fov " + std::to_string(fov));
+    testkit::LoopConfig c;  // default options: refly on
+    c.mission = line_mission();
+    c.boxes = {{24, 26, -1, 1}};
+    c.fov_deg = fov;
+    const auto r = testkit::run_loop(c);
+    ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+    EXPECT_EQ(r.steps_occupied, 0);
+    EXPECT_EQ(r.steps_safety, 0);
+    expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+    // Photo 5 (25, 0) is inside the box, 4 m from any free cell: reported, with its reason.
+    EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kMissed);
+    EXPECT_THAT(r.photos[5].unreachable_reason, HasSubstr("no free cell lies within 1.5 m"));
+    int taken = 0;
+    for (std::size_t i = 0; i < r.photos.size(); ++i)
+      if (i != 5) taken += r.photos[i].state == PhotoRecord::State::kTaken || r.photos[i].state == PhotoRecord::State::kReflown;
+    EXPECT_EQ(taken, static_cast<int>(r.photos.size()) - 1);
+  }
+}
+
+TEST(ReflyLoopTest, APhotoInAZoneIsTakenBesideItWithinTheLimit) {
+  for (const std::string when : {"after_detour", "end_of_mission"}) {
+    SCOPED_TRACE(when);
+    testkit::LoopConfig c;
+    c.mission = line_mission();
+    c.boxes = {{24, 26, 2, 6}};  // its safety zone covers photo 5 at (25, 0); free 1.1 m below it
+    c.opts.refly_when = when;
+    const auto r = testkit::run_loop(c);
+    ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+    EXPECT_EQ(r.steps_safety, 0);
+    const PhotoRecord& p = r.photos[5];
+    EXPECT_EQ(p.state, PhotoRecord::State::kReflown);
+    EXPECT_GT(p.refly_shift_m, 0.0);
+    EXPECT_LE(p.refly_shift_m, c.opts.refly_shift_max_m);
+    EXPECT_TRUE(history_has(r, "re-flying missed photo 5 from"));
+    expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+  }
+}
+
+TEST(ReflyLoopTest, WithoutARoomToShiftThePhotoIsReportedUnreachable) {
+  testkit::LoopConfig c;
+  c.mission = line_mission();
+  c.boxes = {{24, 26, 2, 6}};
+  c.opts.refly_shift_max_m = 0.5;  // the free cells are 1.1 m away
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done);
+  EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kMissed);
+  EXPECT_TRUE(r.photos[5].refly_failed);
+  EXPECT_THAT(r.photos[5].unreachable_reason, HasSubstr("inflated zone"));
+  EXPECT_TRUE(history_has(r, "photo 5 unreachable: "));
+}
+
+// ---- refly_when: after each detour or in one pass at the end, on a few worlds ----
+
+struct World {
+  std::string name;
+  Mission mission;
+  std::vector<Box> boxes;
+};
+
+std::vector<World> comparison_worlds() {
+  MissionSpec survey;
+  survey.waypoints = {{0, 0, 5}, {50, 0, 5}, {50, 12, 5}, {0, 12, 5}, {0, 24, 5}, {50, 24, 5}};
+  survey.photo_spacing_m = 5.0;
+  return {
+      {"box", line_mission(), {{24, 26, -1, 1}}},
+      {"two boxes", line_mission(), {{14, 16, -1, 1}, {34, 36, -1, 1}}},
+      {"box beside the line", line_mission(), {{24, 26, 2, 6}}},
+      {"3-stripe survey, obstacles on two stripes", build_mission(survey), {{15, 17, -1, 1}, {30, 32, 11, 13}}},
+  };
+}
+
+TEST(ReflyLoopTest, ReflyModesCompared) {
+  std::printf("| world | refly | done | D_trv (m) | extra (m) | time (s) | taken/reflown/unreachable | steps in safety |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (const World& w : comparison_worlds()) {
+    double base = 0.0;
+    for (const std::string mode : {"off", "after_detour", "end_of_mission"}) {
+      SCOPED_TRACE(w.name + ", " + mode);
+      testkit::LoopConfig c;
+      c.mission = w.mission;
+      c.boxes = w.boxes;
+      c.frame = Grid2D(-10.0, -20.0, 0.2, 350, 300);
+      c.fov_deg = 87.0;
+      c.opts.refly_missed = mode != "off";
+      if (mode != "off") c.opts.refly_when = mode;
+      const auto r = testkit::run_loop(c);
+      ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+      EXPECT_EQ(r.steps_occupied, 0);
+      if (mode == "off") base = r.distance;
+      else expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+      int taken = 0, reflown = 0, unreachable = 0;
+      for (const auto& p : r.photos) {
+        taken += p.state == PhotoRecord::State::kTaken;
+        reflown += p.state == PhotoRecord::State::kReflown;
+        unreachable += p.refly_failed;
+      }
+      std::printf("| %s | %s | %s | %.1f | %+.1f | %.1f | %d/%d/%d of %zu | %d |\n", w.name.c_str(), mode.c_str(),
+                  r.done ? "yes" : "NO", r.distance, r.distance - base, r.t, taken, reflown, unreachable,
+                  r.photos.size(), r.steps_safety);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace detour
