@@ -86,7 +86,7 @@ bool well_formed(const master_status_t*, const uint8_t* data, int size) {
   Walker w(data, size);
   w.skip(2 * kI64 + kI8 + 2 * kI32 + kVec3 + 2 * kF64 + kI64);
   w.str();  // reason
-  w.skip(kI8 + 2 * kI32);  // escalation, segments_skipped, photos_skipped
+  w.skip(kI8 + 3 * kI32);  // escalation, segments_skipped, photos_skipped, photos_unreachable
   return w.done();
 }
 

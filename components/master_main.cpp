@@ -130,6 +130,7 @@ class MasterProcess {
       s.escalation = static_cast<int8_t>(out.status.escalation);
       s.segments_skipped = out.status.segments_skipped;
       s.photos_skipped = out.status.photos_skipped;
+      s.photos_unreachable = out.status.photos_unreachable;
       c_.bus().publish("MASTER_STATUS", s);
     }
     c_.set_counter("paths_accepted", master_->paths_accepted());

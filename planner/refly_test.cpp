@@ -224,8 +224,11 @@ std::vector<World> comparison_worlds() {
 }
 
 TEST(ReflyLoopTest, ReflyModesCompared) {
-  std::printf("| world | refly | done | D_trv (m) | extra (m) | time (s) | taken/reflown/unreachable | steps in safety |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  // D_trv runs until the master is done; with end_of_mission that is at the last re-flown photo, so
+  // "to the end" adds the straight line back to the mission's last waypoint for a like-for-like total.
+  std::printf("| world | refly | done | D_trv (m) | extra (m) | + to the end (m) | time (s) | taken/reflown/unreachable |"
+              " steps in safety |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const World& w : comparison_worlds()) {
     double base = 0.0;
     for (const std::string mode : {"off", "after_detour", "end_of_mission"}) {
@@ -248,9 +251,10 @@ TEST(ReflyLoopTest, ReflyModesCompared) {
         reflown += p.state == PhotoRecord::State::kReflown;
         unreachable += p.refly_failed;
       }
-      std::printf("| %s | %s | %s | %.1f | %+.1f | %.1f | %d/%d/%d of %zu | %d |\n", w.name.c_str(), mode.c_str(),
-                  r.done ? "yes" : "NO", r.distance, r.distance - base, r.t, taken, reflown, unreachable,
-                  r.photos.size(), r.steps_safety);
+      const double to_end = (r.trajectory.back() - w.mission.waypoints.back()).head<2>().norm();
+      std::printf("| %s | %s | %s | %.1f | %+.1f | %.1f | %.1f | %d/%d/%d of %zu | %d |\n", w.name.c_str(),
+                  mode.c_str(), r.done ? "yes" : "NO", r.distance, r.distance - base, to_end, r.t, taken, reflown,
+                  unreachable, r.photos.size(), r.steps_safety);
     }
   }
 }

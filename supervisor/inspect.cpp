@@ -90,7 +90,7 @@ void list(Fields& f, const master_status_t& m) {
   f("waypoint_index", m.waypoint_index), f("num_waypoints", m.num_waypoints), f("target", m.target);
   f("deviation", m.deviation), f("path_cost", m.path_cost), f("request_id", m.request_id);
   f("reason", m.reason), f("escalation", m.escalation), f("segments_skipped", m.segments_skipped);
-  f("photos_skipped", m.photos_skipped);
+  f("photos_skipped", m.photos_skipped), f("photos_unreachable", m.photos_unreachable);
 }
 void list(Fields& f, const mission_t& m) {
   f("utime", m.utime), f("run_id", m.run_id), f("num_waypoints", m.num_waypoints);
