@@ -20,11 +20,12 @@ if(TARGET planner_test)
 endif()
 
 # ---- detour_master (helper "master"): missions, survey generation, the master's decision logic ----
-add_library(detour_master mission.cpp master.cpp path_smoothing.cpp)
+add_library(detour_master mission.cpp master.cpp path_smoothing.cpp refly.cpp)
 target_include_directories(detour_master PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_master PUBLIC Eigen3::Eigen detour_config)
 detour_test(mission_test SOURCES mission_test.cpp LIBS detour_master)
 detour_test(master_test SOURCES master_test.cpp LIBS detour_master)
+detour_test(refly_test SOURCES refly_test.cpp LIBS detour_master)
 if(DETOUR_BUILD_BENCHMARKS)
   add_executable(master_bench master_bench.cpp)
   target_link_libraries(master_bench PRIVATE detour_master)
