@@ -232,6 +232,7 @@ class Run {
     args.config_file = scenario_;
     args.sets = std::move(sets);
     doc_ = load_scenario(args);
+    resolve_mission_file(doc_);  // the run folder's scenario.yaml must still find a .plan
     validate_scenario(doc_);
     opts_ = config::load<SupervisorOptions>(doc_, "supervisor");
     fault_opts_ = config::load<faults::FaultOptions>(doc_, "faults");

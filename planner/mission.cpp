@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 namespace detour {
@@ -124,9 +125,114 @@ std::string check_coordinates(const std::vector<P>& points, const char* key) {
 // Photos along a line of `length` every `spacing` (photos_along); NaN-safe: false when too many.
 bool photos_fit(double length, double spacing) { return length / spacing + 2.0 <= kMaxPoints; }
 
+// `file` of section s, absolute: relative to the file that set the key (a --set or a string document:
+// to the working directory).
+std::string resolved_plan_path(const config::Section& s) {
+  namespace fs = std::filesystem;
+  const fs::path f(s.child("file").node().Scalar());
+  if (f.is_absolute()) return f.string();
+  const fs::path from(s.source("file").file);
+  const fs::path base = fs::exists(from) && fs::is_regular_file(from) ? fs::absolute(from).parent_path() : fs::current_path();
+  return (base / f).lexically_normal().string();
+}
+
+// Footprint ratios of a camera (QGC's landscape formulas; see SurveyGeometry).
+void set_camera(Mission& m, double sensor_w_mm, double focal_mm, int image_w_px, int image_h_px) {
+  m.footprint_side_per_m = sensor_w_mm / focal_mm;
+  m.footprint_front_per_m = sensor_w_mm * image_h_px / (static_cast<double>(image_w_px) * focal_mm);
+}
+
+// A line's coverage area: one rectangle per leg, as wide as the footprint at the leg's height, and the
+// front overlap the photo spacing gives.
+void set_line_coverage(Mission& m, double spacing_m) {
+  if (m.photos.empty() || !(spacing_m > 0.0)) return;
+  double front_sum = 0.0;
+  for (std::size_t i = 0; i + 1 < m.waypoints.size(); ++i) {
+    const Eigen::Vector2d a = m.waypoints[i].head<2>(), b = m.waypoints[i + 1].head<2>();
+    const double h = 0.5 * (m.waypoints[i].z() + m.waypoints[i + 1].z());
+    if ((b - a).norm() < kEps) continue;
+    const Eigen::Vector2d u = (b - a).normalized(), n(-u.y(), u.x());
+    const double w = 0.5 * m.footprint_side_per_m * h;
+    m.coverage_area.push_back({a - n * w, b - n * w, b + n * w, a + n * w});
+    front_sum += m.footprint_front_per_m * h;
+  }
+  if (m.coverage_area.empty()) return;
+  const double front = front_sum / static_cast<double>(m.coverage_area.size());
+  m.front_overlap_pct = std::max(0.0, 100.0 * (1.0 - spacing_m / front));
+}
+
+void build_plan(const MissionSpec& spec, Mission& m) {
+  const QgcPlan& plan = *spec.plan;
+  bool survey = false, camera_set = false;
+  for (const QgcItem& item : plan.items) {
+    if (item.kind == QgcItem::Kind::kWaypoint) {
+      m.waypoints.push_back(item.waypoint);
+      continue;
+    }
+    if (item.kind == QgcItem::Kind::kCapture) {
+      m.photos.push_back(item.waypoint);
+      continue;
+    }
+    const QgcSurvey& s = item.survey;
+    survey = true;
+    const auto transects = qgc_transects(s);
+    if (transects.empty()) throw config::Error(plan.file + ": " + item.where + ": polygon: no transect crosses it");
+    for (const auto& t : transects) {
+      const Eigen::Vector3d a(t[0].x(), t[0].y(), s.altitude_m), b(t[1].x(), t[1].y(), s.altitude_m);
+      const Eigen::Vector3d u = (b - a).normalized();
+      if (s.turnaround_m > 0) m.waypoints.push_back(a - u * s.turnaround_m);
+      m.waypoints.push_back(a);
+      m.waypoints.push_back(b);
+      if (s.turnaround_m > 0) m.waypoints.push_back(b + u * s.turnaround_m);
+      const auto shots = photos_along({a, b}, s.trigger_m);
+      m.photos.insert(m.photos.end(), shots.begin(), shots.end());
+    }
+    m.coverage_area.push_back(s.polygon);
+    if (camera_set) continue;
+    camera_set = true;
+    if (s.camera_known) {
+      set_camera(m, s.sensor_width_mm, s.focal_length_mm, s.image_width_px, s.image_height_px);
+      m.front_overlap_pct = s.front_overlap_pct;
+      m.side_overlap_pct = s.side_overlap_pct;
+    } else {  // a manual camera: the footprint is taken as the spacing itself (no overlap known)
+      m.footprint_side_per_m = s.spacing_m / s.altitude_m;
+      m.footprint_front_per_m = s.trigger_m / s.altitude_m;
+    }
+  }
+  for (std::size_t i = 1; i < m.waypoints.size(); ++i)
+    if ((m.waypoints[i] - m.waypoints[i - 1]).norm() < kEps)
+      throw config::Error(plan.file + ": waypoints " + std::to_string(i - 1) + " and " + std::to_string(i) +
+                          " of the plan are the same point");
+  if (m.waypoints.size() < 2)
+    throw config::Error(plan.file + ": mission.items: the plan has " + std::to_string(m.waypoints.size()) +
+                        " waypoints, a mission needs at least 2");
+  if (!survey) {
+    set_camera(m, spec.camera.sensor_width_mm, spec.camera.focal_length_mm, spec.camera.image_width_px,
+               spec.camera.image_height_px);
+    // Image-capture items give the photos; without any, photo_spacing_m does.
+    double spacing = spec.photo_spacing_m;
+    if (m.photos.empty()) {
+      m.photos = photos_along(m.waypoints, spec.photo_spacing_m);
+    } else if (m.photos.size() > 1) {
+      double length = 0.0;
+      for (std::size_t i = 1; i < m.photos.size(); ++i) length += (m.photos[i] - m.photos[i - 1]).norm();
+      spacing = length / static_cast<double>(m.photos.size() - 1);
+    }
+    set_line_coverage(m, spacing);
+  }
+}
+
 }  // namespace
 
 std::string MissionSpec::check() const {
+  if (!(std::abs(geo_origin.lat_deg) <= 90.0 && std::abs(geo_origin.lon_deg) <= 180.0 &&
+        std::abs(geo_origin.alt_m) <= 10000.0))
+    return "geo_origin: [lat, lon, alt] must be within ±90°, ±180° and ±10000 m";
+  if (type == "qgc_plan") {
+    if (file.empty()) return "file: type qgc_plan needs the .plan file";
+    if (!plan) return "file: the plan '" + file + "' was not read (load_mission reads it)";
+    return "";
+  }
   if (type == "waypoints") {
     if (waypoints.size() < 2)
       return "waypoints: a mission needs at least 2 waypoints, got " + std::to_string(waypoints.size());
@@ -184,8 +290,33 @@ MissionSpec load_mission(const config::Document& doc, const std::string& section
     spec.polygon = read_points<2>(s, "polygon");
     rest.remove("polygon");
   }
+  if (s.has("geo_origin")) {
+    const config::Section g = s.child("geo_origin");
+    if (!g.node().IsSequence() || g.size() != 3) s.fail("geo_origin", "must be [lat_deg, lon_deg, alt_m]");
+    double v[3];
+    for (int k = 0; k < 3; ++k) {
+      try {
+        v[k] = g.node()[k].as<double>();
+      } catch (const YAML::Exception&) {
+        s.fail("geo_origin", "element " + std::to_string(k) + " is not a number");
+      }
+    }
+    spec.geo_origin = {v[0], v[1], v[2]};
+    rest.remove("geo_origin");
+  }
+  // The plan is read before the keys are checked: check() wants it.
+  if (rest["type"] && rest["type"].IsScalar() && rest["type"].Scalar() == "qgc_plan" && s.has("file") &&
+      s.child("file").node().IsScalar())
+    spec.plan = std::make_shared<const QgcPlan>(read_qgc_plan(resolved_plan_path(s)));
   config::load(config::Section(rest, s.path(), &doc), spec);
+  if (spec.plan) spec.file = spec.plan->file;
   return spec;
+}
+
+void resolve_mission_file(config::Document& doc, const std::string& section) {
+  const config::Section s = doc.section(section);
+  if (!s.exists() || !s.has("file") || !s.child("file").node().IsScalar()) return;
+  doc.apply_set(section + ".file=" + resolved_plan_path(s));
 }
 
 YAML::Node dump_mission(const MissionSpec& spec) {
@@ -241,11 +372,24 @@ Mission build_mission(const MissionSpec& spec) {
   if (std::string problem = spec.check(); !problem.empty()) throw config::Error("mission: " + problem);
   Mission m;
   m.cruise_speed = spec.cruise_speed;
+  m.geo_origin = spec.geo_origin;
+  if (spec.type == "qgc_plan") {
+    m.geo_origin = spec.plan->home;
+    m.from_plan = true;
+    build_plan(spec, m);
+    return m;
+  }
+  set_camera(m, spec.camera.sensor_width_mm, spec.camera.focal_length_mm, spec.camera.image_width_px,
+             spec.camera.image_height_px);
   if (spec.type == "waypoints") {
     m.waypoints = spec.waypoints;
     m.photos = photos_along(m.waypoints, spec.photo_spacing_m);
+    set_line_coverage(m, spec.photo_spacing_m);
     return m;
   }
+  m.coverage_area = {spec.polygon};
+  m.front_overlap_pct = spec.front_overlap_pct;
+  m.side_overlap_pct = spec.side_overlap_pct;
   const SurveyGeometry geo = survey_geometry(spec);
   const Eigen::Vector2d u(std::cos(geo.stripe_angle_rad), std::sin(geo.stripe_angle_rad));
   const Eigen::Vector2d n(-u.y(), u.x());

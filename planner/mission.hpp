@@ -4,10 +4,13 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "components/config.hpp"
+#include "planner/geo.hpp"
+#include "planner/qgc_plan.hpp"
 
 namespace detour {
 
@@ -32,7 +35,7 @@ struct CameraSpec {
 // What the user asks for. `waypoints` and `polygon` are lists of points, which the generic visitor
 // cannot declare: load_mission() reads them and visit() declares the scalar keys.
 struct MissionSpec {
-  std::string type = "waypoints";  // waypoints | survey
+  std::string type = "waypoints";  // waypoints | survey | qgc_plan
   double cruise_speed = 4.0;       // [m/s] MPC_XY_CRUISE for the whole mission
   // type: waypoints
   std::vector<Eigen::Vector3d> waypoints = {{0.0, 0.0, 5.0}, {50.0, 0.0, 5.0}};  // the paper's line
@@ -45,10 +48,18 @@ struct MissionSpec {
   double side_overlap_pct = 60.0;   // between stripes, < 100
   std::string stripe_direction = "longest_edge";  // longest_edge | angle
   double stripe_angle_deg = 0.0;                   // stripe direction from +x, counter-clockwise
+  // type: qgc_plan
+  std::string file;  // QGroundControl .plan; relative to the file that sets the key (load_mission resolves it)
+  std::shared_ptr<const QgcPlan> plan;  // read by load_mission
+  // Geotags of missions without a plan: the local frame's origin [lat deg, lon deg, alt m AMSL]
+  // (a plan's plannedHomePosition wins).
+  GeoOrigin geo_origin;
 
   template <class V>
   void visit(V& v) {
-    v.choice("type", type, {"waypoints", "survey"}, "a waypoint list or a survey polygon");
+    v.choice("type", type, {"waypoints", "survey", "qgc_plan"},
+             "a waypoint list, a survey polygon or a QGroundControl .plan file");
+    v.param("file", file, "qgc_plan: the .plan file, relative to the scenario file");
     v.param("cruise_speed", cruise_speed, 0.1, 30.0, "m/s", "horizontal cruise speed");
     v.param("photo_spacing_m", photo_spacing_m, 0.0, 10000.0, "m",
             "waypoints: photo positions every this far along the line (0: none)");
@@ -76,16 +87,27 @@ struct SurveyGeometry {
   double stripe_angle_rad = 0.0;   // direction of the stripes
 };
 
-// What the master flies.
+// What the master flies, and what the photos are judged against.
 struct Mission {
   std::vector<Eigen::Vector3d> waypoints;
   std::vector<Eigen::Vector3d> photos;  // planned photo positions, in flight order
   double cruise_speed = 4.0;
+  // Photogrammetry outcome. The area to cover: the survey polygon(s), or for a line with photos one
+  // rectangle per leg, the footprint's side wide (empty: no coverage figures).
+  std::vector<std::vector<Eigen::Vector2d>> coverage_area;
+  double footprint_side_per_m = 0.0;   // ground footprint across the flight direction per metre of height
+  double footprint_front_per_m = 0.0;  // and along it
+  double front_overlap_pct = 0.0, side_overlap_pct = 0.0;  // planned (a line: front only)
+  GeoOrigin geo_origin;                // of the ENU frame (plannedHomePosition, else mission.geo_origin)
+  bool from_plan = false;              // built from a QGroundControl plan
 };
 
 // Reads section `section` of `doc` strictly (unknown keys, ranges, check()); throws config::Error
 // naming the file, line and key. A missing section gives the defaults (the paper's 0 -> 50 m line).
 MissionSpec load_mission(const config::Document& doc, const std::string& section = "mission");
+// Makes section.file (type qgc_plan) absolute, relative to the file that set it, so that a resolved
+// copy of the scenario written elsewhere (a run folder) still finds the plan.
+void resolve_mission_file(config::Document& doc, const std::string& section = "mission");
 // The resolved spec as YAML, point lists included (for the run manifest).
 YAML::Node dump_mission(const MissionSpec& spec);
 
