@@ -487,6 +487,7 @@ class Run {
         RunInfo info;
         info.title = fs::path(scenario_).stem().string() + ", seed " + std::to_string(seed_) + ", outcome " + outcome_;
         info.shortest_safe = shortest_safe_length(world, config::load<mapper::MapperOptions>(doc_, "mapper").d_safe_m);
+        info.mission = build_mission(load_mission(doc_));
         auto analysis = write_run_report(dir_.string(), world, config::load<MetricsOptions>(doc_, "metrics"), info);
         print_summary(analysis.metrics);
         manifest_.messages_json = messages_json(analysis.metrics.messages);

@@ -21,9 +21,9 @@ if(DETOUR_BUILD_BENCHMARKS)
 endif()
 
 # ---- run metrics, plots and reports (detour_metrics), detour-report ----
-add_library(detour_metrics metrics.cpp plots.cpp report.cpp)
+add_library(detour_metrics metrics.cpp plots.cpp report.cpp coverage.cpp geotags.cpp)
 target_include_directories(detour_metrics PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_metrics PUBLIC detour_lcmtypes detour_runtime detour_config detour_sim_world Eigen3::Eigen
+target_link_libraries(detour_metrics PUBLIC detour_lcmtypes detour_runtime detour_config detour_sim_world detour_master Eigen3::Eigen
   PRIVATE ${OpenCV_LIBS})
 # lcm-gen's double/float coders pun through int64_t*; with strict aliasing GCC -O2 keeps the
 # zero-initialised doubles (every decoded position read 0). Needed wherever messages are coded.
@@ -33,6 +33,7 @@ target_link_libraries(detour-report PRIVATE detour_metrics detour_sweep)
 detour_test(metrics_test SOURCES metrics_test.cpp synthetic_run.cpp LIBS detour_metrics)
 detour_test(plots_test SOURCES plots_test.cpp synthetic_run.cpp LIBS detour_metrics ${OpenCV_LIBS})
 detour_test(report_test SOURCES report_test.cpp synthetic_run.cpp LIBS detour_metrics)
+detour_test(coverage_test SOURCES coverage_test.cpp synthetic_run.cpp LIBS detour_metrics)
 if(DETOUR_BUILD_BENCHMARKS)
   add_executable(metrics_bench metrics_bench.cpp synthetic_run.cpp)
   target_link_libraries(metrics_bench PRIVATE detour_metrics)

@@ -125,7 +125,7 @@ class LogReader {
     if (ch == "VEHICLE_STATE") {
       detour::vehicle_state_t m{};
       if (!decode(m, data, len)) return false;
-      r_.states.push_back({m.utime, vec3(m.position), vec3(m.velocity), Mode::kIdle});
+      r_.states.push_back({m.utime, vec3(m.position), vec3(m.velocity), Mode::kIdle, m.yaw});
     } else if (ch == "SIM_STATUS") {
       detour::sim_status_t m{};
       if (!decode(m, data, len)) return false;
@@ -367,6 +367,33 @@ void compute(LogRecords& r, const sim::World& world, const MetricsOptions& o, Ru
     if (t.reflown) ++m.photos_reflown;
     err_max = std::max(err_max, (t.actual - t.planned).norm());
     tr.photos_taken.push_back(t.actual);
+    auto at = std::upper_bound(samples.begin(), samples.end(), t.utime,
+                               [](int64_t x, const TrajectorySample& s) { return x < s.utime; });
+    const double yaw = at == samples.begin() ? 0.0 : std::prev(at)->yaw;
+    tr.shots.push_back({t.utime, t.index, t.planned, t.actual, yaw, t.reflown});
+  }
+  // Re-flies: the master's reason names them ("...; re-flying missed photo N" while it flies back,
+  // "gave up re-flying photo N ..." when it cannot).
+  if (!r.statuses.empty()) {
+    std::set<std::string> gave_up;
+    for (const auto& s : r.statuses)
+      if (auto k = s.reason.find("gave up re-flying photo "); k != std::string::npos)
+        gave_up.insert(s.reason.substr(k, s.reason.find(' ', k + 24) - k));
+    m.photos_unreachable = static_cast<int>(gave_up.size());
+    double dist = 0, time = 0;
+    bool any = false;
+    std::size_t k = 0;
+    std::string reason;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      while (k < r.statuses.size() && r.statuses[k].utime <= samples[i].utime) reason = r.statuses[k++].reason;
+      const bool refly = reason.find("re-flying missed photo") != std::string::npos;
+      any = any || refly;
+      if (refly && i > 0) {
+        dist += (samples[i].position - samples[i - 1].position).norm();
+        time += seconds(samples[i].utime - samples[i - 1].utime);
+      }
+    }
+    if (any) m.refly_extra_m = dist, m.refly_extra_s = time;
   }
   m.photos_taken = static_cast<int>(taken.size());
   if (err_max >= 0) m.photo_error_max_m = err_max;
@@ -560,6 +587,12 @@ std::string metrics_json(const RunMetrics& m) {
       .add("photos_reflown", std::to_string(m.photos_reflown))
       .add("camera_triggers", std::to_string(m.camera_triggers))
       .add("photo_error_max_m", json_number(m.photo_error_max_m))
+      .add("photos_unreachable", json_int(m.photos_unreachable))
+      .add("coverage_pct", json_number(m.coverage_pct))
+      .add("overlap_ok_pct", json_number(m.overlap_ok_pct))
+      .add("largest_gap_m2", json_number(m.largest_gap_m2))
+      .add("refly_extra_m", json_number(m.refly_extra_m))
+      .add("refly_extra_s", json_number(m.refly_extra_s))
       .add("reaction_latency_ms", reaction)
       .add("safe_paths", std::to_string(m.safe_paths))
       .add("safe_paths_avoiding", std::to_string(m.safe_paths_avoiding))
@@ -646,6 +679,12 @@ RunMetrics read_metrics_json(const std::string& path) {
   m.photos_reflown = integer(j["photos_reflown"]).value_or(0);
   m.camera_triggers = integer(j["camera_triggers"]).value_or(0);
   m.photo_error_max_m = num(j["photo_error_max_m"]);
+  m.photos_unreachable = integer(j["photos_unreachable"]);
+  m.coverage_pct = num(j["coverage_pct"]);
+  m.overlap_ok_pct = num(j["overlap_ok_pct"]);
+  m.largest_gap_m2 = num(j["largest_gap_m2"]);
+  m.refly_extra_m = num(j["refly_extra_m"]);
+  m.refly_extra_s = num(j["refly_extra_s"]);
   if (const YAML::Node r = j["reaction_latency_ms"]; r && r.IsMap()) {
     m.reaction_latency.obstacle = text(r["obstacle"]);
     m.reaction_latency.seen_s = num(r["seen_s"]);

@@ -92,6 +92,13 @@ struct RunMetrics {
   int photos_reflown = 0;              // triggers flagged reflown
   int camera_triggers = 0;             // every CAMERA_TRIGGER
   std::optional<double> photo_error_max_m;  // max |actual − planned| over triggers
+  // Photogrammetry outcome (README "Photogrammetry outcome"); null when the log or mission lacks the data.
+  std::optional<int> photos_unreachable;    // photos the master gave up re-flying (MASTER_STATUS reasons)
+  std::optional<double> coverage_pct;       // share of the coverage area seen by >= 1 photo footprint
+  std::optional<double> overlap_ok_pct;     // share seen by >= required_views() photos
+  std::optional<double> largest_gap_m2;     // largest connected unseen region (0.25 m raster)
+  std::optional<double> refly_extra_m;      // distance flown while the master's reason says re-flying
+  std::optional<double> refly_extra_s;      // and the sim time
 
   ReactionLatency reaction_latency;
 
@@ -112,6 +119,7 @@ struct TrajectorySample {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   Mode mode = Mode::kIdle;  // master mode in force at this sample
+  double yaw = 0.0;         // [rad] about +z
   double speed_xy() const { return velocity.head<2>().norm(); }
 };
 
@@ -132,6 +140,14 @@ struct RunTrace {
   std::vector<Eigen::Vector3d> mission_waypoints;
   std::vector<Eigen::Vector3d> photo_positions;
   std::vector<Eigen::Vector3d> photos_taken;  // actual trigger positions
+  struct Shot {
+    int64_t utime = 0;
+    int index = -1;
+    Eigen::Vector3d planned = Eigen::Vector3d::Zero(), actual = Eigen::Vector3d::Zero();
+    double yaw = 0.0;  // vehicle yaw at the trigger (last VEHICLE_STATE at or before it)
+    bool reflown = false;
+  };
+  std::vector<Shot> shots;  // every CAMERA_TRIGGER, in time order
   std::optional<Eigen::Vector3d> collision_point;
 
   // Positions inside the mission window (what the trajectory plots draw).

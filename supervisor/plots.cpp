@@ -380,3 +380,45 @@ void plot_world_route(const sim::World& world, const Grid2D& zone, const Traject
 }
 
 }  // namespace detour::supervisor
+
+namespace detour::supervisor {
+
+void plot_coverage(const Coverage& c, const std::vector<std::vector<Eigen::Vector2d>>& area,
+                   const std::vector<Quad>& footprints, const std::string& png_path, const std::string& title) {
+  cv::Mat img(kPlotHeightPx, kPlotWidthPx, CV_8UC3, cv::Scalar(255, 255, 255));
+  const int margin = 60;
+  const double w = std::max(1.0, c.nx * c.res), h = std::max(1.0, c.ny * c.res);
+  const double scale = std::min((kPlotWidthPx - 2.0 * margin) / w, (kPlotHeightPx - 2.0 * margin - 40) / h);
+  auto px = [&](const Eigen::Vector2d& p) {  // +y up
+    return cv::Point(static_cast<int>(margin + (p.x() - c.origin.x()) * scale),
+                     static_cast<int>(kPlotHeightPx - margin - (p.y() - c.origin.y()) * scale));
+  };
+  for (int j = 0; j < c.ny; ++j)
+    for (int i = 0; i < c.nx; ++i) {
+      const int v = c.views[j * c.nx + i];
+      if (v < 0) continue;
+      const bool largest = c.gap_label[j * c.nx + i] == c.largest_label && c.largest_label > 0;
+      const cv::Scalar col = v == 0 ? (largest ? cv::Scalar(0, 0, 150) : cv::Scalar(60, 60, 255))
+                             : v < c.required ? cv::Scalar(80, 220, 255) : cv::Scalar(110, 200, 110);
+      const Eigen::Vector2d a = c.origin + Eigen::Vector2d(i * c.res, j * c.res);
+      cv::rectangle(img, px(a), px(a + Eigen::Vector2d(c.res, c.res)), col, cv::FILLED);
+    }
+  for (const Quad& q : footprints) {
+    std::vector<cv::Point> pts;
+    for (const auto& p : q) pts.push_back(px(p));
+    cv::polylines(img, pts, true, cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
+  }
+  for (const auto& poly : area) {
+    std::vector<cv::Point> pts;
+    for (const auto& p : poly) pts.push_back(px(p));
+    cv::polylines(img, pts, true, cv::Scalar(200, 80, 0), 2, cv::LINE_AA);
+  }
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "coverage %.1f %%, overlap ok (>= %d views) %.1f %%, largest gap %.2f m2 (dark red)",
+                c.coverage_pct, c.required, c.overlap_ok_pct, c.largest_gap_m2);
+  cv::putText(img, ascii(title), cv::Point(margin, 30), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, buf, cv::Point(margin, 55), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (!cv::imwrite(png_path, img)) throw std::runtime_error("cannot write '" + png_path + "'");
+}
+
+}  // namespace detour::supervisor

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sim/world.hpp"
+#include "supervisor/coverage.hpp"
 #include "supervisor/metrics.hpp"
 
 namespace detour::supervisor {
@@ -37,5 +38,10 @@ void plot_sweep(const std::map<std::string, std::vector<Trajectory>>& runs_by_la
 // mission line with its photo positions, and `route` (e.g. the shortest safe route) on top.
 void plot_world_route(const sim::World& world, const Grid2D& zone, const Trajectory& mission, const Trajectory& photos,
                       const std::vector<Eigen::Vector2d>& route, const std::string& png_path, const std::string& title);
+
+// coverage.png: the coverage raster (green: the planned overlap, yellow: seen by fewer photos, red:
+// unseen, dark red: the largest gap), the photo footprints and the area's outline.
+void plot_coverage(const Coverage& c, const std::vector<std::vector<Eigen::Vector2d>>& area,
+                   const std::vector<Quad>& footprints, const std::string& png_path, const std::string& title);
 
 }  // namespace detour::supervisor

@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "supervisor/coverage.hpp"
+#include "supervisor/geotags.hpp"
 #include "supervisor/plots.hpp"
 
 namespace detour::supervisor {
@@ -117,6 +119,12 @@ std::string summary_markdown(const RunMetrics& m, const RunInfo& info) {
       {"photos missed", opt(m.photos_missed), ""},
       {"photos reflown", std::to_string(m.photos_reflown), ""},
       {"max photo position error", opt(m.photo_error_max_m), "m"},
+      {"photos given up (unreachable)", opt(m.photos_unreachable), ""},
+      {"coverage (>= 1 photo)", opt(m.coverage_pct, "%.1f"), "%"},
+      {"area with the planned overlap", opt(m.overlap_ok_pct, "%.1f"), "%"},
+      {"largest uncovered region", opt(m.largest_gap_m2, "%.2f"), "m²"},
+      {"re-fly distance", opt(m.refly_extra_m, "%.1f"), "m"},
+      {"re-fly time", opt(m.refly_extra_s, "%.1f"), "s"},
       {"first obstacle seen", rl.obstacle ? *rl.obstacle : "–", ""},
       {"seen after mission start", opt(rl.seen_s, "%.2f"), "s"},
       {"reaction: seen → first SAFE_PATH", opt(rl.to_path_ms, "%.0f"), "ms (sim)"},
@@ -272,11 +280,25 @@ RunAnalysis write_run_report(const std::string& run_dir, const sim::World& world
   RunAnalysis a = analyse_log((dir / kLogFile).string(), world, options);
   if (info.shortest_safe && !a.trace.mission_waypoints.empty())
     set_shortest_safe(a.metrics, info.shortest_safe(a.trace.mission_waypoints));
-  write_metrics_json(a.metrics, (dir / kMetricsFile).string());
   const std::string title = info.title.empty() ? world.name() : info.title;
+  info.plots = {kTrajectoryPlot, kSpeedPlot};
+  const Mission mission = info.mission.value_or(Mission{});
+  if (!mission.coverage_area.empty()) {
+    std::vector<Quad> quads;
+    for (const auto& s : a.trace.shots)
+      quads.push_back(footprint(s.actual, s.yaw, mission.footprint_side_per_m, mission.footprint_front_per_m));
+    const Coverage c = compute_coverage(mission.coverage_area, quads,
+                                        required_views(mission.front_overlap_pct, mission.side_overlap_pct));
+    a.metrics.coverage_pct = c.coverage_pct;
+    a.metrics.overlap_ok_pct = c.overlap_ok_pct;
+    a.metrics.largest_gap_m2 = c.largest_gap_m2;
+    plot_coverage(c, mission.coverage_area, quads, (dir / kCoveragePlot).string(), title + " - coverage");
+    info.plots.push_back(kCoveragePlot);
+  }
+  write_metrics_json(a.metrics, (dir / kMetricsFile).string());
+  write_geotags(run_dir, a.trace, mission);
   plot_trajectory(a.trace, world, (dir / kTrajectoryPlot).string(), title + " — trajectory");
   plot_speed(a.trace, world, (dir / kSpeedPlot).string(), title + " — horizontal speed");
-  info.plots = {kTrajectoryPlot, kSpeedPlot};
   std::ofstream f(dir / kSummaryFile);
   f << summary_markdown(a.metrics, info);
   if (!f) throw std::runtime_error("cannot write '" + (dir / kSummaryFile).string() + "'");

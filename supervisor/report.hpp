@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "planner/mission.hpp"
 #include "sim/world.hpp"
 #include "supervisor/metrics.hpp"
 
@@ -19,6 +20,9 @@ struct RunInfo {
   // Length of the shortest safe route through the mission's planned waypoints (nullopt: none);
   // fills shortest_safe_m and dtrv_ratio. Unset: not computed (see supervisor/run_route.hpp).
   std::function<std::optional<double>(const std::vector<Eigen::Vector3d>& waypoints)> shortest_safe;
+  // The mission as built from the scenario: coverage figures and coverage.png need its area and camera,
+  // geotags its geodetic origin. Unset: no coverage figures, geotags around the default GeoOrigin.
+  std::optional<Mission> mission;
 };
 
 // summary.md: outcome line, a table of every metric with its unit, links to the plots.
@@ -63,9 +67,12 @@ inline constexpr const char* kMetricsFile = "metrics.json";
 inline constexpr const char* kSummaryFile = "summary.md";
 inline constexpr const char* kTrajectoryPlot = "trajectory.png";
 inline constexpr const char* kSpeedPlot = "speed.png";
+inline constexpr const char* kCoveragePlot = "coverage.png";
 
-// Reads RUN_DIR/bus.lcmlog and writes metrics.json, trajectory.png, speed.png and summary.md
-// into RUN_DIR (info.plots is filled in). Returns the analysis for sweeps.
+// Reads RUN_DIR/bus.lcmlog and writes metrics.json, trajectory.png, speed.png, summary.md and the
+// geotags (photos.csv, geo.txt, photos.geojson, missing.plan; see geotags.hpp) into RUN_DIR, and
+// coverage.png with the coverage figures when info.mission has a coverage area (info.plots is filled in).
+// Returns the analysis for sweeps.
 RunAnalysis write_run_report(const std::string& run_dir, const sim::World& world, const MetricsOptions& options,
                              RunInfo info);
 

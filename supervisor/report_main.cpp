@@ -105,6 +105,15 @@ int main(int argc, char** argv) {
     mapper::MapperOptions mapper_options;  // d_safe of the shortest safe route
     config::load(manifest.section("config.mapper"), mapper_options);
     info.shortest_safe = supervisor::shortest_safe_length(world, mapper_options.d_safe_m);
+    // The mission (coverage area, camera, geodetic origin) as the run resolved it; a run folder from
+    // before the photogrammetry outputs (or a plan that moved) still gets its other outputs.
+    if (manifest.section("config.mission").exists()) {
+      try {
+        info.mission = build_mission(load_mission(manifest, "config.mission"));
+      } catch (const config::Error& e) {
+        std::fprintf(stderr, "detour-report: no coverage figures: %s\n", e.what());
+      }
+    }
     supervisor::RunAnalysis a = supervisor::write_run_report(dir.string(), world, options, info);
     const auto& m = a.metrics;
     std::printf("%s: %s%s, metrics.json, summary.md, %s, %s written\n", run_dir.c_str(),

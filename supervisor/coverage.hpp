@@ -1,0 +1,42 @@
+// Photogrammetry coverage of a run: each photo's ground footprint (a nadir camera's rectangle on
+// z = 0, turned by the vehicle's yaw) rasterized over the mission's coverage area.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <vector>
+
+namespace detour::supervisor {
+
+using Quad = std::array<Eigen::Vector2d, 4>;
+
+// Footprint of a photo taken at `position` (height z above the ground) with heading `yaw`: front_per_m · z
+// along the heading, side_per_m · z across it, centred under the camera. Corners counter-clockwise.
+Quad footprint(const Eigen::Vector3d& position, double yaw, double side_per_m, double front_per_m);
+
+// Views a point needs for the planned overlaps: on a perfect grid every point is seen by at least
+// floor(1 / (1 − front)) photos along a stripe times floor(1 / (1 − side)) stripes.
+int required_views(double front_overlap_pct, double side_overlap_pct);
+
+struct Coverage {
+  double coverage_pct = 0.0;    // share of the area's cells seen by at least one photo
+  double overlap_ok_pct = 0.0;  // share seen by at least `required` photos
+  double largest_gap_m2 = 0.0;  // largest 4-connected region of unseen cells inside the area
+  int required = 1;
+  // The raster: cell (i, j) centre = origin + (i + 0.5, j + 0.5) · res; views −1 outside the area.
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+  double res = 0.25;
+  int nx = 0, ny = 0;
+  std::vector<int> views;       // row-major (j · nx + i)
+  std::vector<int> gap_label;   // 0, or the id of the unseen region (largest: largest_label)
+  int largest_label = 0;
+};
+
+// `area`: union of simple polygons (a survey polygon, a line's corridor rectangles). Empty area: all 0.
+Coverage compute_coverage(const std::vector<std::vector<Eigen::Vector2d>>& area, const std::vector<Quad>& footprints,
+                          int required, double res_m = 0.25);
+
+bool inside_polygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p);
+
+}  // namespace detour::supervisor
