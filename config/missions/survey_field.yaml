@@ -14,3 +14,7 @@ mission:
   side_overlap_pct: 60.0    # [%] between stripes
   stripe_direction: longest_edge  # or: angle (then stripe_angle_deg)
   stripe_angle_deg: 0.0
+  # geo_origin: [47.397742, 8.545594, 488.0]  # [lat deg, lon deg, alt m AMSL] of ENU (0, 0, 0) for the
+  #                                            # geotags (photos.csv, geo.txt); a .plan's home wins
+# Or a QGroundControl plan (README "Photogrammetry outcome"):
+#   mission: {type: qgc_plan, file: qgc_survey_pillars.plan}   # path relative to this file
