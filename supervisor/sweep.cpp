@@ -161,7 +161,7 @@ std::vector<SweepRun> expand_sweep(const SweepSpec& spec, const std::string& swe
     Cell c;
     c.run.scenario = fs::canonical(p).string();
     c.run.world = c.run.kind = p.stem().string();
-    MissionSpec m = config::load<MissionSpec>(config::Document::load_file(c.run.scenario), "mission");
+    MissionSpec m = load_mission(config::Document::load_file(c.run.scenario));
     c.run.mission = m.type;
     c.run.altitude = mission_altitude(m);
     c.run.sets = spec.set;

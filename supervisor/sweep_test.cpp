@@ -120,6 +120,20 @@ TEST_F(SweepTest, GeneratedWorldsExpandIntoDeterministicRunsAndWrittenScenarios)
   }
 }
 
+// The shipped sweep files expand: the paper's plain scenarios (waypoint missions) and the
+// generalization sweep's 60 runs.
+TEST_F(SweepTest, ShippedSweepFilesExpand) {
+  const std::string src = DETOUR_TEST_SOURCE_DIR;
+  for (const auto& [file, count] : std::vector<std::pair<std::string, std::size_t>>{
+           {"/config/sweeps/paper.yaml", 40}, {"/config/sweeps/generalization.yaml", 60}}) {
+    const config::Document doc = config::Document::load_file(src + file);
+    const SweepSpec spec = config::load<SweepSpec>(doc, "sweep");
+    const auto runs = expand_sweep(spec, src + file, (dir_ / "out").string());
+    EXPECT_EQ(runs.size(), count) << file;
+    for (const auto& r : runs) EXPECT_FALSE(r.mission.empty()) << r.label;
+  }
+}
+
 TEST_F(SweepTest, GeneratedEntriesAreCheckedLikeEveryConfig) {
   EXPECT_THROW(load("sweep:\n  generated:\n    - {kinds: [forest], colour: red}\n"), config::Error);
   EXPECT_THROW(load("sweep:\n  generated:\n    - {kinds: [forest], mission: spiral}\n"), config::Error);
