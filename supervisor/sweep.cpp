@@ -304,6 +304,12 @@ int auto_jobs() {
   return std::clamp(n > 0 ? n : static_cast<int>(std::thread::hardware_concurrency()), 1, 64);
 }
 
+SweepSpec load_sweep_spec(config::Document doc) {
+  if (const YAML::Node j = doc.root().node()["sweep"]["jobs"]; j && j.IsScalar() && j.Scalar() == "auto")
+    doc.apply_set("sweep.jobs=" + std::to_string(auto_jobs()));
+  return config::load<SweepSpec>(doc, "sweep");
+}
+
 int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   std::string file, out;
   int jobs_override = 0;
@@ -326,9 +332,7 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   config::Document doc = config::Document::load_file(file);
   for (const auto& k : doc.root().keys())
     if (k != "sweep") doc.root().fail(k, "unknown section (a sweep file has only `sweep`)");
-  if (const YAML::Node j = doc.root().node()["sweep"]["jobs"]; j && j.IsScalar() && j.Scalar() == "auto")
-    doc.apply_set("sweep.jobs=" + std::to_string(auto_jobs()));
-  SweepSpec spec = config::load<SweepSpec>(doc, "sweep");
+  SweepSpec spec = load_sweep_spec(doc);
   if (jobs_override > 0) spec.jobs = jobs_override;
   if (out.empty()) out = (fs::path("runs") / ("sweep-" + fs::path(file).stem().string())).string();
   fs::path root = fs::absolute(out);

@@ -103,6 +103,8 @@ bool run_finished(const std::string& run_dir);
 
 // The runs a sweep starts at once for `jobs: auto` / `--jobs auto`: the cores this process may use (nproc).
 int auto_jobs();
+// The `sweep` section of a sweep file, strictly; `jobs: auto` becomes auto_jobs().
+SweepSpec load_sweep_spec(config::Document doc);
 
 // `detour-supervisor sweep SWEEP.yaml [--jobs N|auto] [--out DIR]`.
 int sweep_main(int argc, char** argv, const std::atomic<bool>& stop);

@@ -33,7 +33,7 @@ class SweepTest : public ::testing::Test {
   SweepSpec load(const std::string& yaml) {
     const std::string file = (dir_ / "spec.yaml").string();
     std::ofstream(file) << yaml;
-    return config::load<SweepSpec>(config::Document::load_file(file), "sweep");
+    return load_sweep_spec(config::Document::load_file(file));
   }
   static std::string read(const fs::path& p) {
     std::ifstream in(p);
@@ -125,13 +125,22 @@ TEST_F(SweepTest, GeneratedWorldsExpandIntoDeterministicRunsAndWrittenScenarios)
 TEST_F(SweepTest, ShippedSweepFilesExpand) {
   const std::string src = DETOUR_TEST_SOURCE_DIR;
   for (const auto& [file, count] : std::vector<std::pair<std::string, std::size_t>>{
-           {"/config/sweeps/paper.yaml", 40}, {"/config/sweeps/generalization.yaml", 60}}) {
+           {"/config/sweeps/paper.yaml", 40},
+           {"/config/sweeps/paper_lockstep.yaml", 40},
+           {"/config/sweeps/generalization.yaml", 60}}) {
     const config::Document doc = config::Document::load_file(src + file);
-    const SweepSpec spec = config::load<SweepSpec>(doc, "sweep");
+    const SweepSpec spec = load_sweep_spec(doc);
     const auto runs = expand_sweep(spec, src + file, (dir_ / "out").string());
     EXPECT_EQ(runs.size(), count) << file;
     for (const auto& r : runs) EXPECT_FALSE(r.mission.empty()) << r.label;
   }
+}
+
+TEST_F(SweepTest, JobsAutoIsOnePerCore) {
+  const SweepSpec spec = load("sweep:\n  scenarios: [a.yaml]\n  jobs: auto\n");
+  EXPECT_EQ(spec.jobs, auto_jobs());
+  EXPECT_GE(auto_jobs(), 1);
+  EXPECT_THROW(load("sweep:\n  scenarios: [a.yaml]\n  jobs: many\n"), config::Error);
 }
 
 TEST_F(SweepTest, GeneratedEntriesAreCheckedLikeEveryConfig) {
