@@ -707,7 +707,7 @@ class Run {
 
 const char* kUsage =
     "usage: detour-supervisor run SCENARIO [--set key.path=value]... [--out DIR]\n"
-    "       detour-supervisor sweep SWEEP.yaml [--jobs N] [--out DIR]\n"
+    "       detour-supervisor sweep SWEEP.yaml [--jobs N|auto] [--out DIR]   (auto: one run per core)\n"
     "       detour-supervisor faults [--out DIR] [--seeds N] [--jobs N] [--only NAME,...] [--worlds W,...] [--speed V]\n"
     "         every fault of config/faults/*.yaml x worlds x seeds as resumable sweeps; faults.md, faults.csv\n"
     "Runs must happen inside a private network namespace (tools/run and tools/sweep do that).\n";
