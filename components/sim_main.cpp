@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <iostream>
 
 #include <detour/depth_image_t.hpp>
 #include <detour/lockstep_ack_t.hpp>
@@ -197,6 +198,11 @@ class SimProcess {
           last_status_ = now;
           ++resends_;
           c_.set_counter("lockstep_resends", static_cast<double>(resends_));
+          if (resends_ % 25 == 0 && !holding_for_start_) {  // every 5 s of waiting: say for whom
+            std::string who;
+            for (const auto& m : barrier_.missing(wait_utime_)) who += " " + m;
+            std::cerr << "sim: lockstep: waiting at t = " << sim_->time_s() << " s for" << who << std::endl;
+          }
           return static_cast<int>(kResendS * 1000);
         }
         return std::max(1, static_cast<int>((kResendS - since) * 1000));

@@ -237,6 +237,7 @@ class Run {
     resolve_mission_file(doc_);  // the run folder's scenario.yaml must still find a .plan
     validate_scenario(doc_);
     opts_ = config::load<SupervisorOptions>(doc_, "supervisor");
+    lockstep_ = scenario_lockstep(doc_);
     fault_opts_ = config::load<faults::FaultOptions>(doc_, "faults");
     schedule_ = std::make_unique<faults::FaultSchedule>(fault_opts_.events);
     for (const auto* list : {&fault_opts_.drop, &fault_opts_.delay})
@@ -450,11 +451,26 @@ class Run {
       }
       if (clock_.valid() && clock_.now_s() - mission_start_sim_s_ > opts_.timeout_s)
         end("timed_out", "mission not done after " + std::to_string(static_cast<int>(opts_.timeout_s)) + " s sim time");
+      check_lockstep_stall();
+    }
+  }
+
+  // Lockstep: the sim-time timeout cannot fire when sim time stands still (a lockstep component
+  // that never acknowledges, e.g. one named in sim.lockstep_components that is not started).
+  void check_lockstep_stall() {
+    constexpr double kStallS = 30.0;
+    if (!lockstep_) return;
+    if (clock_.now_us() != stall_utime_) {
+      stall_utime_ = clock_.now_us();
+      stall_since_ = now_s();
+    } else if (now_s() - stall_since_ > kStallS) {
+      end("fault", "lockstep: sim time stuck at " + std::to_string(clock_.now_s()) + " s for " +
+                       std::to_string(static_cast<int>(kStallS)) + " s (sim.log names the missing acknowledgements)");
     }
   }
 
   void finish() {
-    if (bus_ && scenario_lockstep(doc_)) {
+    if (bus_ && lockstep_) {
       // Lockstep runs as fast as it can: stop the clock rather than fly on through the grace time.
       sim_command_t cmd{};
       cmd.utime = clock_.now_us();
@@ -691,6 +707,9 @@ class Run {
   Clock::time_point t0_;
   bool mission_started_ = false;
   double mission_start_sim_s_ = 0, last_start_sent_ = 0;
+  bool lockstep_ = false;
+  int64_t stall_utime_ = -1;
+  double stall_since_ = 0;
   int master_mode_ = master_status_t::MODE_IDLE;
   std::string outcome_, detail_;
   faults::FaultOptions fault_opts_;
