@@ -42,7 +42,7 @@ struct MasterOptions {
   bool turn_in_place = true;          // stop and turn where braking straight on is free of the safety zone
   double look_speed_mps = 1.0;        // otherwise: speed along the way ahead while the camera turns
   double photo_tolerance_m = 1.0;    // a photo is taken when the drone passes within this of its position
-  bool refly_missed = true;          // fly back to missed photos (where reachable); none is given up silently
+  bool refly_missed = false;         // fly back to missed photos (where reachable); off: see config/master.yaml
   std::string refly_when = "after_detour";  // after_detour (each detour's, then back to the line) | end_of_mission
   double refly_timeout_s = 60.0;     // give up re-flying one photo after this long
   double refly_shift_max_m = 1.5;    // line missions: a missed photo in an inflated zone may be taken this far away

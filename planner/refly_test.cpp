@@ -149,10 +149,11 @@ void expect_no_photo_given_up_silently(const testkit::LoopResult& r, double tol)
   }
 }
 
-TEST(ReflyLoopTest, BoxWorldTakesEveryReachablePhotoByDefault) {
+TEST(ReflyLoopTest, BoxWorldTakesEveryReachablePhotoWithRefly) {
   for (double fov : {360.0, 87.0}) {
     SCOPED_TRACE("fov " + std::to_string(fov));
-    testkit::LoopConfig c;  // default options: refly on
+    testkit::LoopConfig c;
+    c.opts.refly_missed = true;  // off by default (see config/master.yaml)
     c.mission = line_mission();
     c.boxes = {{24, 26, -1, 1}};
     c.fov_deg = fov;
@@ -175,6 +176,7 @@ TEST(ReflyLoopTest, APhotoInAZoneIsTakenBesideItWithinTheLimit) {
   for (const std::string when : {"after_detour", "end_of_mission"}) {
     SCOPED_TRACE(when);
     testkit::LoopConfig c;
+    c.opts.refly_missed = true;
     c.mission = line_mission();
     c.boxes = {{24, 26, 2, 6}};  // its safety zone covers photo 5 at (25, 0); free 1.1 m below it
     c.opts.refly_when = when;
@@ -192,6 +194,7 @@ TEST(ReflyLoopTest, APhotoInAZoneIsTakenBesideItWithinTheLimit) {
 
 TEST(ReflyLoopTest, WithoutARoomToShiftThePhotoIsReportedUnreachable) {
   testkit::LoopConfig c;
+  c.opts.refly_missed = true;
   c.mission = line_mission();
   c.boxes = {{24, 26, 2, 6}};
   c.opts.refly_shift_max_m = 0.5;  // the free cells are 1.1 m away

@@ -24,12 +24,9 @@ TEST_P(E2E, CompletesWithoutCollisionKeepingHalfTheSafetyDistance) {
   const Flight f = GetParam();
   const std::string out = fresh_dir(f.world + "-" + std::to_string(static_cast<int>(f.speed)));
   const std::string v = std::to_string(f.speed);
-  std::vector<std::string> sets{"mission.cruise_speed=" + v, "vehicle.MPC_XY_CRUISE=" + v,
-                                "supervisor.record_depth_images=false"};
-  // At 4 m/s the defaults, re-flying missed photos included; at 6 m/s the avoidance alone (refly
-  // would make the flight 2-3x longer and tools/test longer than its 20 minutes).
-  if (f.speed > 5.0) sets.push_back("master.refly_missed=false");
-  ChildProcess run = start_run(scenario(f.world), out, sets);
+  ChildProcess run = start_run(scenario(f.world), out,
+                               {"mission.cruise_speed=" + v, "vehicle.MPC_XY_CRUISE=" + v,
+                                "supervisor.record_depth_images=false"});
   auto st = run.wait(400.0);
   ASSERT_TRUE(st.has_value()) << "supervisor still running after 400 s\n" << read_file(out + ".log");
   YAML::Node m = read_json(out + "/metrics.json");

@@ -378,8 +378,8 @@ std::string fly(const std::string& name, const std::string& scenario_name, const
   const std::string out = fresh_dir(name);
   sets.push_back("supervisor.record_depth_images=false");
   sets.push_back("supervisor.plots=false");
-  // The flights test detection and recovery; re-flying missed photos (on by default) would only
-  // make each flight ~2.5x longer (world 1: 112 s instead of 40 s).
+  // The flights test detection and recovery; re-flying missed photos (off by default, but a user's
+  // config may turn it on) would only make each flight ~2.5x longer (world 1: 112 s instead of 40 s).
   sets.push_back("master.refly_missed=false");
   if (!faults.empty()) sets.push_back("faults=" + faults);
   ChildProcess run = start_run(scenario(scenario_name), out, sets);
