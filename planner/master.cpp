@@ -401,12 +401,8 @@ Master::Block Master::check_ahead() const {
 }
 
 int Master::next_free_inc(int from) const {
-  const int n = static_cast<int>(inc_.size());
-  for (int j = std::max(from, 0); j < n; ++j) {
-    const Eigen::Vector3d& p = inc_[j].position;
-    if (map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.rim_value) return j;
-  }
-  return n - 1;
+  const int j = first_free_inc(from);
+  return j >= 0 ? j : static_cast<int>(inc_.size()) - 1;
 }
 
 int Master::lead_inc() const {
