@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "components/bus.hpp"
+#include "supervisor/flight_problems.hpp"
 #include "supervisor/inspect.hpp"
 #include "supervisor/mcap_export.hpp"
 
@@ -36,6 +37,12 @@ constexpr const char* kUsage = R"(usage:
       plus foxglove.Grid, SceneUpdate, FrameTransform, RawImage and Log topics; log time = sim
       time. Obstacles come from the run folder's manifest.json / scenario.yaml (or --scenario).
       A damaged log gives an MCAP of everything readable, says where reading stopped, exit 1
+  detour-inspect problems LOG --out DIR [--every S] [--max N] [--name PREFIX] [--all]
+      planner benchmark problems (planner_bench --problems DIR): the LOCAL_MAP each plan was made
+      on (square inflation, rim, unknown cells as recorded), the vehicle position as start and the
+      PLAN_REQUEST's target, one per map, at most one every S s of sim time (default 2), at most
+      N (default 10; 0 = all); maps without any path and, unless --all, maps where the start sees
+      the target are left out. Files DIR/PREFIX-tSSS.S.problem (PREFIX: the run folder's name)
 
 columns: Hz = 1 / mean inter-arrival time over the channel's span; jitter = standard deviation
 of the inter-arrival times [ms]; KB/s = Hz x mean message size / 1024 (as lcm-spy); undecodable =
@@ -52,6 +59,10 @@ options:
   --out FILE     csv: write to FILE instead of stdout; mcap: the output file (also -o)
   --scenario F   mcap: the scenario (world section) whose obstacles are drawn
   --no-depth     mcap: leave depth frames out of /depth (the DEPTH_IMAGE JSON stays)
+  --every S      problems: sim seconds between two problems
+  --max N        problems: at most N problems
+  --name PREFIX  problems: file name prefix
+  --all          problems: keep maps where the straight line is free too
   -h, --help     this text
 
 exit codes: 0 fine, 1 bad or damaged input, 2 bad command line
@@ -59,10 +70,10 @@ exit codes: 0 fine, 1 bad or damaged input, 2 bad command line
 
 struct Args {
   std::string command = "stats";  // stats | live | dump | csv
-  std::string log, channel, out, lcm_url, scenario;
-  bool sim_time = false, json = false, bytes = false, no_depth = false;
-  double seconds = 5;
-  int64_t limit = -1;
+  std::string log, channel, out, lcm_url, scenario, name;
+  bool sim_time = false, json = false, bytes = false, no_depth = false, all = false;
+  double seconds = 5, every = 2;
+  int64_t limit = -1, max = 10;
 };
 
 double parse_number(const std::string& key, const std::string& v, double lo) {
@@ -71,6 +82,12 @@ double parse_number(const std::string& key, const std::string& v, double lo) {
   if (v.empty() || *end != '\0' || !(d >= lo) || d > 1e9)
     throw UsageError(key + ": expected a number >= " + std::to_string(static_cast<int64_t>(lo)) + ", got '" + v + "'");
   return d;
+}
+
+int64_t parse_count(const std::string& key, const std::string& v) {
+  const int64_t n = static_cast<int64_t>(parse_number(key, v, 0));
+  if (static_cast<double>(n) != std::strtod(v.c_str(), nullptr)) throw UsageError(key + ": expected a whole number, got '" + v + "'");
+  return n;
 }
 
 Args parse(int argc, char** argv) {
@@ -109,15 +126,21 @@ Args parse(int argc, char** argv) {
       flag(a.bytes);
     } else if (arg == "--no-depth") {
       flag(a.no_depth);
+    } else if (arg == "--all") {
+      flag(a.all);
+    } else if (arg == "--every") {
+      a.every = parse_number(arg, take(), 0);
+    } else if (arg == "--max") {
+      a.max = parse_count(arg, take());
+    } else if (arg == "--name") {
+      a.name = take();
     } else if (arg == "--scenario") {
       a.scenario = take();
     } else if (arg == "--seconds") {
       a.seconds = parse_number(arg, take(), 0);
       if (a.seconds <= 0) throw UsageError("--seconds: must be > 0");
     } else if (arg == "--limit") {
-      std::string v = take();
-      a.limit = static_cast<int64_t>(parse_number(arg, v, 0));
-      if (static_cast<double>(a.limit) != std::strtod(v.c_str(), nullptr)) throw UsageError("--limit: expected a whole number, got '" + v + "'");
+      a.limit = parse_count(arg, take());
     } else if (arg == "--lcm-url") {
       a.lcm_url = take();
     } else if (arg == "--channel") {
@@ -133,7 +156,8 @@ Args parse(int argc, char** argv) {
     }
     given.push_back(arg);
   }
-  if (a.command != "live" && !positional.empty() && (positional[0] == "dump" || positional[0] == "csv" || positional[0] == "mcap")) {
+  if (a.command != "live" && !positional.empty() && (positional[0] == "dump" || positional[0] == "csv" || positional[0] == "mcap" ||
+                                                   positional[0] == "problems")) {
     a.command = positional[0];
     positional.erase(positional.begin());
   }
@@ -150,6 +174,8 @@ Args parse(int argc, char** argv) {
     if (a.command == "csv" && a.channel.empty()) throw UsageError("csv needs --channel X");
     if (a.command == "mcap") allowed = {"--out", "--scenario", "--no-depth"};
     if (a.command == "mcap" && a.out.empty()) throw UsageError("mcap needs -o FILE.mcap");
+    if (a.command == "problems") allowed = {"--out", "--every", "--max", "--name", "--all"};
+    if (a.command == "problems" && a.out.empty()) throw UsageError("problems needs --out DIR");
   }
   for (const std::string& g : given)
     if (std::find(allowed.begin(), allowed.end(), g) == allowed.end())
@@ -216,6 +242,32 @@ int export_mcap(const Args& a) {
   return report(a, r.log);
 }
 
+int export_problems(const Args& a) {
+  namespace fs = std::filesystem;
+  detour::inspect::ProblemExtractOptions opt;
+  opt.every_s = a.every;
+  opt.max_problems = static_cast<int>(std::min<int64_t>(a.max, 1'000'000));
+  opt.include_trivial = a.all;
+  opt.name_prefix = a.name;
+  if (opt.name_prefix.empty()) {
+    const fs::path folder = fs::absolute(a.log).parent_path();
+    opt.name_prefix = folder.filename().empty() ? "flight" : folder.filename().string();
+  }
+  detour::inspect::ProblemExtractStats st;
+  const std::vector<detour::PlannerProblem> problems = detour::inspect::extract_problems(a.log, opt, &st);
+  std::error_code ec;
+  fs::create_directories(a.out, ec);
+  if (!fs::is_directory(a.out)) throw InputError(a.out + ": cannot create the folder");
+  for (const detour::PlannerProblem& p : problems) {
+    const std::string path = (fs::path(a.out) / (p.name + ".problem")).string();
+    detour::save_problem_file(path, p);
+    std::cout << path << "  " << p.grid.width << " x " << p.grid.height << " cells\n";
+  }
+  std::cerr << "detour-inspect: " << st.kept << " problems from " << st.plans << " plans (" << st.considered
+            << " looked at: " << st.trivial << " with a free straight line, " << st.unsolvable << " without any path)\n";
+  return report(a, st.log);
+}
+
 int run(const Args& a) {
   TimeBase base = a.sim_time ? TimeBase::kSim : TimeBase::kReceive;
   if (a.command == "live") {
@@ -257,6 +309,7 @@ int run(const Args& a) {
     return report(a, dump(a.log, opt, std::cout).log);
   }
   if (a.command == "mcap") return export_mcap(a);
+  if (a.command == "problems") return export_problems(a);
   std::ofstream file;
   ExtractResult r = write_csv(a.log, a.channel, [&]() -> std::ostream& {
     if (a.out.empty()) return std::cout;
