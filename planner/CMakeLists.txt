@@ -1,11 +1,12 @@
 # planner: targets are added here as the part grows.
 
 # ---- detour_planner: RRT*, segment checks on the grid, exact optimum, benchmark worlds ----
-add_library(detour_planner rrt_star.cpp path_check.cpp optimum.cpp planner_problems.cpp)
+add_library(detour_planner rrt_star.cpp path_check.cpp optimum.cpp planner_problems.cpp visibility.cpp)
 target_include_directories(detour_planner PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_planner PUBLIC Eigen3::Eigen detour_config)
 
-detour_test(planner_test SOURCES rrt_star_test.cpp path_check_test.cpp optimum_test.cpp LIBS detour_planner)
+detour_test(planner_test SOURCES rrt_star_test.cpp path_check_test.cpp optimum_test.cpp visibility_test.cpp
+  planner_problems_test.cpp LIBS detour_planner)
 
 if(DETOUR_BUILD_BENCHMARKS)
   # OMPL_LIBRARIES also lists boost's unversioned .so names, which only boost's -dev packages

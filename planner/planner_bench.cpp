@@ -480,7 +480,7 @@ int main(int argc, char** argv) {
               "time to 5 %% capped at %.0f ms (not reached counts as the cap, shown as \"> cap\"). Times are "
               "wall-clock (steady_clock) from the planner's start (OMPL: from solve(), after setup()); cost/opt is "
               "the median over seeds, — while fewer than half have a path. Runs last 100 ms, longer (to the cap) "
-              "until they reach 5 %%. All start cold: detour runs one RrtStar object over all seeds (its checker "
+              "until they reach 5 %%; seed by seed, each planner in turn. All start cold: detour runs one RrtStar object over all seeds (its checker "
               "is reset by begin()), OMPL a fresh planner per run with the GridChecker reset before it "
               "(ompl::RNG::setSeed(1) once, so its runs repeat run to run). Start and goal are moved out of "
               "blocked cells once, for every planner, as detour's planner does.\n\n",
@@ -519,13 +519,15 @@ int main(int argc, char** argv) {
     RrtOptions opts = detour_opts;
     opts.blocked_from = p.rule.blocked_from;
     opts.unknown_is_free = p.rule.unknown_is_free;
+    std::vector<Entry> es;
+    for (Entry& e : entries(opts))
+      if (!e.ompl || std::regex_search(e.name, which)) es.push_back(std::move(e));
+    // Seed by seed, every planner in turn: the machine's load changes alike for all of them.
+    std::vector<std::vector<Run>> runs(es.size());
+    for (int s = 0; s < seeds; ++s)
+      for (std::size_t k = 0; k < es.size(); ++k) runs[k].push_back(es[k].run(race, os, s));
     std::vector<Summary> rows;
-    for (const Entry& e : entries(opts)) {
-      if (e.ompl && !std::regex_search(e.name, which)) continue;
-      std::vector<Run> runs;
-      for (int s = 0; s < seeds; ++s) runs.push_back(e.run(race, os, s));
-      rows.push_back(summarize(e, runs, opt.length, cap_us));
-    }
+    for (std::size_t k = 0; k < es.size(); ++k) rows.push_back(summarize(es[k], runs[k], opt.length, cap_us));
     std::printf("\n## %s%s\n\noptimum %.3f m (%d corners, %.1f ms), grid %d × %d%s\n\n", p.name.c_str(),
                 flight ? " (flight map)" : "", opt.length, opt.corner_vertices, opt_ms, p.grid.width, p.grid.height,
                 p.source.empty() ? "" : (", " + p.source).c_str());

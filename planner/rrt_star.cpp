@@ -54,6 +54,7 @@ std::string RrtOptions::variant() const {
                               : "min(" + fmt("%g", step_m) + ", " + fmt("%g", gamma_m) + "·(log n/n)^½) m";
   const double gc = goal_connect_m > 0.0 ? goal_connect_m : step_m;
   if (gc != step_m) s += ", goal edge ≤ " + fmt("%g", gc) + " m";
+  if (visibility_max_corners > 0) s += ", visibility start (≤ " + std::to_string(visibility_max_corners) + " corners)";
   if (informed) s += ", informed";
   if (shortcut) s += ", shortcut";
   if (stop_at_first_solution) s += ", first solution";
@@ -75,6 +76,7 @@ RrtOptions authors_rrt_options() {
   o.informed = false;
   o.shortcut = false;
   o.warm_start = false;
+  o.visibility_max_corners = 0;
   return o;
 }
 
@@ -356,6 +358,7 @@ bool RrtStar::begin(const Grid2D& grid, const Vec& start, const Vec& goal, uint6
   first_solution_us_ = -1;
   best_cost_ = kInf;
   warm_used_ = false;
+  visibility_used_ = false;
   ready_ = false;
   uint64_t s = seed;
   for (auto& r : rng_) r = splitmix64(s);
@@ -376,22 +379,32 @@ bool RrtStar::begin(const Grid2D& grid, const Vec& start, const Vec& goal, uint6
 
   if (check_.segment_free(start_, goal_)) {
     reparent(1, 0, (goal_ - start_).norm());
-  } else if (warm_path && warm_path->size() >= 2) {
-    std::vector<Vec> chain{start_};
-    chain.insert(chain.end(), warm_path->begin() + 1, warm_path->end() - 1);
-    chain.push_back(goal_);
-    // Vertices the vehicle has already passed drop out where the start sees past them.
-    std::size_t far = 1;
-    for (std::size_t j = chain.size() - 1; j >= 1; --j)
-      if (check_.segment_free(start_, chain[j])) {
-        far = j;
-        break;
-      }
-    chain.erase(chain.begin() + 1, chain.begin() + far);
-    warm_used_ = inject_chain(chain, false) || nodes_.size() > 2;
+  } else {
+    if (warm_path && warm_path->size() >= 2) {
+      std::vector<Vec> chain{start_};
+      chain.insert(chain.end(), warm_path->begin() + 1, warm_path->end() - 1);
+      chain.push_back(goal_);
+      // Vertices the vehicle has already passed drop out where the start sees past them.
+      std::size_t far = 1;
+      for (std::size_t j = chain.size() - 1; j >= 1; --j)
+        if (check_.segment_free(start_, chain[j])) {
+          far = j;
+          break;
+        }
+      chain.erase(chain.begin() + 1, chain.begin() + far);
+      warm_used_ = inject_chain(chain, false) || nodes_.size() > 2;
+    }
+    // No (whole) warm path: the shortest path there is, up to the corner offset, when the map's
+    // corners are few enough; the tree grows round it.
+    if (nodes_[1].parent < 0 && opt_.visibility_max_corners > 0 &&
+        visibility_.solve(check_, start_, goal_, opt_.visibility_max_corners, visibility_path_).found) {
+      inject_chain(visibility_path_, true);
+      visibility_used_ = true;
+    }
   }
-  // The warm path was tightened when it was found; only its first edge is new.
-  tighten_next_ = !warm_used_;
+  // The warm path was tightened when it was found (only its first edge is new); the visibility
+  // path is already the shortest.
+  tighten_next_ = !warm_used_ && !visibility_used_;
   after_improvement();
   tighten_next_ = true;
   return true;
@@ -520,7 +533,7 @@ PlanResult RrtStar::result() const {
   r.target_moved = goal_moved_;
   r.start = start_;
   r.goal = goal_;
-  r.variant = warm_used_ ? variant_ + ", warm start" : variant_;
+  r.variant = variant_ + (visibility_used_ ? ", visibility path" : warm_used_ ? ", warm start" : "");
   if (!ready_) {
     r.status = PlanResult::Status::kNoFreeCell;
     return r;

@@ -1,5 +1,7 @@
 // RRT* on a Grid2D: goal-biased sampling, cheapest parent in the near radius, rewiring, and
-// anytime improvement (informed sampling, path shortcutting fed back into the tree).
+// anytime improvement (informed sampling, path shortcutting fed back into the tree); a query
+// without a usable warm path starts from the visibility graph's shortest path when the map has
+// few blocked corners (visibility.hpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -11,6 +13,7 @@
 #include "components/config.hpp"
 #include "mapper/grid2d.hpp"
 #include "planner/path_check.hpp"
+#include "planner/visibility.hpp"
 
 namespace detour {
 
@@ -31,6 +34,8 @@ struct RrtOptions {
   bool informed = true;                // after a solution, sample only where a shorter path can be
   bool shortcut = true;                // shorten each new best path on the grid and insert it into the tree
   bool warm_start = true;              // replan(): seed the tree with the still-valid part of the last path
+  int visibility_max_corners = 256;    // begin(): the visibility graph's shortest path seeds the tree when the
+                                       // map has at most this many blocked corners; 0 = off (authors 0)
   int blocked_from = 30;               // cell values >= this may not be entered (30: outer rim and up)
   int escalated_blocked_from = 80;     // process: the same once the master's ladder lets it cross the rim
   bool unknown_is_free = true;         // unknown (-1) cells count as free
@@ -62,6 +67,9 @@ struct RrtOptions {
     v.param("shortcut", shortcut,
             "shorten every new best path (line-of-sight shortcuts, corner cutting) and add it to the tree");
     v.param("warm_start", warm_start, "replan() seeds the tree with the still-valid prefix of the last path");
+    v.param("visibility_max_corners", visibility_max_corners, 0, 100000, "",
+            "every plan starts from the shortest path over the blocked cells' convex corners (visibility graph, "
+            "A* with lazy edge checks) when the map has at most this many corners; 0 = off");
     v.param("blocked_from", blocked_from, 1, 127, "", "cell values from this up may not be entered");
     v.param("escalated_blocked_from", escalated_blocked_from, 1, 127, "",
             "process: blocked_from for a plan request at ESCALATION_CROSS_RIM and up (80: the rim may be crossed, "
@@ -119,7 +127,9 @@ const char* to_string(PlanResult::Status s);
 // path (re-anchored at the new start, vertices the start already sees past dropped) up to its
 // first blocked edge, so an unchanged map has a path before the first iteration, and a changed
 // one keeps the still-valid prefix as tree branches. The old tree itself is not kept: its edges
-// would all need re-checking on the new map, which costs more than regrowing it.
+// would all need re-checking on the new map, which costs more than regrowing it. When neither
+// the straight line nor a warm path reaches the goal, the visibility graph's shortest path
+// (options().visibility_max_corners) goes into the tree before the first iteration.
 class RrtStar {
  public:
   explicit RrtStar(RrtOptions options = {});
@@ -197,6 +207,9 @@ class RrtStar {
   int iterations_ = 0;
   double best_cost_;      // goal cost at the last improvement event
   bool warm_used_ = false;
+  bool visibility_used_ = false;  // the tree holds the visibility graph's path
+  VisibilityPlanner visibility_;
+  std::vector<Eigen::Vector2d> visibility_path_;
   bool tighten_next_ = true;  // after_improvement() may tighten the new best path
   std::vector<Eigen::Vector2d> last_path_;
   std::function<void(int64_t, double)> on_improve_;

@@ -204,6 +204,7 @@ TEST(RrtStar, SameSeedSamePath) {
   const PlannerProblem w = world1_problem();  // no straight line: paths depend on the samples
   RrtOptions o = test_options();
   o.max_iterations = 300;
+  o.visibility_max_corners = 0;  // the visibility path is the same for every seed
   RrtStar reused(o);
   const PlanResult a = plan(w.grid, w.start, w.goal, o, 42);
   const PlanResult b = reused.plan(w.grid, w.start, w.goal, 42);
@@ -250,6 +251,7 @@ TEST(RrtStar, WarmStartReusesTheLastPathAndDropsItWhenBlocked) {
   PlannerProblem p = world1_problem();
   RrtOptions o = test_options();
   o.max_iterations = 800;
+  o.visibility_max_corners = 0;  // the warm start is what is tested
   RrtStar planner(o);
   const PlanResult first = planner.plan(p.grid, p.start, p.goal, 1);
   ASSERT_TRUE(first.solved());
@@ -273,6 +275,24 @@ TEST(RrtStar, WarmStartReusesTheLastPathAndDropsItWhenBlocked) {
   planner.set_options(o);
   const PlanResult blocked = planner.replan(changed, moved, p.goal, 3);
   for (std::size_t i = 1; i < blocked.path.size(); ++i) ASSERT_TRUE(dense_free(changed, blocked.path[i - 1], blocked.path[i]));
+}
+
+TEST(RrtStar, TheVisibilityStartGivesTheOptimumBeforeTheFirstIteration) {
+  for (const PlannerProblem& p : benchmark_problems()) {
+    RrtOptions o = test_options();
+    o.max_iterations = 1;
+    RrtStar planner(o);
+    const PlanResult r = planner.plan(p.grid, p.start, p.goal, 3);
+    ASSERT_TRUE(r.solved()) << p.name;
+    EXPECT_EQ(planner.check_tree(), "");
+    EXPECT_NE(r.variant.find("visibility path"), std::string::npos) << r.variant;
+    const GridChecker c(p.grid, o.rule());
+    EXPECT_NEAR(r.cost, shortest_path(c, p.start, p.goal).length, 1e-3) << p.name;
+    for (std::size_t i = 1; i < r.path.size(); ++i) ASSERT_TRUE(dense_free(p.grid, r.path[i - 1], r.path[i])) << p.name;
+    // Above the corner cap the planner is RRT* alone.
+    o.visibility_max_corners = 10;
+    EXPECT_EQ(plan(p.grid, p.start, p.goal, o, 3).variant.find("visibility path"), std::string::npos) << p.name;
+  }
 }
 
 TEST(RrtStar, AGridChangedInPlaceIsSeenByTheNextPlan) {
@@ -301,6 +321,7 @@ TEST(RrtStar, GoalEdgesAreBoundedByGoalConnect) {
     o.step_m = 3.0;
     o.goal_connect_m = gc;
     o.shortcut = false;  // shortcutting may replace the last edge by a longer, straight one
+    o.visibility_max_corners = 0;  // so may the visibility path (its edges join corners, of any length)
     o.max_iterations = 3000;
     for (uint64_t seed = 1; seed <= 5; ++seed) {
       RrtStar planner(o);

@@ -1,0 +1,61 @@
+// The visibility-graph start: the exact optimum's length on every benchmark world and flight map,
+// valid segments, the corner cap and maps without a path.
+#include "planner/visibility.hpp"
+
+#include <gtest/gtest.h>
+
+#include "planner/optimum.hpp"
+#include "planner/planner_problems.hpp"
+
+namespace detour {
+namespace {
+
+std::vector<PlannerProblem> all_problems() {
+  std::vector<PlannerProblem> v = benchmark_problems();
+  for (PlannerProblem& p : load_problem_dir(std::string(DETOUR_SOURCE_DIR_DEFAULT) + "/planner/flight_maps"))
+    v.push_back(std::move(p));
+  return v;
+}
+
+TEST(Visibility, FindsTheOptimumOnEveryBenchmarkProblem) {
+  const auto problems = all_problems();
+  ASSERT_GT(problems.size(), 4u) << "no flight maps in planner/flight_maps";
+  VisibilityPlanner vis;  // one object for all: buffers are reused
+  for (const PlannerProblem& p : problems) {
+    const GridChecker c(p.grid, p.rule);
+    const Eigen::Vector2d s = *c.nearest_free(p.start), g = *c.nearest_free(p.goal);
+    const OptimumResult opt = shortest_path(c, s, g);
+    ASSERT_TRUE(opt.found) << p.name;
+    std::vector<Eigen::Vector2d> path;
+    const auto r = vis.solve(c, s, g, 100000, path);
+    ASSERT_TRUE(r.found) << p.name;
+    EXPECT_EQ(r.corners, opt.corner_vertices) << p.name;
+    EXPECT_NEAR(path_length(path), opt.length, 1e-3) << p.name;
+    EXPECT_EQ(path.front(), s);
+    EXPECT_EQ(path.back(), g);
+    for (std::size_t k = 1; k < path.size(); ++k) EXPECT_TRUE(c.segment_free(path[k - 1], path[k])) << p.name << " " << k;
+  }
+}
+
+TEST(Visibility, GivesUpAboveTheCornerCapAndFindsNoPathThroughAWall) {
+  const PlannerProblem w1 = world1_problem();  // round inflation: 160 corners
+  const GridChecker c(w1.grid, w1.rule);
+  VisibilityPlanner vis;
+  std::vector<Eigen::Vector2d> path;
+  auto r = vis.solve(c, w1.start, w1.goal, 20, path);
+  EXPECT_FALSE(r.found);
+  EXPECT_TRUE(r.too_many_corners);
+  EXPECT_TRUE(path.empty());
+
+  Grid2D g(0, 0, 1.0, 10, 10, cell::kFree);
+  for (int iy = 0; iy < 10; ++iy) g.at(5, iy) = cell::kOuterRim;
+  g.at(2, 2) = cell::kOccupied;  // a corner or four on the near side, none leads through
+  const GridChecker wall(g, {});
+  r = vis.solve(wall, {1.5, 5.0}, {8.5, 5.0}, 100, path);
+  EXPECT_FALSE(r.found);
+  EXPECT_FALSE(r.too_many_corners);
+  EXPECT_EQ(r.corners, 4);
+}
+
+}  // namespace
+}  // namespace detour
