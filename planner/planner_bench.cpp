@@ -307,6 +307,8 @@ std::vector<Entry> entries(const RrtOptions& detour_opts) {
   auto anytime = [](PlannerFactory f) {
     return [f](const Race& r, const OmplSetup& s, int) { return run_ompl_anytime(r, s, f); };
   };
+  RrtOptions no_visibility = detour_opts;  // what the visibility start buys
+  no_visibility.visibility_max_corners = 0;
   RrtOptions authors = authors_rrt_options();
   authors.blocked_from = detour_opts.blocked_from;
   authors.unknown_is_free = detour_opts.unknown_is_free;
@@ -314,6 +316,7 @@ std::vector<Entry> entries(const RrtOptions& detour_opts) {
   const std::string st = std::to_string(static_cast<int>(step));
   return {
       {"detour", false, detour(detour_opts)},
+      {"detour without visibility start", false, detour(no_visibility)},
       {"detour authors preset (500 it)", false, detour(authors)},
       {"OMPL RRTstar default range", true, anytime(with_range<og::RRTstar>(0))},
       {"OMPL RRTstar range " + st + " m", true, anytime(with_range<og::RRTstar>(step))},
@@ -542,9 +545,11 @@ int main(int argc, char** argv) {
     const Summary& d = rows[0];
     const Summary* b = best_ompl(rows);
     const double ratio = b ? d.pct5_med / b->pct5_med : kInf;
+    const Summary& nv = rows[1];
     if (b)
       best_rows.push_back("| " + p.name + " | " + num(opt.length, "%.2f") + " | " + num(d.succ10 * 100, "%.0f") +
-                          " % | " + pct5_text(d, cap_us) + " | " + b->planner.substr(5) + " | " +
+                          " % | " + pct5_text(d, cap_us) + " | " + num(nv.succ10 * 100, "%.0f") + " % | " +
+                          pct5_text(nv, cap_us) + " | " + b->planner.substr(5) + " | " +
                           num(b->succ10 * 100, "%.0f") + " % | " + pct5_text(*b, cap_us) + " | " +
                           num(ratio, "%.2f") + " |");
     const auto [replan_us, replan_ratio] = run_detour_replan(race, opts, seeds);
@@ -566,8 +571,9 @@ int main(int argc, char** argv) {
   }
   std::printf("\n## detour against the best OMPL entry\n\nBest OMPL entry per problem: the least median time to "
               "within 5 %% of the optimum (cold start; RRTConnect with its simplifier's time).\n\n"
-              "| problem | optimum (m) | detour succ ≤10 ms | detour ≤5 %% (median) | best OMPL | its succ ≤10 ms | its "
-              "≤5 %% (median) | detour / best |\n|---|---|---|---|---|---|---|---|\n");
+              "| problem | optimum (m) | detour succ ≤10 ms | detour ≤5 %% (median) | without visibility start: succ "
+              "≤10 ms | ≤5 %% | best OMPL | its succ ≤10 ms | its ≤5 %% (median) | detour / best |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& r : best_rows) std::printf("%s\n", r.c_str());
   std::printf("\nWarm replans (planner process style; not in the race above): after a plan, the vehicle 0.5 m along "
               "the path, replan() on the same map with the still-valid path as the tree's seed, stopping at the "
