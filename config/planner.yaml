@@ -18,9 +18,10 @@ planner:
   informed: true                 # after a first path, sample only the ellipse of possibly shorter paths
   shortcut: true                 # shorten each new best path on the grid and add it to the tree
   warm_start: true               # replan() seeds the tree with the still-valid part of the last path
-  visibility_max_corners: 256    # every plan starts from the shortest path over the blocked cells' convex corners
+  visibility_max_corners: 64     # every plan starts from the shortest path over the blocked cells' convex corners
                                  #   (visibility graph, A* with lazy edge checks) when the map has at most this
-                                 #   many corners (square-inflated local maps: a few dozen); 0 = off (authors: 0)
+                                 #   many corners (square-inflated local maps: 2-42 in the flight maps); above it
+                                 #   RRT* alone is faster (round-inflated benchmark worlds: 82-160); 0 = off
   blocked_from: 30               # cell values >= this are not enterable (30 = outer rim and up)
   escalated_blocked_from: 80     # process: blocked_from once the master's no-path ladder lets the planner cross
                                  #   the outer rim (plan_request escalation >= 2); never below blocked_from

@@ -34,7 +34,7 @@ struct RrtOptions {
   bool informed = true;                // after a solution, sample only where a shorter path can be
   bool shortcut = true;                // shorten each new best path on the grid and insert it into the tree
   bool warm_start = true;              // replan(): seed the tree with the still-valid part of the last path
-  int visibility_max_corners = 256;    // begin(): the visibility graph's shortest path seeds the tree when the
+  int visibility_max_corners = 64;     // begin(): the visibility graph's shortest path seeds the tree when the
                                        // map has at most this many blocked corners; 0 = off (authors 0)
   int blocked_from = 30;               // cell values >= this may not be entered (30: outer rim and up)
   int escalated_blocked_from = 80;     // process: the same once the master's ladder lets it cross the rim
