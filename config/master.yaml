@@ -5,6 +5,9 @@ master:
   blocked_value: 80         # cells >= this block the master's straight path: safety zone 80, occupied 100
   rim_value: 30             # cells >= this and < blocked_value are the outer rim (allowed to the master)
   rim_weight: 0.8           # path cost C = remaining length + n_OR * cell_size * rim_weight (paper: 80 %)
+  graze_m: 0.0              # [m] a segment entering the safety zone less deep than this is not blocked by it (0: never).
+                            #   Planner paths pass the zones' corners within mm; > 0 lets a drone tracking them a few cm
+                            #   off keep the path, at the price of entering the zone by up to that much
   hysteresis_m: 1.0         # [m] an incoming path replaces the current one only if this much cheaper
   off_course_m: 1.5         # [m] farther than this from the mission line (a gust): request a plan back
   check_ahead_m: 8.0        # [m] the straight path is checked at least this far (and the braking distance)
@@ -22,9 +25,7 @@ master:
   # Photos are not given up silently: missed photos are re-flown in a short order (nearest neighbour,
   # then 2-opt on the local map); one whose position lies in an inflated zone (cell >= rim_value) is taken
   # from the closest free cell that still sees its ground, else reported "photo N unreachable: <why>".
-  refly_missed: false       # fly back to missed photos where reachable (MASTER_STATUS counts the others). Still off:
-                            #   with it (and photo_weight_m) world 1 flies 54 m / 50 s and takes 8 of 11 photos, but
-                            #   3 of 6 world-2 runs ended completed_with_skips (the ladder's stuck clock in the U)
+  refly_missed: true        # fly back to missed photos where reachable (MASTER_STATUS counts the others)
   photo_weight_m: 15.0      # [m] refly_missed: a detour flies through a photo it would miss when that adds fewer
                             #   metres than this (legs: straight length, x2 where the local map blocks); 0: never
   refly_when: after_detour  # after_detour: each detour's missed photos right after it | end_of_mission: one pass

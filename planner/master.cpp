@@ -76,6 +76,7 @@ Master::Master(const MasterOptions& opts, const Mission& mission) : opts_(opts),
   rules_.blocked_value = opts.blocked_value;
   rules_.rim_value = opts.rim_value;
   rules_.rim_weight = opts.rim_weight;
+  rules_.graze_m = opts.graze_m;
   if (mission_.waypoints.empty()) throw config::Error("master: the mission has no waypoints");
   for (const auto& p : mission_.photos) {
     PhotoRecord r;
@@ -788,7 +789,11 @@ SetpointOut Master::detour_step(double t) {
     for (;;) {
       const double d = (P.nodes[P.cur] - p2).norm();
       if (P.photo[P.cur] >= 0 && d <= opts_.photo_tolerance_m) take_photo_on_the_way(t, P, P.cur);
-      if (P.cur + 1 < P.nodes.size() && d <= opts_.acceptance_m && P.photo[P.cur] < 0) ++P.cur;
+      // A node counts as reached within acceptance_m only when the way on to the next one is free
+      // from here: a path turning round a zone's corner is flown to the corner itself.
+      if (P.cur + 1 < P.nodes.size() && d <= opts_.acceptance_m && P.photo[P.cur] < 0 &&
+          !escape_scan(p2, P.nodes[P.cur + 1]).blocked)
+        ++P.cur;
       else break;
     }
     P.cur = skip_nodes(P.nodes, P.cur, &P.photo);

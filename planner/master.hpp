@@ -28,6 +28,7 @@ struct MasterOptions {
   int blocked_value = 80;            // cells >= this block the master: safety zone (80) and occupied (100)
   int rim_value = 30;                // cells >= this (and below blocked_value) are the outer rim
   double rim_weight = 0.8;           // path cost: n_OR * cell_size * rim_weight is added (paper: 80 %)
+  double graze_m = 0.0;              // a path may graze the safety zone this deep (0: never; planner paths hug its corners)
   double hysteresis_m = 1.0;         // an incoming path replaces the current one only if this much cheaper
   double off_course_m = 1.5;         // farther than this from the mission line (a gust): request a plan
   double check_ahead_m = 8.0;        // the straight path is checked at least this far along the mission
@@ -42,8 +43,7 @@ struct MasterOptions {
   bool turn_in_place = true;          // stop and turn where braking straight on is free of the safety zone
   double look_speed_mps = 1.0;        // otherwise: speed along the way ahead while the camera turns
   double photo_tolerance_m = 1.0;    // a photo is taken when the drone passes within this of its position
-  bool refly_missed = false;         // fly back to missed photos (where reachable), report the others; off: see
-                                     // config/master.yaml (world 2 skips segments with it)
+  bool refly_missed = true;          // fly back to missed photos (where reachable), report the others
   double photo_weight_m = 15.0;      // with refly_missed: a detour bends through a pending photo when that costs
                                      // fewer extra metres than this (the worth of one photo; 0: never)
   std::string refly_when = "after_detour";  // after_detour (each detour's, then back to the line) | end_of_mission
@@ -69,6 +69,8 @@ struct MasterOptions {
     v.param("blocked_value", blocked_value, 1, 100, "", "cells >= this block the master's straight path");
     v.param("rim_value", rim_value, 1, 100, "", "cells >= this and < blocked_value are the outer rim");
     v.param("rim_weight", rim_weight, 0.0, 100.0, "", "path cost per outer-rim cell, in cell sizes");
+    v.param("graze_m", graze_m, 0.0, 1.0, "m",
+            "a segment that enters a blocked cell less deep than this is not blocked by it (paths hug the zones' edges)");
     v.param("hysteresis_m", hysteresis_m, 0.0, 1000.0, "m", "an incoming path must be this much cheaper");
     v.param("off_course_m", off_course_m, 0.1, 100.0, "m", "deviation from the mission line that triggers a plan request");
     v.param("check_ahead_m", check_ahead_m, 0.0, 1000.0, "m", "minimum distance checked along the mission");

@@ -104,6 +104,32 @@ TEST(PathRulesTest, CostAddsRimPenaltyOncePerCell) {
   EXPECT_FALSE(path_cost(g, {1.1, 0.5}, {{5.1, 0.5}, {9.1, 0.5}}, 0, rules).valid);
 }
 
+// The graze (MapRules::graze_m): a path that cuts a safety zone's corner by a few centimetres is
+// free, one between two blocked rows or through the zone is not, and occupied cells always block.
+TEST(PathRulesTest, GrazingASafetyZoneCornerIsNotBlockedButCrossingItIs) {
+  Grid2D g(0.0, 0.0, 0.2, 50, 50, cell::kFree);
+  for (int ix = 20; ix < 30; ++ix)
+    for (int iy = 20; iy < 30; ++iy) g.at(ix, iy) = cell::kSafety;  // x, y in [4, 6)
+  MapRules strict;
+  MapRules graze;
+  graze.graze_m = 0.1;
+  const Eigen::Vector2d c(3.0, 4.04), d(5.0, 4.04);  // along the zone's lower edge, 4 cm inside it
+  EXPECT_TRUE(scan_segment(g, c, d, strict).blocked);
+  EXPECT_FALSE(scan_segment(g, c, d, graze).blocked) << "4 cm deep along the edge: grazed";
+  const Eigen::Vector2d e(3.0, 4.15), f(7.0, 4.15);  // 15 cm deep: through the zone
+  EXPECT_TRUE(scan_segment(g, e, f, graze).blocked);
+  // Exactly on the line between two blocked rows (y = 5.0, inside the zone): blocked.
+  EXPECT_TRUE(scan_segment(g, {3.0, 5.0}, {7.0, 5.0}, graze).blocked);
+  // Across the zone: blocked.
+  EXPECT_TRUE(scan_segment(g, {5.0, 3.0}, {5.0, 7.0}, graze).blocked);
+  // The corner (4, 4) cut 3 cm deep (through (4.03, 4.03)): blocked without the graze only.
+  EXPECT_TRUE(scan_segment(g, {3.0, 5.06}, {5.06, 3.0}, strict).blocked);
+  EXPECT_FALSE(scan_segment(g, {3.0, 5.06}, {5.06, 3.0}, graze).blocked);
+  // Occupied cells are never grazed.
+  for (int ix = 20; ix < 30; ++ix) g.at(ix, 20) = cell::kOccupied;
+  EXPECT_TRUE(scan_segment(g, c, d, graze).blocked);
+}
+
 TEST(PathRulesTest, HysteresisKeepsTheCurrentPathUnlessMuchCheaper) {
   PathCost cur;
   cur.valid = true;
@@ -330,6 +356,26 @@ TEST(MasterTest, RejectsPathsThatCrossTheSafetyZone) {
   EXPECT_EQ(m.paths_rejected(), 1);
   EXPECT_TRUE(m.current_path().empty());
   EXPECT_EQ(out.status.mode, Mode::kAvoiding);
+}
+
+// A node reached within acceptance_m is passed only when the way on to the next one is free from
+// the drone: at a zone's corner it flies to the corner, not across the zone's edge.
+TEST(MasterTest, FliesToACornerNodeBeforeTurningRoundIt) {
+  const Grid2D g = grid_with_box({18, 20, -1, 1});  // safety zone x 15.6..22.4, y -3.4..3.4
+  Master m = flying_at(no_via(), line_mission(), g, {15.2, 3.15, 5});
+  const auto first = m.step(0.05);
+  ASSERT_FALSE(first.plan_requests.empty());
+  const int64_t id = first.plan_requests.back().request_id;
+  // Up the zone's left side to its top-left corner (15.2, 3.8), then right along its top. The drone
+  // is 0.65 m from the corner node; the line from it to the next node would cut the zone's corner.
+  const std::vector<Eigen::Vector2d> around = {{15.2, 3.15}, {15.2, 3.8}, {22.8, 3.8}, {24, 0}};
+  ASSERT_TRUE(scan_segment(g, {15.2, 3.15}, {22.8, 3.8}, MapRules{}).blocked);
+  m.on_path({id, 1, around, testkit::polyline_length(around), 0});
+  const auto out = m.step(0.1);
+  EXPECT_EQ(m.paths_accepted(), 1);
+  ASSERT_FALSE(m.current_path().empty()) << "the path is kept, not dropped as blocked";
+  ASSERT_TRUE(out.setpoint);
+  EXPECT_NEAR((out.setpoint->position.head<2>() - Eigen::Vector2d(15.2, 3.8)).norm(), 0.0, 1e-9);
 }
 
 TEST(MasterTest, BrakesWhenBlockedWithinBrakingDistanceAndNoPath) {

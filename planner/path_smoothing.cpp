@@ -3,14 +3,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "planner/grid_line.hpp"
 
 namespace detour {
 namespace {
 
-// Distance along a->b at which the segment enters cell (ix, iy) (slab test on the cell's box).
-double entry_distance(const Grid2D& g, const Eigen::Vector2d& a, const Eigen::Vector2d& b, int ix, int iy) {
+// The parameter interval [t0, t1] of a->b inside cell (ix, iy) (slab test on the cell's box);
+// t0 > t1 when the segment misses it.
+std::pair<double, double> cell_interval(const Grid2D& g, const Eigen::Vector2d& a, const Eigen::Vector2d& b, int ix,
+                                        int iy) {
   const Eigen::Vector2d lo(g.origin_x + ix * g.resolution, g.origin_y + iy * g.resolution);
   const Eigen::Vector2d hi = lo + Eigen::Vector2d::Constant(g.resolution);
   const Eigen::Vector2d d = b - a;
@@ -22,7 +25,33 @@ double entry_distance(const Grid2D& g, const Eigen::Vector2d& a, const Eigen::Ve
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
   }
-  return std::clamp(t0, 0.0, 1.0) * d.norm();
+  return {t0, t1};
+}
+
+// Distance along a->b at which the segment enters cell (ix, iy).
+double entry_distance(const Grid2D& g, const Eigen::Vector2d& a, const Eigen::Vector2d& b, int ix, int iy) {
+  return std::clamp(cell_interval(g, a, b, ix, iy).first, 0.0, 1.0) * (b - a).norm();
+}
+
+// True when the part of a->b inside cell (ix, iy) comes deeper than rules.graze_m into the blocked
+// cells (the union, not this cell alone): some point on it has the square of half-size graze_m
+// around it wholly in blocked cells. Points are taken every graze_m / 2 along that part. A segment
+// along the line between two blocked cells is deep inside; one that cuts a zone's corner is not.
+bool deeply_blocked(const Grid2D& g, const Eigen::Vector2d& a, const Eigen::Vector2d& b, int ix, int iy,
+                    const MapRules& rules) {
+  const Eigen::Vector2d d = b - a;
+  const auto [t0, t1] = cell_interval(g, a, b, ix, iy);
+  const double r = rules.graze_m * (1.0 - 1e-6);
+  auto blocked = [&](double x, double y) { return g.value_at(x, y, cell::kUnknown) >= rules.blocked_value; };
+  const double len = std::max(0.0, t1 - t0) * d.norm();
+  const int n = 1 + static_cast<int>(std::ceil(len / (0.5 * rules.graze_m)));
+  for (int i = 0; i <= n; ++i) {
+    const Eigen::Vector2d p = a + d * (t0 + (t1 - t0) * i / n);
+    if (blocked(p.x() - r, p.y() - r) && blocked(p.x() + r, p.y() - r) && blocked(p.x() - r, p.y() + r) &&
+        blocked(p.x() + r, p.y() + r))
+      return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -35,7 +64,9 @@ SegmentScan scan_segment(const Grid2D& g, const Eigen::Vector2d& a, const Eigen:
     const int v = g.inside(ix, iy) ? g.at(ix, iy) : cell::kUnknown;
     if (in_start_run && v >= rules.blocked_value && v < cell::kOccupied) return true;
     in_start_run = false;
-    if (v >= rules.blocked_value) {
+    // (Occupied cells are never grazed: only the safety zone around them.)
+    if (v >= rules.blocked_value &&
+        (rules.graze_m <= 0.0 || v >= cell::kOccupied || deeply_blocked(g, a, b, ix, iy, rules))) {
       out.blocked = true;
       out.blocking_value = v;
       out.blocked_at = entry_distance(g, a, b, ix, iy);

@@ -17,6 +17,10 @@ struct MapRules {
   int blocked_value = cell::kSafety;  // cells >= this block the master (safety zone, occupied)
   int rim_value = cell::kOuterRim;    // cells in [rim_value, blocked_value) are the outer rim
   double rim_weight = 0.8;            // the paper's 80 %: penalty per rim cell, in cell sizes
+  // A segment that comes less deep than this into the blocked safety-zone cells (their union) is
+  // not blocked by them. Planner paths pass the zones' corners within millimetres; a drone tracking
+  // such a path a few centimetres off would otherwise read it as blocked. Occupied cells always block.
+  double graze_m = 0.0;
 };
 
 struct SegmentScan {
