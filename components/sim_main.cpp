@@ -144,8 +144,7 @@ class SimProcess {
       // Time stands still: restart the pacing from here when resumed.
       wall_start_ = now - std::chrono::duration_cast<clock::duration>(
                               std::chrono::duration<double>(sim_->time_s() / opts_.real_time_factor));
-      publish_status();
-      return 10;
+      return publish_paused_status(now);
     }
     double target_s = wall_s * opts_.real_time_factor;
     // Never run more than 50 ms of wall time in one go, so messages keep flowing; if the
@@ -208,10 +207,7 @@ class SimProcess {
       waiting_ = false;
       holding_for_start_ = false;
     }
-    if (paused_) {
-      publish_status();
-      return 10;
-    }
+    if (paused_) return publish_paused_status(now);
     while (sim_->time_us() < next_state_us_) {
       sim_->step();
       if (sim_->camera_due()) publish_frame();
@@ -274,6 +270,18 @@ class SimProcess {
     if (sim_->ready() && c_.state() == Component::State::kStarting) c_.set_state(Component::State::kReady);
   }
 
+  // While paused: SIM_STATUS every kPausedPeriodMs of wall time, not at every loop iteration (each
+  // message that arrives, its own SIM_STATUS and the acknowledgements it draws, wakes the loop);
+  // returns how long the loop may sleep [ms].
+  int publish_paused_status(std::chrono::steady_clock::time_point now) {
+    constexpr int kPausedPeriodMs = 10;
+    const auto since = std::chrono::duration_cast<std::chrono::milliseconds>(now - last_paused_status_).count();
+    if (since < kPausedPeriodMs) return static_cast<int>(kPausedPeriodMs - since);
+    publish_status();
+    last_paused_status_ = now;
+    return kPausedPeriodMs;
+  }
+
   void publish_status() {
     sim_status_t st{};
     st.utime = sim_->time_us();
@@ -334,6 +342,7 @@ class SimProcess {
   double achieved_rtf_ = 0.0;
   double bad_setpoints_ = 0;
   std::chrono::steady_clock::time_point wall_start_;
+  std::chrono::steady_clock::time_point last_paused_status_;
   // Lockstep.
   LockstepBarrier barrier_;
   bool settled_ = false, waiting_ = false, holding_for_start_ = false, saw_start_ = false, resend_now_ = false;

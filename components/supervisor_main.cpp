@@ -185,10 +185,13 @@ struct Manifest {
   void write(const fs::path& dir) const {
     utsname u{};
     uname(&u);
+    // Asked once per process: the manifest is written three times per run.
+    static const std::string git_revision = shell_line("git -C '" DETOUR_SOURCE_DIR "' rev-parse HEAD 2>/dev/null");
+    static const bool git_dirty = !shell_line("git -C '" DETOUR_SOURCE_DIR "' status --porcelain 2>/dev/null | head -1").empty();
     std::ostringstream o;
     o << "{\n  \"tool\": \"detour-supervisor\",\n"
-      << "  \"git_revision\": " << inspect::json_escape(shell_line("git -C '" DETOUR_SOURCE_DIR "' rev-parse HEAD 2>/dev/null")) << ",\n"
-      << "  \"git_dirty\": " << (shell_line("git -C '" DETOUR_SOURCE_DIR "' status --porcelain 2>/dev/null | head -1").empty() ? "false" : "true") << ",\n"
+      << "  \"git_revision\": " << inspect::json_escape(git_revision) << ",\n"
+      << "  \"git_dirty\": " << (git_dirty ? "true" : "false") << ",\n"
       << "  \"scenario\": " << inspect::json_escape(scenario_file) << ",\n"
       << "  \"run_id\": " << run_id << ",\n  \"seed\": " << seed << ",\n"
       << "  \"started_at\": " << inspect::json_escape(started_at) << ",\n"

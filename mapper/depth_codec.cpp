@@ -48,12 +48,20 @@ void put_u16(uint8_t* p, uint16_t v) {
   p[1] = static_cast<uint8_t>(v >> 8);
 }
 
+// depth_m as little-endian uint16 millimetres into out[0 .. 2n). A float times 1000 and that plus
+// 0.5 are exact in double, so truncating mm + 0.5 is std::round(mm) for every mm > 0 (and
+// 0 < mm < 0.5 gives 0 either way), without a libm call per pixel; NaN and mm <= 0 give 0.
+void millimetres(const std::vector<float>& depth_m, uint8_t* out) {
+  for (std::size_t i = 0; i < depth_m.size(); ++i) {
+    const double mm = static_cast<double>(depth_m[i]) * 1000.0;
+    const uint16_t v = mm > 0 ? (mm >= kMaxDepthMm - 0.5 ? static_cast<uint16_t>(kMaxDepthMm) : static_cast<uint16_t>(mm + 0.5)) : 0;
+    put_u16(&out[2 * i], v);
+  }
+}
+
 std::vector<uint8_t> millimetres(const std::vector<float>& depth_m) {
   std::vector<uint8_t> out(depth_m.size() * 2);
-  for (std::size_t i = 0; i < depth_m.size(); ++i) {
-    const double mm = std::round(static_cast<double>(depth_m[i]) * 1000.0);
-    put_u16(&out[2 * i], mm > 0 ? static_cast<uint16_t>(std::min(mm, kMaxDepthMm)) : 0);
-  }
+  millimetres(depth_m, out.data());
   return out;
 }
 
@@ -111,13 +119,17 @@ std::vector<uint8_t> encode_depth(const std::vector<float>& depth_m, DepthEncodi
       return out;
     }
     case DepthEncoding::kUint16MmZstd: {
-      const std::vector<uint8_t> raw = millimetres(depth_m);
-      std::vector<uint8_t> out(ZSTD_compressBound(raw.size()));
-      const std::size_t n = ZSTD_compress2(cctx(), out.data(), out.size(), raw.data(), raw.size());
+      // Scratch buffers reused per thread: a new zero-filled pair per frame (some 400 KB) showed
+      // as memset and page faults in the simulator's profile.
+      thread_local std::vector<uint8_t> raw, packed;
+      if (raw.size() < depth_m.size() * 2) raw.resize(depth_m.size() * 2);
+      millimetres(depth_m, raw.data());
+      const std::size_t raw_size = depth_m.size() * 2;
+      if (packed.size() < ZSTD_compressBound(raw_size)) packed.resize(ZSTD_compressBound(raw_size));
+      const std::size_t n = ZSTD_compress2(cctx(), packed.data(), packed.size(), raw.data(), raw_size);
       // Only a bug (or no memory) makes zstd fail on a buffer of its own bound.
       if (ZSTD_isError(n)) throw std::runtime_error(std::string("zstd compression failed: ") + ZSTD_getErrorName(n));
-      out.resize(n);
-      return out;
+      return std::vector<uint8_t>(packed.begin(), packed.begin() + static_cast<std::ptrdiff_t>(n));
     }
   }
   throw std::logic_error("encode_depth: unknown encoding");

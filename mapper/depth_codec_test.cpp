@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -70,6 +71,29 @@ TEST(DepthCodecTest, MillimetresRoundAndClamp) {
   const std::vector<float> out = decode(DepthEncoding::kUint16MmZstd, encode_depth(in, DepthEncoding::kUint16MmZstd), 8, 1);
   const std::vector<int64_t> want = {0, 1, 1234, 1235, 65535, 0, 0, 65535};
   for (std::size_t i = 0; i < in.size(); ++i) EXPECT_EQ(mm(out[i]), want[i]) << "pixel " << i;
+}
+
+// The encoder rounds without libm: the same millimetres as std::round for any float, at half
+// millimetres, near the clamp, and for frames of changing size (its buffers are reused).
+TEST(DepthCodecTest, MillimetresEqualStdRoundForAnyFloat) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> depth(-1.0f, 70.0f);
+  for (std::size_t n : {std::size_t{4096}, std::size_t{17}, std::size_t{8192}}) {
+    std::vector<float> in(n);
+    for (auto& d : in) d = depth(rng);
+    for (std::size_t i = 0; i + 1 < n && i < 40; i += 2) {
+      in[i] = (static_cast<float>(i) + 0.5f) * 0.001f;       // half millimetres (as floats)
+      in[i + 1] = 65.5345f + static_cast<float>(i) * 1e-5f;  // around the clamp
+    }
+    for (DepthEncoding e : {DepthEncoding::kUint16Mm, DepthEncoding::kUint16MmZstd}) {
+      const std::vector<float> out = decode(e, encode_depth(in, e), static_cast<int>(n), 1);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double r = std::round(static_cast<double>(in[i]) * 1000.0);
+        const int64_t want = r > 0 ? static_cast<int64_t>(std::min(r, kMaxDepthMm)) : 0;
+        ASSERT_EQ(mm(out[i]), want) << encoding_name(e) << " pixel " << i << " depth " << in[i];
+      }
+    }
+  }
 }
 
 TEST(DepthCodecTest, FloatStaysExact) {
