@@ -365,6 +365,7 @@ class Run {
                                                     [this](const sim_status_t& s, const ReceiveInfo& ri) {
       clock_.update(s.utime);
       sim_holding_ = s.holding;
+      sim_paused_ = s.paused;
       if (++clock_samples_ % 10 == 0) clock_latency_ms_.push_back((ri.recv_utime - s.wall_utime) * 1e-3);
       if (s.collided && mission_started_)
         end("collided", s.collision_object + " at t = " + std::to_string(s.collision_utime * 1e-6) + " s");
@@ -567,6 +568,7 @@ class Run {
       sim_command_t cmd{};
       cmd.utime = clock_.now_us();
       cmd.command = sim_command_t::COMMAND_PAUSE;
+      sim_paused_ = false;
       bus_->publish("SIM_COMMAND", cmd);
     }
     if (bus_) {
@@ -576,8 +578,11 @@ class Run {
                   : outcome_ == "fault"     ? run_event_t::EVENT_FAULT
                                             : run_event_t::EVENT_STOPPED;
       publish_event(ev, "supervisor", detail_);
+      // Lockstep: once the simulator reports the pause it steps no more, so nothing new happens;
+      // the mission's messages came before its outcome, and the recorder is stopped last and
+      // writes what it has queued. The grace time ends there rather than after end_grace_s.
       auto until = Clock::now() + std::chrono::duration<double>(opts_.end_grace_s);
-      while (Clock::now() < until) bus_->handle(10);
+      while (Clock::now() < until && !(lockstep_ && sim_paused_)) bus_->handle(10);
     }
     for (auto& [name, c] : children_)
       if (c.frozen_pid > 0 && c.frozen_pid == c.proc.pid()) c.proc.signal(SIGCONT);  // so that it can stop
@@ -817,6 +822,7 @@ class Run {
   std::vector<std::pair<faults::MessageFault, bool>> message_faults_;  // announced yet
   std::map<int, ChildProcess> loads_;                                  // busy loops, by event
   bool sim_holding_ = false;
+  bool sim_paused_ = false;  // the last SIM_STATUS said paused
   int64_t clock_samples_ = 0;
   std::map<std::string, std::map<int32_t, std::map<std::string, double>>> counters_;  // component, pid
   std::map<std::string, std::vector<double>> hb_latency_ms_;

@@ -18,7 +18,7 @@ struct SupervisorOptions {
   double progress_timeout_s = 5.0;    // ... or whose progress stands still this long (wall) while its inputs arrive
   int max_respawns = 3;               // per component
   double respawn_backoff_s = 0.5;     // wall time before a respawn, doubled each time
-  double end_grace_s = 0.5;           // wall time the recorder keeps running after the outcome
+  double end_grace_s = 0.5;           // wall time the recorder keeps running after the outcome (lockstep: at most, until the simulator has paused)
   bool record = true;                 // record every channel into bus.lcmlog
   bool record_depth_images = true;    // include DEPTH_IMAGE in the recording (zstd frames: ~7 KB each in world 1)
   bool plots = true;                  // draw the PNG plots at the end

@@ -311,6 +311,18 @@ int auto_jobs() {
   return std::clamp(n > 0 ? n : static_cast<int>(std::thread::hardware_concurrency()), 1, 64);
 }
 
+int auto_jobs_lockstep() { return std::min(auto_jobs() + 1, 64); }
+
+bool all_lockstep(const std::vector<SweepRun>& runs) {
+  for (const auto& r : runs) {
+    config::Document d = config::Document::load_file(r.scenario);
+    for (const auto& s : r.sets) d.apply_set(s);
+    const config::Section sim = d.section("sim");
+    if (!(sim.has("lockstep") && sim.node()["lockstep"].as<bool>())) return false;
+  }
+  return !runs.empty();
+}
+
 SweepSpec load_sweep_spec(config::Document doc) {
   if (const YAML::Node j = doc.root().node()["sweep"]["jobs"]; j && j.IsScalar() && j.Scalar() == "auto")
     doc.apply_set("sweep.jobs=" + std::to_string(auto_jobs()));
@@ -542,6 +554,7 @@ std::string collect_note(const std::vector<SweepRun>& runs, const std::vector<Ru
 int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   std::string file, out;
   int jobs_override = 0;
+  bool jobs_auto_override = false;
   bool list = false, collect = false;
   std::optional<std::size_t> only;
   std::string only_arg;
@@ -553,6 +566,7 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
     };
     if (a == "--jobs") {
       std::string v = next();
+      jobs_auto_override = v == "auto";
       jobs_override = v == "auto" ? auto_jobs() : std::atoi(v.c_str());
       if (jobs_override < 1 || jobs_override > 64) throw config::Error("--jobs " + v + ": must be 1 to 64");
     } else if (a == "--out") out = next();
@@ -580,6 +594,10 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   fs::create_directories(root);
   std::vector<SweepRun> runs = expand_sweep(spec, file, root.string());
   const std::string supervisor = fs::canonical("/proc/self/exe").string();
+  const YAML::Node jobs_node = doc.root().node()["sweep"]["jobs"];
+  const bool jobs_auto = jobs_override > 0 ? jobs_auto_override
+                                           : jobs_node && jobs_node.IsScalar() && jobs_node.Scalar() == "auto";
+  if (jobs_auto && !list && !collect && !only && all_lockstep(runs)) spec.jobs = auto_jobs_lockstep();
 
   if (list) {  // stdout is for engines: one line per pending run, nothing else
     std::size_t n = 0;

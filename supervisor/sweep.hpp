@@ -103,6 +103,13 @@ bool run_finished(const std::string& run_dir);
 
 // The runs a sweep starts at once for `jobs: auto` / `--jobs auto`: the cores this process may use (nproc).
 int auto_jobs();
+// `jobs: auto` for a sweep whose every run is in lockstep: one more than auto_jobs(). A lockstep run
+// uses under a core (its processes mostly wait for one another at the step barrier, and start-up and
+// report leave its core idle), so one run per core leaves a share of the machine unused; lockstep
+// flights do not depend on timing, so the extra run changes no result.
+int auto_jobs_lockstep();
+// Every run of the list has sim.lockstep: true (its scenario with its --set values applied).
+bool all_lockstep(const std::vector<SweepRun>& runs);
 // The `sweep` section of a sweep file, strictly; `jobs: auto` becomes auto_jobs().
 SweepSpec load_sweep_spec(config::Document doc);
 

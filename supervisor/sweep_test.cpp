@@ -164,6 +164,23 @@ TEST_F(SweepTest, JobsAutoIsOnePerCore) {
   EXPECT_THROW(load("sweep:\n  scenarios: [a.yaml]\n  jobs: many\n"), config::Error);
 }
 
+// Lockstep sweeps run one more at a time than there are cores: only when every run is in lockstep.
+TEST_F(SweepTest, JobsAutoAddsARunOnlyWhenEveryRunIsLockstep) {
+  EXPECT_EQ(auto_jobs_lockstep(), auto_jobs() + 1);
+  std::ofstream(dir_ / "free.yaml") << "sim: {real_time_factor: 1}\n";
+  std::ofstream(dir_ / "lock.yaml") << "sim: {lockstep: true}\n";
+  auto runs_of = [&](const std::string& scenario, const std::vector<std::string>& sets) {
+    SweepRun r;
+    r.scenario = (dir_ / scenario).string();
+    r.sets = sets;
+    return r;
+  };
+  EXPECT_TRUE(all_lockstep({runs_of("lock.yaml", {}), runs_of("free.yaml", {"sim.lockstep=true"})}));
+  EXPECT_FALSE(all_lockstep({runs_of("lock.yaml", {}), runs_of("free.yaml", {})}));
+  EXPECT_FALSE(all_lockstep({runs_of("lock.yaml", {"sim.lockstep=false"})}));
+  EXPECT_FALSE(all_lockstep({}));
+}
+
 TEST_F(SweepTest, GeneratedEntriesAreCheckedLikeEveryConfig) {
   EXPECT_THROW(load("sweep:\n  generated:\n    - {kinds: [forest], colour: red}\n"), config::Error);
   EXPECT_THROW(load("sweep:\n  generated:\n    - {kinds: [forest], mission: spiral}\n"), config::Error);

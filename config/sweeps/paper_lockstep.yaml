@@ -1,6 +1,7 @@
 # The paper's experiment in lockstep, faster than real time: config/sweeps/paper.yaml with
-# sim.lockstep=true and one run per core at a time (jobs: auto). Lockstep runs do not depend on
-# the wall clock, so running several at once changes nothing in their flights (see the README,
+# sim.lockstep=true, several runs at a time (jobs: auto, which for a sweep of lockstep runs is one
+# more than the cores: each lockstep run leaves part of its core idle). Lockstep runs do not depend
+# on the wall clock, so running several at once changes nothing in their flights (see the README,
 # "Lockstep and faster than real time").
 # tools/sweep config/sweeps/paper_lockstep.yaml  -> runs/sweep-paper_lockstep/{results.csv,table.md}
 sweep:
@@ -10,4 +11,4 @@ sweep:
   seeds: 10
   set:
     - sim.lockstep=true                      # step only when every component is done: deterministic
-  jobs: auto       # one run per core (nproc)
+  jobs: auto       # lockstep runs: nproc + 1 at a time
