@@ -167,8 +167,9 @@ class MapperProcess {
     c_.set_counter("integrate_ms", r.time_ms);
     publish_local_map(m.utime);
     if (frames_ % kProjectedEvery == 1) publish_projected(m.utime);
-    // OcTree::memoryUsage walks the tree: once a second is plenty for the heartbeat.
-    if (frames_ % 30 == 1) c_.set_counter("octree_bytes", static_cast<double>(mapper_->memory_bytes()));
+    // OcTree::memoryUsage walks the whole tree (twice): every 10 s of frames is plenty for the
+    // heartbeat (peak RSS is measured apart); once a second it was ~2 % of a world 2 mapper's CPU.
+    if (frames_ % 300 == 1) c_.set_counter("octree_bytes", static_cast<double>(mapper_->memory_bytes()));
   }
 
   void publish_local_map(int64_t source_utime) {
