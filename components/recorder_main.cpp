@@ -126,7 +126,12 @@ int main(int argc, char** argv) {
     lcm::LogFile log(a.out, "w");
     if (!log.good()) throw std::runtime_error("cannot open the log file '" + a.out + "'");
     Recorder rec(a, lcm, log);
-    lcm.subscribe(".*", &Recorder::handleMessage, &rec);
+    lcm::Subscription* sub = lcm.subscribe(".*", &Recorder::handleMessage, &rec);
+    // LCM queues 30 messages per subscription by default and drops what comes on top. Recorders
+    // starved of CPU for seconds (load ~30 on 2 cores) lost a VEHICLE_STATE or a SAFE_PATH
+    // (manifest: lost_by_recorder), most likely so, while resends and heartbeats kept arriving.
+    if (sub == nullptr) throw std::runtime_error("cannot subscribe to every channel");
+    sub->setQueueCapacity(100000);
     while (!g_stop)
       if (lcm.handleTimeout(100) < 0 && !g_stop && errno != EINTR) throw std::runtime_error("LCM receive failed");
     // Stopping: write what is already queued, then close.
