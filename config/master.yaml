@@ -9,6 +9,7 @@ master:
   off_course_m: 1.5         # [m] farther than this from the mission line (a gust): request a plan back
   check_ahead_m: 8.0        # [m] the straight path is checked at least this far (and the braking distance)
   setpoint_lead_m: 8.0      # [m] mission setpoint: farthest free incremental waypoint within this; 0: paper's
+                            #   (speed_profile: at least the stopping distance from cruise + increment + margin)
   brake_accel: 5.0          # [m/s^2] MPC_ACC_HOR, for the braking distance
   brake_jerk: 4.0           # [m/s^3] MPC_JERK_AUTO, for the braking distance (6 m/s -> 7.35 m)
   brake_margin_m: 1.0       # [m] added to the braking distance; kept before a block while waiting for a path
@@ -44,3 +45,11 @@ master:
   progress_m: 1.0           # [m] progress: this much closer to the target than ever before in the detour
   retarget_ahead_m: 6.0     # [m] step 3 moves the target at least this far along the mission
   climb_in_place: true      # a leg that changes altitude climbs/descends vertically first, then flies level
+  # Following (README "Faster detours"): a time-parametrised speed profile along the way ahead, streamed as a
+  # moving setpoint with its velocity. Corners are rounded by arcs at the highest speed the limits allow;
+  # corners sharper than look_before_turn_deg are stops where the drone turns in place first.
+  speed_profile: true       # off: a setpoint the vehicle stops at, the lead setpoint_lead_m (the paper's master)
+  corner_cut_m: 0.5         # [m] an arc passes at most this far inside its corner (clearance given up there)
+  lateral_share: 0.6        # share of brake_accel / brake_jerk left to the arcs; the rest brakes and accelerates
+  yaw_rate_dps: 45.0        # [deg/s] MPC_YAWRAUTO_MAX: an arc turns the heading no faster
+  follow_lag_m: 1.0         # [m] the profile slows for a vehicle lagging more than this, stops at twice this

@@ -254,6 +254,7 @@ Master::Output Master::step(double t) {
   const double dt = last_step_t_ < 0.0 ? 0.05 : std::clamp(t - last_step_t_, 0.0, 0.5);
   last_step_t_ = t;
   std::optional<SetpointOut> sp;
+  bool followed = false;
   activity_.clear();
 
   if (!started_) {
@@ -288,11 +289,14 @@ Master::Output Master::step(double t) {
     have_hold_ = false;
     if (!built_) build(pos());
     if (mode_ == Mode::kMission || mode_ == Mode::kReturning) update_photos(dt);
+    way_.clear();
     sp = detour_ ? detour_step(t) : mission_step(t);
     sp->yaw = yaw_for(sp->position);
+    followed = opts_.speed_profile && !way_.empty() && follow(dt, &*sp);
+    if (!followed) look_before_turning(&*sp);
     last_yaw_ = sp->yaw;
-    look_before_turning(&*sp);
   }
+  if (!followed) profile_.reset();
 
   Output out;
   out.setpoint = sp;
@@ -371,11 +375,13 @@ SetpointOut Master::mission_step(double t) {
   const int j = lead_inc();
   activity_ = "flying to incremental waypoint " + std::to_string(j);
   path_cost_ = (inc_[j].position - pos()).norm();
+  if (std::abs(inc_[j].position.z() - pos().z()) <= opts_.acceptance_m)
+    set_way("mission " + std::to_string(j), {inc_[j].position});
   return setpoint_at(inc_[j].position);
 }
 
 double Master::lookahead() const {
-  return std::max({opts_.check_ahead_m, opts_.setpoint_lead_m,
+  return std::max({opts_.check_ahead_m, lead_m(),
                    braking_distance(speed_h(), opts_.brake_accel, opts_.brake_jerk) + opts_.brake_margin_m});
 }
 
@@ -411,7 +417,7 @@ int Master::lead_inc() const {
   int j = k_;
   const int n = static_cast<int>(inc_.size());
   while (j + 1 < n && inc_[j + 1].leg == inc_[k_].leg &&
-         (inc_[j + 1].position - pos()).norm() <= opts_.setpoint_lead_m &&
+         (inc_[j + 1].position - pos()).norm() <= lead_m() &&
          !escape_scan(pos2(), inc_[j + 1].position.head<2>()).blocked)
     ++j;
   return j;
@@ -690,7 +696,9 @@ bool Master::escalate_if_stuck(double t) {
 }
 
 SetpointOut Master::detour_step(double t) {
-  const double tol = target_.photo >= 0 ? opts_.photo_tolerance_m : opts_.acceptance_m;
+  // A rounded corner at the target passes up to corner_cut_m inside it.
+  const double tol = target_.photo >= 0 ? opts_.photo_tolerance_m
+                                        : opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
   if (reached(target_.position, tol)) return finish_detour(t);
   if (target_.photo >= 0) {
     const int i = target_.photo;
@@ -778,6 +786,9 @@ SetpointOut Master::detour_step(double t) {
     note_progress(t, true);
     if (request_active_ && opts_.request_resend_s > 0.0 && t - request_sent_t_ >= opts_.request_resend_s)
       send_request(t, false);
+    std::vector<Eigen::Vector3d> way{target_.position};
+    append_continuation(target_.inc, &way);
+    set_way("direct " + std::to_string(target_.inc) + " " + std::to_string(target_.photo), way);
     return setpoint_at(target_.position);
   }
   if (!request_active_) send_request(t, true);
@@ -800,6 +811,11 @@ SetpointOut Master::detour_step(double t) {
                   std::to_string(P.nodes.size() - 1);
       path_cost_ = c.cost;
       note_progress(t, true);
+      std::vector<Eigen::Vector3d> way;
+      for (std::size_t k = P.cur; k < P.nodes.size(); ++k)
+        way.emplace_back(P.nodes[k].x(), P.nodes[k].y(), target_.position.z());
+      append_continuation(target_.inc, &way);
+      set_way("path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur), way);
       return setpoint_at(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), target_.position.z()));
     }
     path_.reset();
@@ -1056,6 +1072,121 @@ void Master::look_before_turning(SetpointOut* sp) const {
     }
   }
   sp->max_speed = std::min(sp->max_speed, opts_.look_speed_mps);
+}
+
+// ---- the speed profile along the way ahead ---------------------------------------------------
+
+SpeedLimits Master::speed_limits() const {
+  SpeedLimits lim;
+  lim.cruise = mission_.cruise_speed;
+  lim.accel = opts_.brake_accel;
+  lim.jerk = opts_.brake_jerk;
+  lim.yaw_rate = opts_.yaw_rate_dps * M_PI / 180.0;
+  lim.lateral_share = opts_.lateral_share;
+  lim.corner_cut_m = opts_.corner_cut_m;
+  const bool look_first = opts_.yaw_mode == "flight_direction" && opts_.look_before_turn_deg > 0.0;
+  lim.look_first_rad = look_first ? opts_.look_before_turn_deg * M_PI / 180.0 : 0.0;
+  return lim;
+}
+
+double Master::lead_m() const {
+  if (!opts_.speed_profile) return opts_.setpoint_lead_m;
+  // The profile brakes for the end of its way as computeMaxSpeedFromDistance allows: the lead is what it
+  // needs from cruise (v^2 + 4 a^2 v / j) / 2a, plus one increment (the end moves on in steps) and the margin.
+  const SpeedLimits lim = speed_limits();
+  const double a = lim.accel_t(), j = lim.jerk_t(), v = lim.cruise;
+  const double stop = (v * v + 4.0 * a * a / j * v) / (2.0 * a);
+  return std::max(opts_.setpoint_lead_m, stop + opts_.increment_m + opts_.brake_margin_m);
+}
+
+void Master::set_way(const std::string& key, std::vector<Eigen::Vector3d> points) {
+  way_key_ = key;
+  way_ = std::move(points);
+}
+
+void Master::append_continuation(int j, std::vector<Eigen::Vector3d>* points) const {
+  if (j < 0) return;
+  const int n = static_cast<int>(inc_.size());
+  for (int q = j + 1; q < n && inc_[q].leg == inc_[j].leg && (inc_[q].position - inc_[j].position).norm() <= lead_m(); ++q) {
+    if (std::abs(inc_[q].position.z() - inc_[j].position.z()) > 1e-6) break;  // a vertical leg: the way ends
+    points->push_back(inc_[q].position);
+  }
+}
+
+// Streams the profile's reference (position and velocity: the vehicle's generator moves the target on between
+// two setpoints) instead of the setpoint mission_step / detour_step chose. False: not now (no way, or the
+// camera must look first), and the caller's setpoint stands.
+bool Master::follow(double dt, SetpointOut* sp) {
+  const SpeedLimits lim = speed_limits();
+  // A new way is taken over where the reference is, but not inside an arc (nor just before it): that arc
+  // would be cut off with a kink. The old way holds on for that second (the mission line after a detour,
+  // a path a metre cheaper); a way that has to end now is no way (the caller stops).
+  auto near_arc = [&] {
+    const double s = profile_->s();
+    for (const Corner& c : profile_->path().corners())
+      if (!c.stop && s >= c.s_in - 2.0 && s <= c.s_out) return true;
+    return false;
+  };
+  // A vehicle pushed away from the reference (a gust) starts a new one where it is.
+  if (profile_ && (profile_->pose().position - pos2()).norm() > 2.0 * opts_.follow_lag_m) profile_.reset();
+  if (!profile_ || (way_key_ != profile_key_ && !near_arc())) {
+    Eigen::Vector2d start = pos2();
+    double v0 = 0.0, a0 = 0.0;
+    if (profile_) {
+      v0 = profile_->speed();
+      a0 = profile_->accel();
+      // From the vehicle, as the master checked the way (the reference is within follow_lag_m of it).
+    }
+    std::vector<Eigen::Vector2d> pts{start};
+    for (const auto& w : way_) pts.push_back(w.head<2>());
+    RoundedPath path(pts, lim, [this](const Eigen::Vector2d& p) {
+      return map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.blocked_value;
+    });
+    if (path.length() < 1e-3) return false;
+    const Eigen::Vector2d d1 = path.at(0.0).tangent;
+    // The camera must look first: the caller's look_before_turning brakes and turns in place (or creeps).
+    const double err = std::abs(std::remainder(std::atan2(d1.y(), d1.x()) - vehicle_->yaw, 2 * M_PI));
+    if (lim.look_first_rad > 0.0 && err > lim.look_first_rad) {
+      profile_.reset();
+      return false;
+    }
+    if (profile_) {
+      // A kink within the camera's view: the speed along the new direction carries on, the vehicle's
+      // jerk-limited generator rounds it.
+      const double along = std::max(0.0, profile_->pose().tangent.dot(d1));
+      v0 *= along;
+      a0 *= along;
+    } else {
+      v0 = std::max(0.0, vehicle_->velocity.head<2>().dot(d1));
+    }
+    profile_.emplace(std::move(path), lim, v0, a0);
+    profile_key_ = way_key_;
+  }
+  // PX4's time stretch: the reference waits for a vehicle lagging behind it.
+  const RoundedPath::Pose before = profile_->pose();
+  const double lag = (before.position - pos2()).dot(before.tangent);
+  double stretch = 1.0 - std::clamp((lag - opts_.follow_lag_m) / opts_.follow_lag_m, 0.0, 1.0);
+  double yaw = std::atan2(before.tangent.y(), before.tangent.x());
+  // At a corner too sharp for the camera: stop on it, turn in place toward the next leg, then go on.
+  const auto& corners = profile_->path().corners();
+  const int next = profile_->corners_passed();
+  if (next < static_cast<int>(corners.size()) && corners[next].stop && profile_->s() >= corners[next].s_in - 0.3) {
+    const Corner& c = corners[next];
+    yaw = std::atan2(c.out_dir.y(), c.out_dir.x());
+    const double err = std::abs(std::remainder(yaw - vehicle_->yaw, 2 * M_PI));
+    if (err > lim.look_first_rad && profile_->s() >= c.s_in - 0.03) stretch = 0.0;
+    activity_ += "; turning in place toward the next leg";
+  }
+  profile_->step(dt, stretch);
+  const RoundedPath::Pose now = profile_->pose();
+  sp->position = Eigen::Vector3d(now.position.x(), now.position.y(), way_.back().z());
+  sp->has_velocity = true;
+  sp->velocity = Eigen::Vector3d(now.tangent.x(), now.tangent.y(), 0.0) * (profile_->speed() * stretch);
+  sp->max_speed = mission_.cruise_speed;
+  if (next >= static_cast<int>(corners.size()) || !corners[next].stop || profile_->s() < corners[next].s_in - 0.3)
+    yaw = std::atan2(now.tangent.y(), now.tangent.x());
+  if (opts_.yaw_mode == "flight_direction") sp->yaw = yaw;
+  return true;
 }
 
 SetpointOut Master::setpoint_at(const Eigen::Vector3d& p) const {

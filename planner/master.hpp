@@ -15,6 +15,7 @@
 #include "mapper/grid2d.hpp"
 #include "planner/mission.hpp"
 #include "planner/path_smoothing.hpp"
+#include "planner/speed_profile.hpp"
 
 namespace detour {
 
@@ -61,6 +62,14 @@ struct MasterOptions {
   double progress_m = 1.0;           // progress: this much closer to the detour target than ever before
   double retarget_ahead_m = 6.0;     // the re-target step moves the target at least this far along the mission
   bool climb_in_place = true;        // altitude changes between legs fly vertically (then level), never diagonally
+  // Following: a time-parametrised speed profile along the way ahead (planner/speed_profile.hpp), streamed
+  // as a moving setpoint with its velocity; off: a setpoint the vehicle stops at (the paper's master).
+  bool speed_profile = true;
+  double corner_cut_m = 0.5;         // a corner is rounded by an arc passing at most this far inside it
+  double lateral_share = 0.6;        // share of brake_accel / brake_jerk the arcs may use (the rest: along the way)
+  double yaw_rate_dps = 45.0;        // MPC_YAWRAUTO_MAX: an arc turns the heading no faster
+  double follow_lag_m = 1.0;         // the profile slows its clock for a vehicle further behind than this,
+                                     // and stops it at twice this (PX4's MPC_XY_ERR_MAX time stretch)
 
   template <class V>
   void visit(V& v) {
@@ -109,6 +118,13 @@ struct MasterOptions {
             "no-path ladder: the re-target step moves the target at least this far along the mission");
     v.param("climb_in_place", climb_in_place,
             "a leg that changes altitude climbs or descends vertically at its start, then flies level");
+    v.param("speed_profile", speed_profile,
+            "follow the way ahead with a curvature-aware speed profile (off: stop at each setpoint, the paper's)");
+    v.param("corner_cut_m", corner_cut_m, 0.0, 5.0, "m", "speed_profile: the arc rounding a corner passes at most this far inside it");
+    v.param("lateral_share", lateral_share, 0.1, 0.9, "", "speed_profile: share of brake_accel and brake_jerk left to the arcs");
+    v.param("yaw_rate_dps", yaw_rate_dps, 1.0, 360.0, "deg/s", "speed_profile: heading rate limit on arcs (MPC_YAWRAUTO_MAX)");
+    v.param("follow_lag_m", follow_lag_m, 0.1, 10.0, "m",
+            "speed_profile: the profile waits for a vehicle this far behind (stops at twice this)");
   }
   std::string check() const;
 };
@@ -337,6 +353,14 @@ class Master {
   std::string queue_refly(bool all);
   // Marks photo i unreachable and returns "photo i unreachable: why".
   std::string give_up_photo(int i, const std::string& why);
+  // The speed profile: mission_step / detour_step name the way ahead (set_way); step() then streams the
+  // profile's reference along it instead of their setpoint (follow), or drops the profile (no way).
+  void set_way(const std::string& key, std::vector<Eigen::Vector3d> points);
+  // The mission line beyond incremental waypoint j, up to lead_m() further (the way on after a detour).
+  void append_continuation(int j, std::vector<Eigen::Vector3d>* points) const;
+  bool follow(double dt, SetpointOut* sp);
+  SpeedLimits speed_limits() const;
+  double lead_m() const;  // mission setpoint lead: setpoint_lead_m, or the profile's stopping distance from cruise
   double mission_yaw() const;
   double yaw_for(const Eigen::Vector3d& setpoint) const;
   SetpointOut setpoint_at(const Eigen::Vector3d& p) const;
@@ -392,6 +416,11 @@ class Master {
   double best_distance_ = 0.0;    // closest the drone has come to the detour target
   std::vector<SkippedSegment> skipped_;
   int photos_given_up_ = 0;
+
+  std::vector<Eigen::Vector3d> way_;  // this step's way ahead (empty: not following)
+  std::string way_key_;
+  std::optional<SpeedProfile> profile_;
+  std::string profile_key_;
 
   Eigen::Vector3d hold_position_ = Eigen::Vector3d::Zero();
   bool have_hold_ = false;

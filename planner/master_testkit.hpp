@@ -293,7 +293,11 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
       const Eigen::Vector3d d = out.setpoint->position - p;
       const double dist = d.norm();
       const double speed = std::min(out.setpoint->max_speed, std::sqrt(2.0 * cfg.accel * dist));
-      const Eigen::Vector3d want = dist > 1e-9 ? Eigen::Vector3d(d / dist * speed) : Eigen::Vector3d::Zero();
+      Eigen::Vector3d want = dist > 1e-9 ? Eigen::Vector3d(d / dist * speed) : Eigen::Vector3d::Zero();
+      if (out.setpoint->has_velocity) {  // a moving target (the speed profile), within the speed limit
+        want += out.setpoint->velocity;
+        if (want.norm() > out.setpoint->max_speed) want *= out.setpoint->max_speed / want.norm();
+      }
       Eigen::Vector3d dv = want - v;
       if (dv.norm() > cfg.accel * cfg.dt) dv *= cfg.accel * cfg.dt / dv.norm();
       v += dv;

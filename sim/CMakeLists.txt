@@ -24,11 +24,16 @@ if(DETOUR_BUILD_BENCHMARKS)
     DETOUR_BIN_DIR_FALLBACK="${CMAKE_BINARY_DIR}")
 endif()
 
+# ---- the PX4-like jerk-limited trajectory alone (Eigen only: the master's speed profile uses it too) ----
+add_library(detour_sim_trajectory trajectory.cpp)
+target_include_directories(detour_sim_trajectory PUBLIC ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_sim_trajectory PUBLIC Eigen3::Eigen)
+
 # ---- vehicle: rigid body, PX4-like trajectory and position control (detour_sim_vehicle) ----
-add_library(detour_sim_vehicle vehicle.cpp trajectory.cpp position_control.cpp)
+add_library(detour_sim_vehicle vehicle.cpp position_control.cpp)
 target_include_directories(detour_sim_vehicle PUBLIC ${DETOUR_SOURCE_DIR} ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
 target_compile_definitions(detour_sim_vehicle PUBLIC ${BULLET_DEFINITIONS})
-target_link_libraries(detour_sim_vehicle PUBLIC detour_config Eigen3::Eigen BulletDynamics BulletCollision LinearMath)
+target_link_libraries(detour_sim_vehicle PUBLIC detour_sim_trajectory detour_config Eigen3::Eigen BulletDynamics BulletCollision LinearMath)
 detour_test(trajectory_test SOURCES trajectory_test.cpp LIBS detour_sim_vehicle)
 detour_test(vehicle_test SOURCES vehicle_test.cpp LIBS detour_sim_vehicle)
 if(DETOUR_BUILD_TESTS)

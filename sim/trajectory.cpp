@@ -10,6 +10,7 @@ namespace detour::sim {
 namespace {
 
 constexpr double kEps = 1e-9;
+constexpr double kMaxExtrapolation = 0.25;  // s a moving target is moved on without a new setpoint
 
 int sign(double x) { return (x > 0.0) - (x < 0.0); }
 
@@ -231,14 +232,21 @@ double TrajectoryGenerator::cruise_speed() const {
   return std::min(want, limits_.vel_hor_max);
 }
 
+Eigen::Vector3d TrajectoryGenerator::target_position() const {
+  if (!sp_.has_velocity) return sp_.position;
+  // The master streams the target at >= 20 Hz; a silent one stops moving after kMaxExtrapolation
+  // (the offboard failsafe takes over later).
+  return sp_.position + sp_.velocity * std::min(sp_age_, kMaxExtrapolation);
+}
+
 double TrajectoryGenerator::max_xy_speed(const Eigen::Vector3d& pos_traj) const {
   // A single setpoint is always a stop (PX4's computeXYSpeedFromWaypoints with no next waypoint).
-  const double d = (sp_.position - pos_traj).head<2>().norm();
+  const double d = (target_position() - pos_traj).head<2>().norm();
   return std::min(cruise_speed(), max_speed_from_distance(limits_.jerk, limits_.acc_hor, d, 0.0));
 }
 
 Eigen::Vector3d TrajectoryGenerator::velocity_target(const Eigen::Vector3d& pos_traj) const {
-  const Eigen::Vector3d to_target = sp_.position - pos_traj;
+  const Eigen::Vector3d to_target = target_position() - pos_traj;
   const double dist = to_target.norm();
   const Eigen::Vector3d u = dist > kEps ? Eigen::Vector3d(to_target / dist) : Eigen::Vector3d::Zero();
   const bool up = to_target.z() > 0.0;
@@ -250,7 +258,11 @@ Eigen::Vector3d TrajectoryGenerator::velocity_target(const Eigen::Vector3d& pos_
   Eigen::Vector3d v = u * std::hypot(xy_speed, z_speed);
   clamp_xy_norm(v, xy_speed);
   clamp_z_norm(v, z_speed);
-  if (sp_.has_velocity) v += sp_.velocity;
+  if (sp_.has_velocity) {
+    // A moving target: its velocity plus the way to it, within the setpoint's speed limit.
+    v += sp_.velocity;
+    clamp_xy_norm(v, std::max(cruise_speed(), sp_.velocity.head<2>().norm()));
+  }
   return v;
 }
 
@@ -270,6 +282,7 @@ TrajectorySample TrajectoryGenerator::update(double dt, const Eigen::Vector3d& v
   double stretch = 1.0 - std::clamp(drone_to_traj.norm() / limits_.xy_err_max, 0.0, 1.0);
   if (drone_to_traj.dot(vel_traj) < 0.0) stretch = 1.0;
   for (auto& ax : axes_) ax.update_traj(dt, stretch);
+  sp_age_ += dt;
 
   const Eigen::Vector3d pos_traj(axes_[0].state().x, axes_[1].state().x, axes_[2].state().x);
   const Eigen::Vector3d v_target = velocity_target(pos_traj);

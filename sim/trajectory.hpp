@@ -105,7 +105,10 @@ class TrajectoryGenerator {
   // Restarts the trajectory at a vehicle state (spawn, or after a teleport).
   void reset(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
              const Eigen::Vector3d& acceleration, double yaw);
-  void set_setpoint(const SetpointCmd& sp) { sp_ = sp; }
+  void set_setpoint(const SetpointCmd& sp) {
+    sp_ = sp;
+    sp_age_ = 0.0;
+  }
   const SetpointCmd& setpoint() const { return sp_; }
   // One control period; `vehicle_position` only slows the trajectory when the vehicle lags.
   TrajectorySample update(double dt, const Eigen::Vector3d& vehicle_position);
@@ -113,6 +116,8 @@ class TrajectoryGenerator {
   const TrajectoryLimits& limits() const { return limits_; }
 
  private:
+  // Where the setpoint is now: a moving target (has_velocity) moves on between two setpoints.
+  Eigen::Vector3d target_position() const;
   double max_xy_speed(const Eigen::Vector3d& pos_traj) const;
   double cruise_speed() const;
   Eigen::Vector3d velocity_target(const Eigen::Vector3d& pos_traj) const;
@@ -120,6 +125,7 @@ class TrajectoryGenerator {
 
   TrajectoryLimits limits_;
   SetpointCmd sp_;
+  double sp_age_ = 0.0;  // s since the setpoint arrived
   std::array<VelocitySmoothing, 3> axes_;
   double yaw_ = 0.0;
 };

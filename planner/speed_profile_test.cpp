@@ -1,0 +1,153 @@
+// The speed profile keeps the PX4-like limits: tangential acceleration and jerk within what the arcs leave,
+// centripetal acceleration, its jerk and the yaw rate within the arcs' share, the speed at each corner
+// within that corner's bound, stops where the camera must look first, cruise on long straights.
+#include "planner/speed_profile.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace detour {
+namespace {
+
+constexpr double kDt = 0.01;
+
+SpeedLimits limits(double cruise) {
+  SpeedLimits lim;
+  lim.cruise = cruise;
+  lim.look_first_rad = 35.0 * std::numbers::pi / 180.0;
+  return lim;
+}
+
+// A detour-like way: 20° and 30° bends (rounded), a 60° one (a stop), a 10° one, then a long leg.
+std::vector<Eigen::Vector2d> zigzag() {
+  std::vector<Eigen::Vector2d> p{{0, 0}};
+  double heading = 0.0;
+  const double turns_deg[] = {20, -30, 60, -10, 0};
+  const double legs[] = {15, 8, 10, 12, 40};
+  for (int i = 0; i < 5; ++i) {
+    p.push_back(p.back() + legs[i] * Eigen::Vector2d(std::cos(heading), std::sin(heading)));
+    heading += turns_deg[i] * std::numbers::pi / 180.0;
+  }
+  return p;
+}
+
+struct Flight {
+  double max_accel_t = 0, max_jerk_t = 0, max_accel_n = 0, max_jerk_n = 0, max_yaw_rate = 0, max_speed = 0;
+  double time = 0;
+  std::vector<double> corner_speed_max;  // per corner: the highest speed between s_in and s_out
+};
+
+Flight fly(SpeedProfile& prof) {
+  Flight f;
+  const auto& corners = prof.path().corners();
+  f.corner_speed_max.assign(corners.size(), 0.0);
+  double prev_a = prof.accel();
+  for (int k = 0; k < 200000 && !prof.finished(); ++k) {
+    prof.step(kDt);
+    f.time += kDt;
+    const double v = prof.speed(), a = prof.accel();
+    const double kappa = prof.pose().curvature;
+    f.max_speed = std::max(f.max_speed, v);
+    f.max_accel_t = std::max(f.max_accel_t, std::abs(a));
+    f.max_jerk_t = std::max(f.max_jerk_t, std::abs(a - prev_a) / kDt);  // finite differences, not the plan's word
+    f.max_accel_n = std::max(f.max_accel_n, v * v * kappa);
+    f.max_jerk_n = std::max(f.max_jerk_n, v * v * v * kappa * kappa);
+    f.max_yaw_rate = std::max(f.max_yaw_rate, v * kappa);
+    prev_a = a;
+    for (std::size_t i = 0; i < corners.size(); ++i)
+      if (prof.s() >= corners[i].s_in - 1e-9 && prof.s() <= corners[i].s_out + 1e-9)
+        f.corner_speed_max[i] = std::max(f.corner_speed_max[i], v);
+  }
+  return f;
+}
+
+TEST(SpeedProfile, CornersAreRoundedWithinTheCutOrStops) {
+  const SpeedLimits lim = limits(4.0);
+  const RoundedPath path(zigzag(), lim);
+  ASSERT_EQ(path.corners().size(), 4u);
+  EXPECT_FALSE(path.corners()[0].stop);
+  EXPECT_FALSE(path.corners()[1].stop);
+  EXPECT_TRUE(path.corners()[2].stop);  // 60° > 35°: the camera looks first
+  EXPECT_FALSE(path.corners()[3].stop);
+  for (const Corner& c : path.corners()) {
+    if (c.stop) {
+      EXPECT_EQ(c.radius, 0.0);
+      EXPECT_EQ(c.speed, 0.0);
+      continue;
+    }
+    // The arc's middle is at most corner_cut_m inside the vertex.
+    const Eigen::Vector2d mid = path.at(0.5 * (c.s_in + c.s_out)).position;
+    EXPECT_LE((mid - c.vertex).norm(), lim.corner_cut_m + 1e-9);
+    EXPECT_GT(c.radius, 0.0);
+    EXPECT_NEAR(c.speed, corner_speed(c.radius, lim), 1e-12);
+  }
+  // The path is continuous and its tangent too (a tangent arc per corner), but at the stop.
+  const double s_stop = path.corners()[2].s_in;
+  for (double s = 0.0; s + 0.01 < path.length(); s += 0.01) {
+    const auto a = path.at(s), b = path.at(s + 0.01);
+    if (s <= s_stop && s + 0.01 >= s_stop) continue;
+    EXPECT_NEAR((b.position - a.position).norm(), 0.01, 1e-6) << "at s = " << s;
+    if (a.curvature > 0 || b.curvature > 0) continue;
+    EXPECT_GT(a.tangent.dot(b.tangent), std::cos(0.01)) << "at s = " << s;
+  }
+}
+
+TEST(SpeedProfile, RespectsAccelerationJerkAndCornerBounds) {
+  for (double cruise : {4.0, 8.0}) {
+    const SpeedLimits lim = limits(cruise);
+    SpeedProfile prof(RoundedPath(zigzag(), lim), lim);
+    const Flight f = fly(prof);
+    ASSERT_TRUE(prof.finished()) << "cruise " << cruise;
+    EXPECT_LE(f.max_speed, cruise + 1e-6);
+    EXPECT_NEAR(f.max_speed, cruise, 1e-3) << "the 40 m leg reaches cruise";
+    EXPECT_LE(f.max_accel_t, lim.accel_t() + 1e-6);
+    EXPECT_LE(f.max_jerk_t, lim.jerk_t() + 1e-6);
+    // The arcs: centripetal acceleration and its jerk within their share, the heading within the yaw rate.
+    EXPECT_LE(f.max_accel_n, lim.lateral_share * lim.accel + 1e-6);
+    EXPECT_LE(f.max_jerk_n, lim.lateral_share * lim.jerk + 1e-6);
+    EXPECT_LE(f.max_yaw_rate, lim.yaw_rate + 1e-6);
+    // So the vector sums stay within MPC_ACC_HOR and MPC_JERK_AUTO.
+    EXPECT_LE(std::hypot(f.max_accel_t, f.max_accel_n), lim.accel + 1e-6);
+    const auto& corners = prof.path().corners();
+    for (std::size_t i = 0; i < corners.size(); ++i) {
+      const Corner& c = corners[i];
+      // At a stop the profile is (nearly) at rest; on an arc never above the arc's bound.
+      EXPECT_LE(f.corner_speed_max[i], c.stop ? 0.05 : c.speed + 1e-6) << "corner " << i << " cruise " << cruise;
+      if (!c.stop) EXPECT_GT(f.corner_speed_max[i], 0.5 * c.speed) << "it slows only as much as needed";
+    }
+  }
+}
+
+TEST(SpeedProfile, GentleCornersKeepCruise) {
+  // A 10° bend with long legs: the arc's bound is above 4 m/s, so the profile never slows.
+  const SpeedLimits lim = limits(4.0);
+  const std::vector<Eigen::Vector2d> pts{{0, 0}, {30, 0}, {30 + 30 * std::cos(0.1745), 30 * std::sin(0.1745)},
+                                         {200, 30 * std::sin(0.1745)}};
+  SpeedProfile prof(RoundedPath(pts, lim), lim);
+  ASSERT_GE(prof.path().corners().front().speed, 4.0);
+  double min_after_cruise = 1e9;
+  bool cruising = false;
+  while (!prof.finished() && prof.s() < 150.0) {
+    prof.step(kDt);
+    if (prof.speed() >= 4.0 - 1e-6) cruising = true;
+    if (cruising) min_after_cruise = std::min(min_after_cruise, prof.speed());
+  }
+  EXPECT_TRUE(cruising);
+  EXPECT_GE(min_after_cruise, 4.0 - 1e-6);
+}
+
+TEST(SpeedProfile, TimeStretchWaitsAndAStartAtSpeedContinues) {
+  const SpeedLimits lim = limits(4.0);
+  SpeedProfile prof(RoundedPath({{0, 0}, {100, 0}}, lim), lim, 3.0, 0.0);
+  EXPECT_NEAR(prof.speed(), 3.0, 1e-12);
+  prof.step(0.5, 0.0);  // a lagging vehicle: the clock stands
+  EXPECT_NEAR(prof.s(), 0.0, 1e-12);
+  prof.step(0.5);
+  EXPECT_GT(prof.s(), 1.5);
+  EXPECT_GT(prof.speed(), 3.0);
+}
+
+}  // namespace
+}  // namespace detour
