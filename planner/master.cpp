@@ -1118,7 +1118,7 @@ void Master::append_continuation(int j, std::vector<Eigen::Vector3d>* points) co
 // camera must look first), and the caller's setpoint stands.
 bool Master::follow(double dt, SetpointOut* sp) {
   const SpeedLimits lim = speed_limits();
-  // A new way is taken over where the reference is, but not inside an arc (nor just before it): that arc
+  // A new way is taken over from the vehicle, but not inside an arc (nor just before it): that arc
   // would be cut off with a kink. The old way holds on for that second (the mission line after a detour,
   // a path a metre cheaper); a way that has to end now is no way (the caller stops).
   auto near_arc = [&] {
@@ -1130,37 +1130,49 @@ bool Master::follow(double dt, SetpointOut* sp) {
   // A vehicle pushed away from the reference (a gust) starts a new one where it is.
   if (profile_ && (profile_->pose().position - pos2()).norm() > 2.0 * opts_.follow_lag_m) profile_.reset();
   if (!profile_ || (way_key_ != profile_key_ && !near_arc())) {
-    Eigen::Vector2d start = pos2();
-    double v0 = 0.0, a0 = 0.0;
-    if (profile_) {
-      v0 = profile_->speed();
-      a0 = profile_->accel();
-      // From the vehicle, as the master checked the way (the reference is within follow_lag_m of it).
-    }
-    std::vector<Eigen::Vector2d> pts{start};
+    // From the vehicle, as the master checked the way (the reference is within follow_lag_m of it).
+    double v0 = profile_ ? profile_->speed() : 0.0, a0 = profile_ ? profile_->accel() : 0.0;
+    std::vector<Eigen::Vector2d> pts{pos2()};
     for (const auto& w : way_) pts.push_back(w.head<2>());
     RoundedPath path(pts, lim, [this](const Eigen::Vector2d& p) {
       return map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.blocked_value;
     });
     if (path.length() < 1e-3) return false;
     const Eigen::Vector2d d1 = path.at(0.0).tangent;
-    // The camera must look first: the caller's look_before_turning brakes and turns in place (or creeps).
+    // The camera must look first. A reference about to stop anyway (the corner the master counted as reached
+    // within acceptance_m) makes that stop on its way, turns there and goes on; else the caller's
+    // look_before_turning brakes and turns in place (or creeps).
     const double err = std::abs(std::remainder(std::atan2(d1.y(), d1.x()) - vehicle_->yaw, 2 * M_PI));
+    bool keep_old = false;
     if (lim.look_first_rad > 0.0 && err > lim.look_first_rad) {
-      profile_.reset();
-      return false;
+      if (profile_ && !profile_->finished()) {
+        double stop_at = profile_->path().length();
+        const auto& cs = profile_->path().corners();
+        for (std::size_t i = profile_->corners_passed(); i < cs.size(); ++i)
+          if (cs[i].speed <= 0.0) {
+            stop_at = cs[i].s_in;
+            break;
+          }
+        keep_old = stop_at - profile_->s() <= 2.0 * opts_.acceptance_m;
+      }
+      if (!keep_old) {
+        profile_.reset();
+        return false;
+      }
     }
-    if (profile_) {
-      // A kink within the camera's view: the speed along the new direction carries on, the vehicle's
-      // jerk-limited generator rounds it.
-      const double along = std::max(0.0, profile_->pose().tangent.dot(d1));
-      v0 *= along;
-      a0 *= along;
-    } else {
-      v0 = std::max(0.0, vehicle_->velocity.head<2>().dot(d1));
+    if (!keep_old) {  // (a kept way is rebuilt once its stop is made and the heading is round)
+      if (profile_) {
+        // A kink within the camera's view: the speed along the new direction carries on, the vehicle's
+        // jerk-limited generator rounds it.
+        const double along = std::max(0.0, profile_->pose().tangent.dot(d1));
+        v0 *= along;
+        a0 *= along;
+      } else {
+        v0 = std::max(0.0, vehicle_->velocity.head<2>().dot(d1));
+      }
+      profile_.emplace(std::move(path), lim, v0, a0);
+      profile_key_ = way_key_;
     }
-    profile_.emplace(std::move(path), lim, v0, a0);
-    profile_key_ = way_key_;
   }
   // PX4's time stretch: the reference waits for a vehicle lagging behind it.
   const RoundedPath::Pose before = profile_->pose();

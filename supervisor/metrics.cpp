@@ -252,6 +252,44 @@ typename std::vector<T>::const_iterator first_at_or_after(const std::vector<T>& 
 }
 
 // Consumes the records (the samples and paths move into the trace).
+// Distance a jerk- and acceleration-limited ramp from rest needs to reach v (and as much to stop again).
+double ramp_distance(double v, double accel, double jerk) {
+  if (v <= accel * accel / jerk) return v * std::sqrt(v / jerk);  // triangular acceleration
+  return 0.5 * v * (accel / jerk + v / accel);
+}
+
+void straight_legs(const std::vector<TrajectorySample>& samples, int64_t start, int64_t end, const MetricsOptions& o,
+                   RunMetrics& m) {
+  if (!m.cruise_speed) return;
+  const double need = 2.0 * ramp_distance(0.9 * *m.cruise_speed, o.leg_accel, o.leg_jerk);
+  m.long_leg_m = need;
+  double len = 0.0, vmax = 0.0, heading = 0.0;
+  const TrajectorySample* prev = nullptr;
+  auto close = [&] {
+    if (prev && len >= need) {
+      ++m.long_legs;
+      m.v_max_long_legs = std::min(m.v_max_long_legs.value_or(vmax), vmax);
+    }
+    prev = nullptr;
+    len = vmax = 0.0;
+  };
+  for (const auto& s : samples) {
+    if (s.utime < start || s.utime > end) continue;
+    const double v = s.speed_xy();
+    if (v < 0.3) {
+      close();
+      continue;
+    }
+    const double h = std::atan2(s.velocity.y(), s.velocity.x());
+    if (prev && std::abs(std::remainder(h - heading, 2.0 * M_PI)) > o.leg_turn_deg * M_PI / 180.0) close();
+    if (!prev) heading = h;
+    else len += (s.position - prev->position).head<2>().norm();
+    vmax = std::max(vmax, v);
+    prev = &s;
+  }
+  close();
+}
+
 void compute(LogRecords& r, const sim::World& world, const MetricsOptions& o, RunAnalysis& out) {
   RunMetrics& m = out.metrics;
   RunTrace& tr = out.trace;
@@ -398,6 +436,7 @@ void compute(LogRecords& r, const sim::World& world, const MetricsOptions& o, Ru
     for (const auto& p : r.mission->photo_positions) tr.photo_positions.push_back(vec3(p.data()));
     m.photos_planned = r.mission->num_photos;
     m.cruise_speed = r.mission->cruise_speed;
+    straight_legs(samples, *start, end, o, m);
   }
   std::set<int> taken, on_target;
   double err_max = -1;
@@ -614,6 +653,9 @@ std::string metrics_json(const RunMetrics& m) {
       .add("partial", json_bool(m.partial))
       .add("v_max", json_number(m.v_max))
       .add("v_mean_rrt", json_number(m.v_mean_rrt))
+      .add("long_leg_m", json_number(m.long_leg_m))
+      .add("long_legs", std::to_string(m.long_legs))
+      .add("v_max_long_legs", json_number(m.v_max_long_legs))
       .add("rrt_rate_hz", json_number(m.rrt_rate_hz))
       .add("safe_path_rate_hz", json_number(m.safe_path_rate_hz))
       .add("plan_failure_pct", json_number(m.plan_failure_pct))
@@ -733,6 +775,9 @@ RunMetrics read_metrics_json(const std::string& path) {
     m.collision_point = Eigen::Vector3d(p[0].as<double>(), p[1].as<double>(), p[2].as<double>());
   m.v_max = num(j["v_max"]);
   m.v_mean_rrt = num(j["v_mean_rrt"]);
+  m.long_leg_m = num(j["long_leg_m"]);
+  m.long_legs = integer(j["long_legs"]).value_or(0);
+  m.v_max_long_legs = num(j["v_max_long_legs"]);
   m.rrt_rate_hz = num(j["rrt_rate_hz"]);
   m.safe_path_rate_hz = num(j["safe_path_rate_hz"]);
   m.plan_failure_pct = num(j["plan_failure_pct"]);

@@ -26,6 +26,11 @@ struct MetricsOptions {
   int visibility_rays_x = 64;        // sparse ray grid per depth frame for "obstacle visible"
   int visibility_rays_y = 24;
   int max_local_maps = 8;            // local maps kept for the plots (last one per plan target)
+  // Straight legs (README "Faster detours"): long enough to reach 90 % of cruise from rest and stop again at
+  // these limits (the master's speed profile along the way: MPC_ACC_HOR and MPC_JERK_AUTO x 0.8).
+  double leg_accel = 4.0;            // m/s^2
+  double leg_jerk = 3.2;             // m/s^3
+  double leg_turn_deg = 10.0;        // a leg ends where the flight direction turns more than this from its start
 
   template <class V>
   void visit(V& v) {
@@ -37,6 +42,9 @@ struct MetricsOptions {
     v.param("visibility_rays_x", visibility_rays_x, 1, 4096, "", "rays across a depth frame for the visibility test");
     v.param("visibility_rays_y", visibility_rays_y, 1, 4096, "", "rays down a depth frame for the visibility test");
     v.param("max_local_maps", max_local_maps, 0, 1000, "", "local maps kept for the trajectory plot");
+    v.param("leg_accel", leg_accel, 0.1, 50.0, "m/s^2", "straight legs: acceleration for the length needed to reach 90 % of cruise");
+    v.param("leg_jerk", leg_jerk, 0.1, 100.0, "m/s^3", "straight legs: jerk for that length");
+    v.param("leg_turn_deg", leg_turn_deg, 1.0, 90.0, "deg", "straight legs: a turn larger than this ends a leg");
   }
 };
 
@@ -75,6 +83,11 @@ struct RunMetrics {
   // first sample) to the first of DONE / RUN_EVENT COMPLETED, the collision, and the last sample.
   // Every figure below but mission_time_s and the counts is taken inside it.
   std::optional<double> v_max;                // max horizontal speed [m/s]
+  // Straight legs of the flown track (heading within leg_turn_deg, moving): those long enough to reach 90 % of
+  // cruise from rest and stop again (long_leg_m), how many, and the least V_max over them.
+  std::optional<double> long_leg_m;
+  int long_legs = 0;
+  std::optional<double> v_max_long_legs;
   // The paper's "during the path planning": while a plan request is active, AVOIDING and RETURNING.
   std::optional<double> v_mean_rrt;           // mean horizontal speed over samples while planning [m/s]
   std::optional<double> rrt_rate_hz;          // found paths (EXACT/APPROXIMATE, with points) per sim second while planning

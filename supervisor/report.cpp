@@ -180,8 +180,8 @@ std::string paper_table(const std::vector<RunRow>& rows) {
   // SAFE_PATH rate every published answer. Clearances are the least over the runs.
   o << "| world | cruise | runs | V_max (m/s) | paper | V̄ during RRT* (m/s) | paper | RRT* rate (Hz) | paper "
        "| SAFE_PATH rate (Hz) | plan failures (%) | D_trv (m) | paper | completed | paper "
-       "| min clearance centre / airframe (m) |\n"
-    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "| min clearance centre / airframe (m) | straight legs ≥ L (L m): count, least V_max (m/s) |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [world, cruise] : keys) {
     std::vector<RunRow> runs;
     for (const auto& r : rows)
@@ -202,7 +202,13 @@ std::string paper_table(const std::vector<RunRow>& rows) {
       << mean_sd(runs, [](const RunMetrics& m) { return m.distance_m; }, "%.1f") << " | "
       << paper(&PaperRow::distance) << " | " << completed << "/" << runs.size() << " | "
       << paper(&PaperRow::completed) << " | " << least([](const RunMetrics& m) { return m.min_clearance_m; })
-      << " / " << least([](const RunMetrics& m) { return m.min_clearance_airframe_m; }) << " |\n";
+      << " / " << least([](const RunMetrics& m) { return m.min_clearance_airframe_m; }) << " | ";
+    // Legs long enough to reach 90 % of cruise from rest (and stop): how many over the runs, and the least V_max.
+    int legs = 0;
+    for (const auto& r : runs) legs += r.metrics.long_legs;
+    const std::optional<double> leg_m = runs.empty() ? std::nullopt : runs.front().metrics.long_leg_m;
+    o << legs << " (L " << (leg_m ? fmt("%.1f", leg_m.value_or(0.0)) : std::string("–")) << "), "
+      << least([](const RunMetrics& m) { return m.v_max_long_legs; }) << " |\n";
   }
   return o.str();
 }
