@@ -18,6 +18,9 @@ namespace fs = std::filesystem;
 RunMetrics run(double v_max, std::optional<double> v_rrt, double rate, double dist, bool completed) {
   RunMetrics m;
   m.v_max = v_max;
+  m.long_leg_m = 7.6;  // one straight leg long enough to reach 90 % of cruise, flown at V_max
+  m.long_legs = 1;
+  m.v_max_long_legs = v_max;
   m.v_mean_rrt = v_rrt;
   m.rrt_rate_hz = rate;
   m.safe_path_rate_hz = rate + 10;      // every published answer, failures too
@@ -45,10 +48,10 @@ TEST(PaperTable, MeanAndSampleDeviationBesideThePaper) {
   // 510 ± 100; failures 2.0 ± 0.4 %; D 88 ± 2; 2/3; least clearances of the three runs.
   EXPECT_EQ(lines[2],
             "| world1 | 4 m/s | 3 | 3.90 ± 0.10 | 3.81 ± 0.025 | 1.50 ± 0.71 (2/3) | 0.94 ± 0.53 | 500 ± 100 | "
-            "459 ± 79.9 | 510 ± 100 | 2.0 ± 0.4 | 88.0 ± 2.0 | 86.6 ± 5.4 | 2/3 | 10/10 | 2.86 / 2.50 |");
+            "459 ± 79.9 | 510 ± 100 | 2.0 ± 0.4 | 88.0 ± 2.0 | 86.6 ± 5.4 | 2/3 | 10/10 | 2.86 / 2.50 | 3 (L 7.6), 3.80 |");
   EXPECT_EQ(lines[3],
             "| world2 | 6 m/s | 1 | 5.60 | 5.68 ± 0.004 | 1.50 | 1.93 ± 1.45 | 150 | 144 ± 61.4 | 160 | 6.2 | 120.0 | "
-            "122.4 ± 10.5 | 1/1 | 9/10 | 3.20 / 2.84 |");
+            "122.4 ± 10.5 | 1/1 | 9/10 | 3.20 / 2.84 | 1 (L 7.6), 5.60 |");
 }
 
 TEST(PaperTable, WorldsWithoutAPaperRowShowADash) {
