@@ -1091,8 +1091,9 @@ SpeedLimits Master::speed_limits() const {
 
 double Master::lead_m() const {
   if (!opts_.speed_profile) return opts_.setpoint_lead_m;
-  // The profile brakes for the end of its way as computeMaxSpeedFromDistance allows: the lead is what it
-  // needs from cruise (v^2 + 4 a^2 v / j) / 2a, plus one increment (the end moves on in steps) and the margin.
+  // The way must reach beyond where the profile has to start braking for its end: PX4's conservative
+  // stopping distance from cruise (computeMaxSpeedFromDistance: (v^2 + 4 a^2 v / j) / 2a, above the profile's
+  // own), plus one increment (the end moves on in steps) and the margin.
   const SpeedLimits lim = speed_limits();
   const double a = lim.accel_t(), j = lim.jerk_t(), v = lim.cruise;
   const double stop = (v * v + 4.0 * a * a / j * v) / (2.0 * a);
