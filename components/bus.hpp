@@ -2,6 +2,7 @@
 // message from another run are counted per channel and dropped, never a crash.
 #pragma once
 
+#include <detour/registry.hpp>
 #include <lcm/lcm-cpp.hpp>
 
 #include <chrono>
@@ -36,55 +37,13 @@ struct ReceiveInfo {
   int size;            // bytes
 };
 
-class camera_trigger_t;
-class depth_image_t;
-class heartbeat_t;
-class lockstep_ack_t;
-class map_request_t;
-class mapper_config_t;
-class master_status_t;
-class mission_t;
-class occupancy_grid_t;
-class path_t;
-class plan_request_t;
-class run_event_t;
-class setpoint_t;
-class sim_command_t;
-class sim_status_t;
-class vehicle_state_t;
-
-// lcm-gen 1.3.1's decoders trust the lengths a message declares: a large array count makes them
-// allocate gigabytes before they find the bytes missing, a negative one or a zero string length
-// throws std::length_error. well_formed() walks the encoded layout first, without allocating: every
-// count >= 0 and within the bytes left, every string NUL-terminated with no NUL inside (lcm's encoder
-// writes strlen + 1 bytes, so nothing else could re-encode), no bytes left over. Types of fixed size
-// need no walk (the decoder checks their size); a new type must be added here to be subscribed to.
-namespace wire {
-bool well_formed(const depth_image_t*, const uint8_t* data, int size);
-bool well_formed(const heartbeat_t*, const uint8_t* data, int size);
-bool well_formed(const lockstep_ack_t*, const uint8_t* data, int size);
-bool well_formed(const master_status_t*, const uint8_t* data, int size);
-bool well_formed(const mission_t*, const uint8_t* data, int size);
-bool well_formed(const occupancy_grid_t*, const uint8_t* data, int size);
-bool well_formed(const path_t*, const uint8_t* data, int size);
-bool well_formed(const run_event_t*, const uint8_t* data, int size);
-bool well_formed(const sim_status_t*, const uint8_t* data, int size);
-inline bool well_formed(const camera_trigger_t*, const uint8_t*, int) { return true; }
-inline bool well_formed(const map_request_t*, const uint8_t*, int) { return true; }
-inline bool well_formed(const mapper_config_t*, const uint8_t*, int) { return true; }
-inline bool well_formed(const plan_request_t*, const uint8_t*, int) { return true; }
-inline bool well_formed(const setpoint_t*, const uint8_t*, int) { return true; }
-inline bool well_formed(const sim_command_t*, const uint8_t*, int) { return true; }
-inline bool well_formed(const vehicle_state_t*, const uint8_t*, int) { return true; }
-template <class Msg>
-bool well_formed(const Msg*, const uint8_t*, int) = delete;  // classify the new type above
-}  // namespace wire
-
 // Decodes exactly `size` bytes into msg; false when they are not one well-formed message of type Msg
-// (wrong fingerprint, truncated, lengths that do not fit, trailing bytes).
+// (wrong fingerprint, truncated, lengths that do not fit, trailing bytes). The registry's walk of
+// the encoded layout (detour/registry.hpp, generated from lcmtypes/) comes first, without allocating:
+// lcm-gen's decoders trust the lengths a message declares.
 template <class Msg>
 bool decode_message(const void* data, int size, Msg& msg) {
-  if (data == nullptr || size < 8 || !wire::well_formed(static_cast<const Msg*>(nullptr), static_cast<const uint8_t*>(data), size))
+  if (data == nullptr || size < 8 || !registry::Type<Msg>::well_formed(static_cast<const uint8_t*>(data), size))
     return false;
   try {  // still: a well-formed message may be too large for the memory left
     return msg.decode(data, 0, size) == size;

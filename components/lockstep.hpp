@@ -3,15 +3,14 @@
 // component handles the messages it received between two steps.
 #pragma once
 
+#include <detour/channels.hpp>
+
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
 namespace detour {
-
-// The channel of the acknowledgements (lockstep_ack_t).
-constexpr const char* kLockstepChannel = "LOCKSTEP";
 
 // What detour-sim waits for before it steps on: an acknowledgement of step T (or later) from every
 // lockstep component, and, while it holds at the first step, every one of them reporting that it

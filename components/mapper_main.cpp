@@ -69,7 +69,7 @@ class MapperProcess {
     // Free-running, a mapper that falls behind works on the newest frame, never through a queue
     // of old ones: the handler keeps the last frame, the loop integrates it between two drains of
     // the bus. In lockstep every frame is integrated in its handler (the step waits for it).
-    c.bus().subscribe<depth_image_t>("DEPTH_IMAGE", std::function<void(const depth_image_t&)>(
+    c.bus().subscribe<depth_image_t>(channel::kDepthImage, std::function<void(const depth_image_t&)>(
                                                         [this](const depth_image_t& m) {
                                                           if (c_.lockstep()) return on_frame(m);
                                                           if (pending_) c_.set_counter("frames_superseded", ++superseded_);
@@ -83,7 +83,7 @@ class MapperProcess {
       }
       return 50;
     });
-    c.bus().subscribe<vehicle_state_t>("VEHICLE_STATE", std::function<void(const vehicle_state_t&)>(
+    c.bus().subscribe<vehicle_state_t>(channel::kVehicleState, std::function<void(const vehicle_state_t&)>(
                                                             [this](const vehicle_state_t& m) {
                                                               Eigen::Vector2d p(m.position[0], m.position[1]);
                                                               if (p.allFinite()) drone_ = p;
@@ -93,7 +93,7 @@ class MapperProcess {
                                                               }
                                                               restore_once();  // into the band flown now
                                                             }));
-    c.bus().subscribe<plan_request_t>("PLAN_REQUEST", std::function<void(const plan_request_t&)>(
+    c.bus().subscribe<plan_request_t>(channel::kPlanRequest, std::function<void(const plan_request_t&)>(
                                                           [this](const plan_request_t& m) {
                                                             Eigen::Vector2d t(m.target[0], m.target[1]);
                                                             if (!t.allFinite() || m.request_id < request_id_) return;
@@ -105,12 +105,12 @@ class MapperProcess {
                                                               mapper_->grow_fully(t);
                                                             if (m.active) request_target_ = t;
                                                           }));
-    c.bus().subscribe<master_status_t>("MASTER_STATUS", std::function<void(const master_status_t&)>(
+    c.bus().subscribe<master_status_t>(channel::kMasterStatus, std::function<void(const master_status_t&)>(
                                                             [this](const master_status_t& m) {
                                                               Eigen::Vector2d t(m.target[0], m.target[1]);
                                                               if (t.allFinite()) master_target_ = t;
                                                             }));
-    c.bus().subscribe<map_request_t>("MAP_REQUEST", std::function<void(const map_request_t&)>(
+    c.bus().subscribe<map_request_t>(channel::kMapRequest, std::function<void(const map_request_t&)>(
                                                         [this](const map_request_t& m) {
                                                           if (m.clear_map) mapper_->clear();
                                                           if (m.reset) mapper_->reset_growth();
@@ -121,7 +121,7 @@ class MapperProcess {
                                                             (void)grown;
                                                           }
                                                         }));
-    c.bus().subscribe<mapper_config_t>("MAPPER_CONFIG", std::function<void(const mapper_config_t&)>(
+    c.bus().subscribe<mapper_config_t>(channel::kMapperConfig, std::function<void(const mapper_config_t&)>(
                                                             [this](const mapper_config_t& m) {
                                                               std::string why = mapper_->fix_band(m.band_min_z, m.band_max_z);
                                                               if (!why.empty()) c_.set_counter("rejected_configs", ++rejected_configs_);
@@ -188,7 +188,7 @@ class MapperProcess {
     msg.d_safe = mapper_->options().d_safe_m;
     msg.target[0] = target.x();
     msg.target[1] = target.y();
-    c_.bus().publish("LOCAL_MAP", msg);
+    c_.bus().publish(channel::kLocalMap, msg);
     c_.set_counter("local_map_ms", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
 
@@ -196,7 +196,7 @@ class MapperProcess {
     occupancy_grid_t msg = to_message(mapper_->projected());
     msg.utime = c_.clock().now_us();
     msg.source_utime = source_utime;
-    c_.bus().publish("PROJECTED_MAP", msg);
+    c_.bus().publish(channel::kProjectedMap, msg);
   }
 
   // PROJECTED_MAP goes out with every 10th frame (3 Hz at 30 frames/s): it is for viewers and the

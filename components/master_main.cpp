@@ -26,9 +26,9 @@ class MasterProcess {
   MasterProcess(Component& c, MasterOptions opts, Mission mission)
       : c_(c), opts_(std::move(opts)), mission_(std::move(mission)) {
     master_ = std::make_unique<Master>(opts_, mission_);
-    c.bus().subscribe<vehicle_state_t>("VEHICLE_STATE", std::function<void(const vehicle_state_t&)>(
+    c.bus().subscribe<vehicle_state_t>(channel::kVehicleState, std::function<void(const vehicle_state_t&)>(
                                                             [this](const vehicle_state_t& m) { on_vehicle(m); }));
-    c.bus().subscribe<occupancy_grid_t>("LOCAL_MAP", std::function<void(const occupancy_grid_t&)>(
+    c.bus().subscribe<occupancy_grid_t>(channel::kLocalMap, std::function<void(const occupancy_grid_t&)>(
                                                          [this](const occupancy_grid_t& m) {
                                                            if (!grid_problem(m).empty()) {
                                                              c_.set_counter("bad_maps", ++bad_maps_);
@@ -36,8 +36,8 @@ class MasterProcess {
                                                            }
                                                            master_->on_local_map(to_grid(m), c_.clock().now_s(), m.utime * 1e-6);
                                                          }));
-    c.bus().subscribe<path_t>("SAFE_PATH", std::function<void(const path_t&)>([this](const path_t& m) { on_path(m); }));
-    c.bus().subscribe<run_event_t>("RUN_EVENT", std::function<void(const run_event_t&)>([this](const run_event_t& e) {
+    c.bus().subscribe<path_t>(channel::kSafePath, std::function<void(const path_t&)>([this](const path_t& m) { on_path(m); }));
+    c.bus().subscribe<run_event_t>(channel::kRunEvent, std::function<void(const run_event_t&)>([this](const run_event_t& e) {
       // The supervisor found the mapper dead or respawned it (EVENT_FAULT, component mapper; both
       // come before the successor exists): wait for the successor's recovered map.
       if (e.event == run_event_t::EVENT_FAULT && e.component == "mapper" && started_) {
@@ -100,7 +100,7 @@ class MasterProcess {
       sp.max_speed = out.setpoint->max_speed;
       sp.has_velocity = out.setpoint->has_velocity;
       to_array(out.setpoint->velocity, sp.velocity);
-      c_.bus().publish("SETPOINT", sp);
+      c_.bus().publish(channel::kSetpoint, sp);
     }
     for (const auto& r : out.plan_requests) {
       plan_request_t m{};
@@ -110,7 +110,7 @@ class MasterProcess {
       m.escalation = static_cast<int8_t>(r.escalation);
       to_array(r.start, m.start);
       to_array(r.target, m.target);
-      c_.bus().publish("PLAN_REQUEST", m);
+      c_.bus().publish(channel::kPlanRequest, m);
     }
     for (const auto& tr : out.triggers) {
       camera_trigger_t m{};
@@ -119,7 +119,7 @@ class MasterProcess {
       to_array(tr.planned, m.planned);
       to_array(tr.actual, m.actual);
       m.reflown = tr.reflown;
-      c_.bus().publish("CAMERA_TRIGGER", m);
+      c_.bus().publish(channel::kCameraTrigger, m);
       c_.set_counter("photos", ++photos_);
     }
     // Status at 10 Hz, and at once on every change.
@@ -138,7 +138,7 @@ class MasterProcess {
       s.segments_skipped = out.status.segments_skipped;
       s.photos_skipped = out.status.photos_skipped;
       s.photos_unreachable = out.status.photos_unreachable;
-      c_.bus().publish("MASTER_STATUS", s);
+      c_.bus().publish(channel::kMasterStatus, s);
     }
     c_.set_counter("paths_accepted", master_->paths_accepted());
     c_.set_counter("paths_rejected", master_->paths_rejected());
@@ -152,7 +152,7 @@ class MasterProcess {
     m.num_waypoints = static_cast<int32_t>(m.waypoints.size());
     m.num_photos = static_cast<int32_t>(m.photo_positions.size());
     m.cruise_speed = mission_.cruise_speed;
-    c_.bus().publish("MISSION", m);
+    c_.bus().publish(channel::kMission, m);
   }
 
   Component& c_;

@@ -23,14 +23,14 @@ class PlannerProcess {
   PlannerProcess(Component& c, const RrtOptions& opts) : c_(c), opts_(opts) {
     seed_ = scenario_seed(c.config());
     rrt_ = std::make_unique<RrtStar>(opts_);
-    c.bus().subscribe<occupancy_grid_t>("LOCAL_MAP", std::function<void(const occupancy_grid_t&)>(
+    c.bus().subscribe<occupancy_grid_t>(channel::kLocalMap, std::function<void(const occupancy_grid_t&)>(
                                                          [this](const occupancy_grid_t& m) { on_map(m); }));
-    c.bus().subscribe<vehicle_state_t>("VEHICLE_STATE", std::function<void(const vehicle_state_t&)>(
+    c.bus().subscribe<vehicle_state_t>(channel::kVehicleState, std::function<void(const vehicle_state_t&)>(
                                                             [this](const vehicle_state_t& m) {
                                                               position_ = Eigen::Vector2d(m.position[0], m.position[1]);
                                                               have_position_ = position_.allFinite();
                                                             }));
-    c.bus().subscribe<plan_request_t>("PLAN_REQUEST", std::function<void(const plan_request_t&)>(
+    c.bus().subscribe<plan_request_t>(channel::kPlanRequest, std::function<void(const plan_request_t&)>(
                                                           [this](const plan_request_t& m) { on_request(m); }));
     if (opts_.max_rate_hz > 0) {
       c.loop().every(1.0 / opts_.max_rate_hz, [this] { tick(); });
@@ -121,7 +121,7 @@ class PlannerProcess {
     p.num_points = static_cast<int32_t>(p.points.size());
     // Planning is synchronous: no request can have arrived since `id` was read, so this path
     // answers the current request.
-    c_.bus().publish("SAFE_PATH", p);
+    c_.bus().publish(channel::kSafePath, p);
     c_.set_counter("plans", static_cast<double>(plans_));
     c_.set_counter("failures", static_cast<double>(total_failures_));
   }
@@ -133,7 +133,7 @@ class PlannerProcess {
     m.utime = c_.clock().now_us();
     m.request_id = request_id_;
     m.maximize_map = true;
-    c_.bus().publish("MAP_REQUEST", m);
+    c_.bus().publish(channel::kMapRequest, m);
     c_.set_counter("maximize_requests", ++maximize_requests_);
     failures_ = 0;
     last_success_us_ = c_.clock().now_us();

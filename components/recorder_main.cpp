@@ -77,12 +77,12 @@ class Recorder {
     if (!a_.lockstep) return;
     // Everything that arrived before SIM_STATUS(T) is in the file: acknowledge T. The mission start
     // counts only with a clock, as for the other lockstep components.
-    if (channel == "RUN_EVENT") {
+    if (channel == detour::channel::kRunEvent) {
       detour::run_event_t ev{};
       if (ev.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0 && ev.run_id == a_.run_id &&
           ev.event == detour::run_event_t::EVENT_START_MISSION && clock_valid_)
         mission_started_ = true;
-    } else if (channel == "SIM_STATUS") {
+    } else if (channel == detour::channel::kSimStatus) {
       detour::sim_status_t st{};
       if (st.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0 || st.run_id != a_.run_id) return;
       clock_valid_ = true;
@@ -92,7 +92,7 @@ class Recorder {
       ack.component = "recorder";
       ack.progress = events_;
       ack.mission_started = mission_started_;
-      lcm_.publish(detour::kLockstepChannel, &ack);
+      lcm_.publish(detour::channel::kLockstep, &ack);
     }
   }
 

@@ -62,8 +62,8 @@ class PlayerBus {
       : lcm_(url), log_(log, "w") {
     if (!lcm_.good()) throw Fail("cannot open the LCM bus " + url);
     if (!log_.good()) throw Fail("cannot write " + log);
-    lcm_.subscribe(kLockstepChannel, &PlayerBus::on_ack, this);
-    lcm_.subscribe("HEARTBEAT", &PlayerBus::on_heartbeat, this);
+    lcm_.subscribe(channel::kLockstep, &PlayerBus::on_ack, this);
+    lcm_.subscribe(channel::kHeartbeat, &PlayerBus::on_heartbeat, this);
     for (const auto& ch : live) lcm_.subscribe(ch, &PlayerBus::on_live, this);
   }
   void publish(const std::string& channel, const uint8_t* data, int size) {
@@ -172,7 +172,7 @@ int replay_main(int argc, char** argv) {
     for (const auto& m : check.mismatches) msg += "\n  " + m.message();
     throw Fail(msg);
   }
-  const bool has_depth = check.counts.count("DEPTH_IMAGE") && check.counts.at("DEPTH_IMAGE") > 0;
+  const bool has_depth = check.counts.count(channel::kDepthImage) && check.counts.at(channel::kDepthImage) > 0;
   if (!has_depth && std::find(rerun.begin(), rerun.end(), "mapper") != rerun.end())
     throw Fail("replay: " + log.string() + " has no depth frames (DEPTH_IMAGE): the run was recorded with "
                "supervisor.record_depth_images: false (sweeps leave them out), so the mapper cannot be re-run; fly it "
@@ -203,7 +203,7 @@ int replay_main(int argc, char** argv) {
     for (const auto& r : rerun)
       if (std::find(lockstep_members.begin(), lockstep_members.end(), r) != lockstep_members.end()) waited.push_back(r);
 
-  std::set<std::string> dropped{kLockstepChannel, "HEARTBEAT"};  // the live ones are recorded instead
+  std::set<std::string> dropped{channel::kLockstep, channel::kHeartbeat};  // the live ones are recorded instead
   std::vector<std::string> compared;
   for (const auto& r : rerun)
     for (const auto& ch : outputs_of(r)) {
@@ -211,7 +211,7 @@ int replay_main(int argc, char** argv) {
       compared.push_back(ch);
     }
 
-  std::vector<std::string> live{kLockstepChannel, "HEARTBEAT"};
+  std::vector<std::string> live{channel::kLockstep, channel::kHeartbeat};
   live.insert(live.end(), compared.begin(), compared.end());
   PlayerBus bus(kDefaultLcmUrl, (out / "bus.lcmlog").string(), live);
   std::vector<Child> children;
@@ -248,7 +248,7 @@ int replay_main(int argc, char** argv) {
     bus.publish(ev.channel, ev.data, ev.size);
     ++played;
     bus.handle(0);  // the components' answers, into the log as they come
-    if (waited.empty() || ev.channel != "SIM_STATUS") return true;
+    if (waited.empty() || ev.channel != channel::kSimStatus) return true;
     sim_status_t st;
     if (st.decode(ev.data, 0, ev.size) < 0) return true;
     // A new step: wait for every re-run lockstep component, resending as detour-sim does.

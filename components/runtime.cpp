@@ -176,7 +176,7 @@ Component::Component(std::string name, ProcessArgs args, config::Document config
   bus_ = std::make_unique<Bus>(args_.lcm_url, args_.run_id);
   heartbeat_ = std::make_unique<HeartbeatThread>(args_.lcm_url, kHeartbeatPeriodS, progress_);
   loop_ = std::make_unique<Loop>(*bus_, clock_);
-  bus_->subscribe<sim_status_t>("SIM_STATUS", std::function<void(const sim_status_t&)>([this](const sim_status_t& s) {
+  bus_->subscribe<sim_status_t>(channel::kSimStatus, std::function<void(const sim_status_t&)>([this](const sim_status_t& s) {
                                   if (!follow_clock_) return;
                                   if (lockstep_) on_sim_status(s.utime, s.paused);
                                   else clock_.update(s.utime);
@@ -198,9 +198,9 @@ void Component::setup_lockstep() {
   lockstep_ = true;
   // SIM_STATUS steps; RUN_EVENT comes from the supervisor on the wall clock, while the simulator
   // holds for the mission start (and the start must be handled there, at the first step's time).
-  bus_->defer({"SIM_STATUS", "RUN_EVENT"}, {"VEHICLE_STATE", "DEPTH_IMAGE"});
+  bus_->defer({channel::kSimStatus, channel::kRunEvent}, {channel::kVehicleState, channel::kDepthImage});
   loop_->set_sim_timers_external(true);
-  bus_->subscribe<run_event_t>("RUN_EVENT", std::function<void(const run_event_t&)>([this](const run_event_t& e) {
+  bus_->subscribe<run_event_t>(channel::kRunEvent, std::function<void(const run_event_t&)>([this](const run_event_t& e) {
     // The same condition as the master's: a start without a clock is not a start.
     if (e.event == run_event_t::EVENT_START_MISSION && clock_.valid()) mission_started_ = true;
   }));
@@ -237,7 +237,7 @@ void Component::publish_ack(int64_t utime) {
   a.component = name_;
   a.progress = bus_->received();
   a.mission_started = mission_started_;
-  bus_->publish(kLockstepChannel, a);
+  bus_->publish(channel::kLockstep, a);
 }
 
 void Component::setup_message_faults() {
@@ -380,7 +380,7 @@ void HeartbeatThread::publish_locked(std::unique_lock<std::mutex>& lock) {
   const int size = hb.getEncodedSize();
   buffer_.resize(static_cast<std::size_t>(size));
   hb.encode(buffer_.data(), 0, size);
-  if (lcm_->publish("HEARTBEAT", buffer_.data(), static_cast<unsigned int>(size)) == 0) published_.fetch_add(1);
+  if (lcm_->publish(channel::kHeartbeat, buffer_.data(), static_cast<unsigned int>(size)) == 0) published_.fetch_add(1);
   lock.lock();
 }
 

@@ -80,17 +80,17 @@ class SimProcess {
     c.follow_sim_clock(false);
     state_period_us_ = static_cast<int64_t>(std::llround(1e6 / opts_.state_hz));
 
-    c.bus().subscribe<setpoint_t>("SETPOINT", std::function<void(const setpoint_t&)>([this](const setpoint_t& m) {
+    c.bus().subscribe<setpoint_t>(channel::kSetpoint, std::function<void(const setpoint_t&)>([this](const setpoint_t& m) {
       on_setpoint(m);
     }));
-    c.bus().subscribe<sim_command_t>("SIM_COMMAND", std::function<void(const sim_command_t&)>(
+    c.bus().subscribe<sim_command_t>(channel::kSimCommand, std::function<void(const sim_command_t&)>(
                                                         [this](const sim_command_t& m) { on_command(m); }));
     if (opts_.lockstep) {
-      c.bus().subscribe<lockstep_ack_t>(kLockstepChannel, std::function<void(const lockstep_ack_t&)>(
+      c.bus().subscribe<lockstep_ack_t>(channel::kLockstep, std::function<void(const lockstep_ack_t&)>(
                                                                [this](const lockstep_ack_t& a) {
                                                                  barrier_.on_ack(a.component, a.utime, a.mission_started);
                                                                }));
-      c.bus().subscribe<run_event_t>("RUN_EVENT", std::function<void(const run_event_t&)>([this](const run_event_t& e) {
+      c.bus().subscribe<run_event_t>(channel::kRunEvent, std::function<void(const run_event_t&)>([this](const run_event_t& e) {
         if (e.event != run_event_t::EVENT_START_MISSION || saw_start_) return;
         saw_start_ = true;
         resend_now_ = true;  // ask at once for acknowledgements that have seen it
@@ -268,7 +268,7 @@ class SimProcess {
     to_array(s.angular_velocity, m.angular_velocity);
     m.yaw = s.yaw;
     m.holding = sim_->holding();
-    c_.bus().publish("VEHICLE_STATE", m);
+    c_.bus().publish(channel::kVehicleState, m);
     publish_status();  // last: in lockstep it closes the step
     c_.clock().update(sim_->time_us());
     if (sim_->ready() && c_.state() == Component::State::kStarting) c_.set_state(Component::State::kReady);
@@ -291,7 +291,7 @@ class SimProcess {
       to_array(col->point, st.collision_point);
       st.collision_object = col->object;
     }
-    c_.bus().publish("SIM_STATUS", st);
+    c_.bus().publish(channel::kSimStatus, st);
     c_.add_progress();  // clock ticks (resent while it waits in lockstep, sent while paused)
     c_.set_counter("achieved_rtf", achieved_rtf_);
   }
@@ -300,7 +300,7 @@ class SimProcess {
     auto t0 = std::chrono::steady_clock::now();
     sim_->render(&frame_);
     depth_image_t m = to_message(frame_, sim_->time_us(), frames_++, encoding_);
-    c_.bus().publish("DEPTH_IMAGE", m);
+    c_.bus().publish(channel::kDepthImage, m);
     double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     c_.set_counter("frames", static_cast<double>(frames_));
     c_.set_counter("render_ms", ms);
@@ -318,7 +318,7 @@ class SimProcess {
     std::snprintf(buf, sizeof buf, "collision with %s at (%.2f, %.2f, %.2f), t = %.2f s", col.object.c_str(),
                   col.point.x(), col.point.y(), col.point.z(), col.time_s);
     e.detail = buf;
-    c_.bus().publish("RUN_EVENT", e);
+    c_.bus().publish(channel::kRunEvent, e);
     if (!opts_.lockstep) publish_status();  // in lockstep the step's own SIM_STATUS follows
   }
 

@@ -21,22 +21,7 @@
 #include <sstream>
 #include <thread>
 
-#include <detour/camera_trigger_t.hpp>
-#include <detour/depth_image_t.hpp>
-#include <detour/heartbeat_t.hpp>
-#include <detour/lockstep_ack_t.hpp>
-#include <detour/map_request_t.hpp>
-#include <detour/mapper_config_t.hpp>
-#include <detour/master_status_t.hpp>
-#include <detour/mission_t.hpp>
-#include <detour/occupancy_grid_t.hpp>
-#include <detour/path_t.hpp>
-#include <detour/plan_request_t.hpp>
-#include <detour/run_event_t.hpp>
-#include <detour/setpoint_t.hpp>
-#include <detour/sim_command_t.hpp>
-#include <detour/sim_status_t.hpp>
-#include <detour/vehicle_state_t.hpp>
+#include <detour/registry.hpp>
 
 #include "components/child_process.hpp"
 #include "components/replay_player.hpp"
@@ -113,27 +98,14 @@ std::string opt_json(const std::optional<double>& v) {
 std::string type_hashes_json() {
   std::ostringstream o;
   o << "{";
-  auto add = [&](const char* name, int64_t h, bool last = false) {
+  const char* sep = "";
+  registry::for_each_type([&](const auto* tag) {
+    using Msg = std::remove_cvref_t<decltype(*tag)>;
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-    o << "\"" << name << "\": \"" << buf << "\"" << (last ? "" : ", ");
-  };
-  add("camera_trigger_t", camera_trigger_t::getHash());
-  add("depth_image_t", depth_image_t::getHash());
-  add("heartbeat_t", heartbeat_t::getHash());
-  add("lockstep_ack_t", lockstep_ack_t::getHash());
-  add("map_request_t", map_request_t::getHash());
-  add("mapper_config_t", mapper_config_t::getHash());
-  add("master_status_t", master_status_t::getHash());
-  add("mission_t", mission_t::getHash());
-  add("occupancy_grid_t", occupancy_grid_t::getHash());
-  add("path_t", path_t::getHash());
-  add("plan_request_t", plan_request_t::getHash());
-  add("run_event_t", run_event_t::getHash());
-  add("setpoint_t", setpoint_t::getHash());
-  add("sim_command_t", sim_command_t::getHash());
-  add("sim_status_t", sim_status_t::getHash());
-  add("vehicle_state_t", vehicle_state_t::getHash(), true);
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(Msg::getHash()));
+    o << sep << "\"" << registry::Type<Msg>::name << "\": \"" << buf << "\"";
+    sep = ", ";
+  });
   o << "}";
   return o.str();
 }
@@ -332,7 +304,7 @@ class Run {
   }
 
   void subscribe() {
-    bus_->subscribe<heartbeat_t>("HEARTBEAT", std::function<void(const heartbeat_t&, const ReceiveInfo&)>(
+    bus_->subscribe<heartbeat_t>(channel::kHeartbeat, std::function<void(const heartbeat_t&, const ReceiveInfo&)>(
                                                   [this](const heartbeat_t& h, const ReceiveInfo& ri) {
       auto it = children_.find(h.component);
       if (it == children_.end()) return;
@@ -352,13 +324,13 @@ class Run {
       if (h.state == heartbeat_t::STATE_ERROR) end("fault", h.component + ": " + h.detail);
     }));
     // The last map the mapper published: what a respawned mapper starts from (mapper.restore_map).
-    bus_->subscribe_raw("PROJECTED_MAP", [this](const lcm::ReceiveBuffer* rb, const std::string&) {
+    bus_->subscribe_raw(channel::kProjectedMap, [this](const lcm::ReceiveBuffer* rb, const std::string&) {
       occupancy_grid_t g;
       if (!decode_message(rb->data, static_cast<int>(rb->data_size), g) || g.run_id != run_id_) return;
       const auto* p = static_cast<const uint8_t*>(rb->data);
       last_projected_.assign(p, p + rb->data_size);
     });
-    bus_->subscribe<sim_status_t>("SIM_STATUS", std::function<void(const sim_status_t&, const ReceiveInfo&)>(
+    bus_->subscribe<sim_status_t>(channel::kSimStatus, std::function<void(const sim_status_t&, const ReceiveInfo&)>(
                                                     [this](const sim_status_t& s, const ReceiveInfo& ri) {
       clock_.update(s.utime);
       sim_holding_ = s.holding;
@@ -366,7 +338,7 @@ class Run {
       if (s.collided && mission_started_)
         end("collided", s.collision_object + " at t = " + std::to_string(s.collision_utime * 1e-6) + " s");
     }));
-    bus_->subscribe<master_status_t>("MASTER_STATUS", std::function<void(const master_status_t&)>(
+    bus_->subscribe<master_status_t>(channel::kMasterStatus, std::function<void(const master_status_t&)>(
                                                           [this](const master_status_t& m) {
                                                             master_mode_ = m.mode;
                                                             if (mission_started_) schedule_->on_master_mode(m.mode, clock_.now_s());
@@ -389,7 +361,7 @@ class Run {
               "--lockstep"};
     if (!opts_.record_depth_images) {
       argv.push_back(lockstep_ ? "--exclude" : "-v");
-      argv.push_back(lockstep_ ? "DEPTH_IMAGE" : "--channel=DEPTH_IMAGE");
+      argv.push_back(lockstep_ ? channel::kDepthImage : "--channel=DEPTH_IMAGE");
     }
     if (lockstep_) argv.push_back("--out");
     argv.push_back((dir_ / kLogFile).string());
@@ -478,7 +450,7 @@ class Run {
     e.event = event;
     e.component = component;
     e.detail = detail;
-    bus_->publish("RUN_EVENT", e);
+    bus_->publish(channel::kRunEvent, e);
   }
 
   // Dead or silent children: respawn per policy, or end the run.
@@ -564,7 +536,7 @@ class Run {
       sim_command_t cmd{};
       cmd.utime = clock_.now_us();
       cmd.command = sim_command_t::COMMAND_PAUSE;
-      bus_->publish("SIM_COMMAND", cmd);
+      bus_->publish(channel::kSimCommand, cmd);
     }
     if (bus_) {
       int8_t ev = outcome_ == "completed" || outcome_ == "completed_with_skips" ? run_event_t::EVENT_COMPLETED
@@ -684,7 +656,7 @@ class Run {
         cmd.command = sim_command_t::COMMAND_GUST;
         for (int i = 0; i < 3; ++i) cmd.gust_force[i] = a.force_n[i];
         cmd.gust_duration = a.duration_s;
-        bus_->publish("SIM_COMMAND", cmd);
+        bus_->publish(channel::kSimCommand, cmd);
         d << "gust [" << a.force_n[0] << ", " << a.force_n[1] << ", " << a.force_n[2] << "] N for " << a.duration_s << " s";
         inject("sim", d.str());
         return;
@@ -751,7 +723,7 @@ class Run {
       o << (first ? "\n    " : ",\n    ") << inspect::json_escape(ch) << ": {\"published\": " << static_cast<int64_t>(pub);
       first = false;
       auto r = recorded.find(ch);
-      const bool skipped = ch == "DEPTH_IMAGE" && !opts_.record_depth_images;
+      const bool skipped = ch == channel::kDepthImage && !opts_.record_depth_images;
       if (!recorded.empty() && !skipped) {
         const int64_t rec = r == recorded.end() ? 0 : r->second;
         o << ", \"recorded\": " << rec << ", \"lost_by_recorder\": " << std::max<int64_t>(0, static_cast<int64_t>(pub) - rec);

@@ -9,8 +9,14 @@ endforeach()
 add_custom_command(OUTPUT ${GEN_HEADERS}
   COMMAND ${LCM_GEN} --cpp --cpp-hpath ${GEN_DIR} ${LCM_FILES}
   DEPENDS ${LCM_FILES} COMMENT "lcm-gen: C++ message types")
-# One JSON Schema per type (the MCAP export and the live view write messages as JSON).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# The message registry (channels, enums, well-formedness walks, field visitors): lcm_registry.py.
+set(REGISTRY_HEADERS ${GEN_DIR}/detour/channels.hpp ${GEN_DIR}/detour/registry.hpp)
+add_custom_command(OUTPUT ${REGISTRY_HEADERS}
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/lcm_registry.py ${GEN_DIR} ${LCM_FILES}
+  DEPENDS ${LCM_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/lcm_registry.py
+  COMMENT "message registry from the .lcm files")
+# One JSON Schema per type (the MCAP export and the live view write messages as JSON).
 # Foxglove's well-known schemas that the viewers draw come along (tools/foxglove/schemas/).
 set(JSON_SCHEMA_HEADER ${GEN_DIR}/detour/lcm_json_schemas.hpp)
 file(GLOB FOXGLOVE_SCHEMAS CONFIGURE_DEPENDS ${DETOUR_SOURCE_DIR}/tools/foxglove/schemas/*.json)
@@ -18,12 +24,17 @@ add_custom_command(OUTPUT ${JSON_SCHEMA_HEADER}
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/lcm_json_schema.py ${JSON_SCHEMA_HEADER} ${LCM_FILES}
     --foxglove ${FOXGLOVE_SCHEMAS}
   DEPENDS ${LCM_FILES} ${FOXGLOVE_SCHEMAS} ${CMAKE_CURRENT_SOURCE_DIR}/lcm_json_schema.py
+    ${CMAKE_CURRENT_SOURCE_DIR}/lcm_registry.py
   COMMENT "JSON Schemas of the message types and Foxglove's")
-add_custom_target(detour_lcmtypes_gen DEPENDS ${GEN_HEADERS} ${JSON_SCHEMA_HEADER})
+add_custom_target(detour_lcmtypes_gen DEPENDS ${GEN_HEADERS} ${JSON_SCHEMA_HEADER} ${REGISTRY_HEADERS})
+# Channel names and the messages' enums (detour/channels.hpp) without LCM: for the libraries.
+add_library(detour_channels INTERFACE)
+add_dependencies(detour_channels detour_lcmtypes_gen)
+target_include_directories(detour_channels SYSTEM INTERFACE ${GEN_DIR})
+# The types and the registry (detour/registry.hpp includes lcmtypes/wire_walker.hpp).
 add_library(detour_lcmtypes INTERFACE)
-add_dependencies(detour_lcmtypes detour_lcmtypes_gen)
-target_include_directories(detour_lcmtypes SYSTEM INTERFACE ${GEN_DIR})
-target_link_libraries(detour_lcmtypes INTERFACE lcm::lcm)
+target_include_directories(detour_lcmtypes INTERFACE ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_lcmtypes INTERFACE detour_channels lcm::lcm)
 # lcm-gen 1.3.1 type-puns double <-> int64 through pointer casts; without this GCC may optimise
 # decoded doubles away (seen in Release: every decoded position read back as 0).
 target_compile_options(detour_lcmtypes INTERFACE -fno-strict-aliasing)

@@ -9,8 +9,10 @@ package @foxglove/schemas) are embedded as kFoxgloveSchemas, named by their "tit
 usage: lcm_json_schema.py OUT.hpp FILE.lcm... [--foxglove FILE.json...]
 """
 import json
-import re
 import sys
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+import lcm_registry  # noqa: E402
 
 SCALARS = {
     "int8_t": {"type": "integer", "minimum": -128, "maximum": 127},
@@ -22,28 +24,11 @@ SCALARS = {
     "string": {"type": "string"},
     "boolean": {"type": "boolean"},
 }
-FIELD = re.compile(r"^\s*(\w+)\s+(\w+)((?:\s*\[\s*\w+\s*\])*)\s*;\s*(?://\s*(.*))?$")
 
 
 def parse(path):
-    text = open(path, encoding="utf-8").read()
-    package = re.search(r"^\s*package\s+(\w+)\s*;", text, re.M)
-    struct = re.search(r"struct\s+(\w+)\s*\{(.*)\}", text, re.S)
-    if not package or not struct:
-        sys.exit(f"{path}: no 'package' or 'struct' found")
-    fields = []
-    for line in struct.group(2).splitlines():
-        if line.strip().startswith(("const", "//")) or not line.strip():
-            continue
-        m = FIELD.match(line)
-        if not m:
-            sys.exit(f"{path}: cannot read field line: {line.strip()}")
-        ftype, name, dims, comment = m.groups()
-        dims = re.findall(r"\[\s*(\w+)\s*\]", dims)
-        if ftype not in SCALARS and ftype != "byte":
-            sys.exit(f"{path}: field {name}: type {ftype} is not supported (nested types)")
-        fields.append((ftype, name, dims, (comment or "").strip()))
-    return package.group(1), struct.group(1), fields
+    package, name, fields, _, _ = lcm_registry.parse(path)  # one reader of the .lcm files
+    return package, name, fields
 
 
 def field_schema(ftype, dims, comment):

@@ -37,19 +37,6 @@ double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a
 
 }  // namespace
 
-const char* mode_name(Mode m) {
-  switch (m) {
-    case Mode::kIdle: return "idle";
-    case Mode::kMission: return "mission";
-    case Mode::kAvoiding: return "avoiding";
-    case Mode::kReturning: return "returning";
-    case Mode::kHolding: return "holding";
-    case Mode::kDone: return "done";
-    case Mode::kAborted: return "aborted";
-  }
-  return "?";
-}
-
 const char* escalation_name(Escalation e) {
   switch (e) {
     case Escalation::kNone: return "none";

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <detour/channels.hpp>
 
 #include <algorithm>
 #include <cstdint>
@@ -18,9 +19,9 @@
 
 namespace detour {
 
-// Values match master_status_t.MODE_*.
-enum class Mode : int8_t { kIdle = 0, kMission = 1, kAvoiding = 2, kReturning = 3, kHolding = 4, kDone = 5, kAborted = 6 };
-const char* mode_name(Mode m);
+// master_status_t.MODE_* (generated from lcmtypes/master_status_t.lcm).
+using Mode = msg::master_status::Mode;
+inline const char* mode_name(Mode m) { return msg::master_status::to_string(m).data(); }  // "idle", ...
 
 struct MasterOptions {
   double increment_m = 3.0;          // incremental waypoints this far apart along the mission (paper: 3 m)

@@ -84,7 +84,7 @@ detour_test(sweep_test SOURCES sweep_test.cpp synthetic_run.cpp LIBS detour_swee
 # (and the supervisor's kill rule, liveness: silence, or no progress while inputs arrive)
 add_library(detour_faults faults.cpp liveness.cpp)
 target_include_directories(detour_faults PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_faults PUBLIC detour_config)
+target_link_libraries(detour_faults PUBLIC detour_config detour_channels)
 detour_test(liveness_test SOURCES liveness_test.cpp LIBS detour_faults)
 
 # ---- generated worlds and the shortest safe route (detour_worlds), detour-worlds ----

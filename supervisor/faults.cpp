@@ -1,6 +1,8 @@
 // Fault schedule, per-run fault figures and the suite's table (see faults.hpp).
 #include "supervisor/faults.hpp"
 
+#include <detour/channels.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -10,14 +12,19 @@
 namespace detour::faults {
 
 const std::vector<std::string>& mode_names() {
-  static const std::vector<std::string> names{"idle", "mission", "avoiding", "returning", "holding", "done", "aborted"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (auto m : msg::master_status::kModeValues) n.emplace_back(msg::master_status::to_string(m));
+    return n;
+  }();
   return names;
 }
 
+// master_status_t.mode of the name; -1 when none.
 int mode_index(const std::string& name) {
-  const auto& n = mode_names();
-  auto it = std::find(n.begin(), n.end(), name);
-  return it == n.end() ? -1 : static_cast<int>(it - n.begin());
+  for (auto m : msg::master_status::kModeValues)
+    if (msg::master_status::to_string(m) == name) return static_cast<int>(m);
+  return -1;
 }
 
 const char* action_name(FaultAction::Kind k) {

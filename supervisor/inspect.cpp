@@ -2,22 +2,7 @@
 // text and CSV writers; a tolerant LCM log reader and lcm-spy style statistics.
 #include "supervisor/inspect.hpp"
 
-#include <detour/camera_trigger_t.hpp>
-#include <detour/depth_image_t.hpp>
-#include <detour/heartbeat_t.hpp>
-#include <detour/lockstep_ack_t.hpp>
-#include <detour/map_request_t.hpp>
-#include <detour/mapper_config_t.hpp>
-#include <detour/master_status_t.hpp>
-#include <detour/mission_t.hpp>
-#include <detour/occupancy_grid_t.hpp>
-#include <detour/path_t.hpp>
-#include <detour/plan_request_t.hpp>
-#include <detour/run_event_t.hpp>
-#include <detour/setpoint_t.hpp>
-#include <detour/sim_command_t.hpp>
-#include <detour/sim_status_t.hpp>
-#include <detour/vehicle_state_t.hpp>
+#include <detour/registry.hpp>
 
 #include <algorithm>
 #include <charconv>
@@ -35,7 +20,7 @@
 namespace detour::inspect {
 namespace {
 
-// ---- the field lists: the only place that names a message's fields ----
+// ---- the field lists: registry::Type<Msg>::visit_fields, generated from lcmtypes/*.lcm ----
 
 // Maps C++ member types onto the FieldSink calls; booleans are int8_t in lcm-gen's C++, so they
 // are marked with flag().
@@ -62,16 +47,8 @@ struct Fields {
   void flag(std::string_view n, int8_t v) { s.boolean(n, v != 0); }
 };
 
-void list(Fields& f, const camera_trigger_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("index", m.index), f("planned", m.planned);
-  f("actual", m.actual), f.flag("reflown", m.reflown);
-}
-void list(Fields& f, const depth_image_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("frame_index", m.frame_index), f("width", m.width);
-  f("height", m.height), f("fx", m.fx), f("fy", m.fy), f("cx", m.cx), f("cy", m.cy);
-  f("min_range", m.min_range), f("max_range", m.max_range), f("encoding", m.encoding);
-  f("sensor_position", m.sensor_position), f("sensor_orientation", m.sensor_orientation);
-  f("data_size", m.data_size), f("data", m.data);
+// Keys added to a depth frame beyond its fields (lcm_json_schema.py's DERIVED describes them).
+void derived(Fields& f, const depth_image_t& m) {
   // The frame decoded, whatever its encoding (old float logs and zstd alike): "" or why not, pixels
   // with a return, their least and largest depth [m].
   std::vector<float> depth;
@@ -92,78 +69,11 @@ void list(Fields& f, const depth_image_t& m) {
   f("depth_error", error), f("depth_returns", returns), f("depth_min_m", tenth_mm(lo)), f("depth_max_m", tenth_mm(hi));
   f.s.samples("depth_m", depth);
 }
-void list(Fields& f, const heartbeat_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("wall_utime", m.wall_utime);
-  f("component", m.component), f("pid", m.pid), f("state", m.state), f("detail", m.detail);
-  f("num_counters", m.num_counters), f("counter_names", m.counter_names);
-  f("counter_values", m.counter_values);
-}
-void list(Fields& f, const map_request_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("request_id", m.request_id);
-  f.flag("maximize_map", m.maximize_map), f.flag("reset", m.reset), f.flag("clear_map", m.clear_map);
-}
-void list(Fields& f, const mapper_config_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("band_min_z", m.band_min_z);
-  f("band_max_z", m.band_max_z);
-}
-void list(Fields& f, const master_status_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("mode", m.mode);
-  f("waypoint_index", m.waypoint_index), f("num_waypoints", m.num_waypoints), f("target", m.target);
-  f("deviation", m.deviation), f("path_cost", m.path_cost), f("request_id", m.request_id);
-  f("reason", m.reason), f("escalation", m.escalation), f("segments_skipped", m.segments_skipped);
-  f("photos_skipped", m.photos_skipped), f("photos_unreachable", m.photos_unreachable);
-}
-void list(Fields& f, const mission_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("num_waypoints", m.num_waypoints);
-  f("waypoints", m.waypoints), f("cruise_speed", m.cruise_speed), f("num_photos", m.num_photos);
-  f("photo_positions", m.photo_positions);
-}
-void list(Fields& f, const occupancy_grid_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("source_utime", m.source_utime);
-  f("origin_x", m.origin_x), f("origin_y", m.origin_y), f("resolution", m.resolution);
-  f("width", m.width), f("height", m.height), f("d_corner", m.d_corner), f("d_safe", m.d_safe);
-  f("target", m.target), f("num_cells", m.num_cells), f("values", m.values);
-}
-void list(Fields& f, const path_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("request_id", m.request_id), f("plan_id", m.plan_id);
-  f("num_points", m.num_points), f("points", m.points), f("length", m.length), f("cost", m.cost);
-  f("iterations", m.iterations), f("planning_time_us", m.planning_time_us), f("status", m.status);
-  f.flag("start_moved", m.start_moved), f.flag("target_moved", m.target_moved);
-  f("map_utime", m.map_utime);
-}
-void list(Fields& f, const plan_request_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("request_id", m.request_id);
-  f.flag("active", m.active), f("start", m.start), f("target", m.target), f("escalation", m.escalation);
-}
-void list(Fields& f, const run_event_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("event", m.event), f("component", m.component);
-  f("detail", m.detail);
-}
-void list(Fields& f, const lockstep_ack_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("component", m.component), f("progress", m.progress);
-  f.flag("mission_started", m.mission_started);
-}
-void list(Fields& f, const setpoint_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("position", m.position);
-  f.flag("has_velocity", m.has_velocity), f("velocity", m.velocity), f("yaw", m.yaw);
-  f("max_speed", m.max_speed);
-}
-void list(Fields& f, const sim_command_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("command", m.command);
-  f("gust_force", m.gust_force), f("gust_duration", m.gust_duration);
-}
-void list(Fields& f, const sim_status_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("wall_utime", m.wall_utime);
-  f("real_time_factor", m.real_time_factor), f("achieved_rtf", m.achieved_rtf);
-  f.flag("paused", m.paused), f.flag("ready", m.ready), f.flag("holding", m.holding);
-  f.flag("collided", m.collided), f("collision_utime", m.collision_utime);
-  f("collision_point", m.collision_point), f("collision_object", m.collision_object);
-  f("wind_force", m.wind_force), f("steps", m.steps);
-}
-void list(Fields& f, const vehicle_state_t& m) {
-  f("utime", m.utime), f("run_id", m.run_id), f("position", m.position), f("velocity", m.velocity);
-  f("acceleration", m.acceleration), f("orientation", m.orientation);
-  f("angular_velocity", m.angular_velocity), f("yaw", m.yaw), f.flag("holding", m.holding);
+
+template <class Msg>
+void list(Fields& f, const Msg& m) {
+  registry::Type<Msg>::visit_fields(m, f);  // generated from lcmtypes/*.lcm
+  if constexpr (std::is_same_v<Msg, depth_image_t>) derived(f, m);
 }
 
 template <class Msg>
@@ -421,12 +331,11 @@ std::string channel_list(const std::map<std::string, int64_t>& seen) {
 // ---- types ----
 
 const std::vector<TypeInfo>& known_types() {
-  static const std::vector<TypeInfo> types = {
-      entry<camera_trigger_t>(), entry<depth_image_t>(),  entry<heartbeat_t>(),      entry<lockstep_ack_t>(),
-      entry<map_request_t>(),    entry<mapper_config_t>(), entry<master_status_t>(),
-      entry<mission_t>(),        entry<occupancy_grid_t>(), entry<path_t>(),
-      entry<plan_request_t>(),   entry<run_event_t>(),     entry<setpoint_t>(),
-      entry<sim_command_t>(),    entry<sim_status_t>(),    entry<vehicle_state_t>()};
+  static const std::vector<TypeInfo> types = [] {
+    std::vector<TypeInfo> t;
+    registry::for_each_type([&](const auto* tag) { t.push_back(entry<std::remove_cvref_t<decltype(*tag)>>()); });
+    return t;
+  }();
   return types;
 }
 

@@ -1,15 +1,17 @@
 // The supervisor's kill rule (see liveness.hpp).
 #include "supervisor/liveness.hpp"
 
+#include <detour/channels.hpp>
+
 #include <algorithm>
 #include <cstdio>
 
 namespace detour::supervisor {
 
 ComponentInputs component_inputs(const std::string& component) {
-  if (component == "mapper") return {{"DEPTH_IMAGE"}, false};
-  if (component == "planner") return {{"LOCAL_MAP"}, false};
-  if (component == "master") return {{"VEHICLE_STATE"}, false};
+  if (component == "mapper") return {{channel::kDepthImage}, false};
+  if (component == "planner") return {{channel::kLocalMap}, false};
+  if (component == "master") return {{channel::kVehicleState}, false};
   if (component == "sim") return {{}, true};
   return {};
 }

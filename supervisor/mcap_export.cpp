@@ -4,14 +4,10 @@
 
 #include "mapper/depth_codec.hpp"
 
-#include <detour/depth_image_t.hpp>
+#include <cctype>
+
 #include <detour/lcm_json_schemas.hpp>
-#include <detour/master_status_t.hpp>
-#include <detour/mission_t.hpp>
-#include <detour/occupancy_grid_t.hpp>
-#include <detour/path_t.hpp>
-#include <detour/run_event_t.hpp>
-#include <detour/vehicle_state_t.hpp>
+#include <detour/registry.hpp>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -67,7 +63,7 @@ json log_entry(int64_t utime, int level, const std::string& message, const std::
 }
 
 const char* mode_name(int8_t m) {
-  static const char* names[] = {"IDLE", "MISSION", "AVOIDING", "RETURNING", "HOLDING", "DONE", "ABORTED"};
+  static const char* names[] = {"IDLE", channel::kMission, "AVOIDING", "RETURNING", "HOLDING", "DONE", "ABORTED"};
   return m >= 0 && m <= 6 ? names[m] : "?";
 }
 const char* event_name(int8_t e) {
@@ -214,7 +210,7 @@ bool Converter::convert(const std::string& channel, const uint8_t* data, int siz
   } else if (name == "occupancy_grid_t") {
     occupancy_grid_t m;
     decode(data, size, m);
-    const char* topic = channel == "PROJECTED_MAP" ? kTopicProjectedMap : channel == "LOCAL_MAP" ? kTopicLocalMap : nullptr;
+    const char* topic = channel == channel::kProjectedMap ? kTopicProjectedMap : channel == channel::kLocalMap ? kTopicLocalMap : nullptr;
     if (topic && m.num_cells == m.width * m.height)
       out.push_back({foxglove_topic(topic, "foxglove.Grid"), m.utime, grid(m).dump()});
   } else if (name == "path_t") {

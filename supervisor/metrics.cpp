@@ -3,6 +3,7 @@
 #include "supervisor/metrics.hpp"
 
 #include "components/bus.hpp"
+#include "components/demand.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -17,17 +18,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <detour/camera_trigger_t.hpp>
-#include <detour/depth_image_t.hpp>
-#include <detour/heartbeat_t.hpp>
-#include <detour/master_status_t.hpp>
-#include <detour/mission_t.hpp>
-#include <detour/occupancy_grid_t.hpp>
-#include <detour/path_t.hpp>
-#include <detour/run_event_t.hpp>
-#include <detour/setpoint_t.hpp>
-#include <detour/sim_status_t.hpp>
-#include <detour/vehicle_state_t.hpp>
+#include <detour/registry.hpp>
 
 #include "components/grid_msg.hpp"
 #include "components/lockstep.hpp"
@@ -86,7 +77,7 @@ constexpr int kEventHeaderBytes = 4 + 8 + 8 + 4 + 4;  // sync, eventnum, timesta
 
 class LogReader {
  public:
-  LogReader(const MetricsOptions& o, RunMetrics& m, LogRecords& r) : opts_(o), m_(m), r_(r) {}
+  LogReader(const MetricsOptions& o, RunMetrics& m, LogRecords& r) : opts_(o), m_(m), r_(r) { add_handlers(); }
 
   void read(const std::string& path) {
     lcm::LogFile log(path, "r");
@@ -120,86 +111,90 @@ class LogReader {
   }
 
  private:
-  // Through the bus's checked decoder: declared lengths must fit the bytes, so a corrupt log cannot
+  // One handler per channel the metrics read; false when the event is inconsistent. Decoding goes
+  // through the bus's checked decoder: declared lengths must fit the bytes, so a corrupt log cannot
   // ask for a huge allocation.
-  template <class T>
-  static bool decode(T& msg, const void* data, int len) {
-    return decode_message(data, len, msg);
+  template <class Msg, class Fn>
+  void on(const char* channel, Fn fn) {
+    DETOUR_DEMAND(registry::carries<Msg>(channel));
+    handlers_[channel] = [fn = std::move(fn)](const void* data, int len) {
+      Msg m{};
+      return decode_message(data, len, m) && fn(m);
+    };
   }
 
-  // Generated decoders throw (e.g. std::length_error) on a negative array length.
-  bool dispatch_guarded(const std::string& ch, const void* data, int len) {
-    try {
-      return dispatch(ch, data, len);
-    } catch (const std::exception&) {
-      return false;
-    }
-  }
-
-  // False when the event does not decode (or is inconsistent) for its channel.
-  bool dispatch(const std::string& ch, const void* data, int len) {
-    if (ch == "VEHICLE_STATE") {
-      detour::vehicle_state_t m{};
-      if (!decode(m, data, len)) return false;
+  void add_handlers() {
+    on<vehicle_state_t>(channel::kVehicleState, [this](const vehicle_state_t& m) {
       r_.states.push_back({m.utime, vec3(m.position), vec3(m.velocity), Mode::kIdle, m.yaw});
-    } else if (ch == "SIM_STATUS") {
-      detour::sim_status_t m{};
-      if (!decode(m, data, len)) return false;
+      return true;
+    });
+    on<sim_status_t>(channel::kSimStatus, [this](const sim_status_t& m) {
       if (m.collided && !m_.collided) {
         m_.collided = true;
         m_.collision_point = vec3(m.collision_point);
         m_.collision_object = m.collision_object;
         r_.collision_utime = m.collision_utime > 0 ? m.collision_utime : m.utime;
       }
-    } else if (ch == "MASTER_STATUS") {
-      detour::master_status_t m{};
-      if (!decode(m, data, len)) return false;
+      return true;
+    });
+    on<master_status_t>(channel::kMasterStatus, [this](const master_status_t& m) {
       r_.statuses.push_back({m.utime, static_cast<Mode>(m.mode), m.reason, m.segments_skipped, m.photos_skipped,
                               m.photos_unreachable});
-    } else if (ch == "DEPTH_IMAGE") {
-      detour::depth_image_t m{};
-      if (!decode(m, data, len) || m.fx <= 0 || m.fy <= 0) return false;
+      return true;
+    });
+    on<depth_image_t>(channel::kDepthImage, [this](const depth_image_t& m) {
+      if (m.fx <= 0 || m.fy <= 0) return false;
       const double* q = m.sensor_orientation;
       r_.frames.push_back({m.utime, m.width, m.height, m.fx, m.fy, m.cx, m.cy, m.min_range, m.max_range,
                            vec3(m.sensor_position), Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized()});
-    } else if (ch == "LOCAL_MAP") {
-      detour::occupancy_grid_t m{};
-      if (!decode(m, data, len) || !grid_problem(m).empty()) return false;
+      return true;
+    });
+    on<occupancy_grid_t>(channel::kLocalMap, [this](const occupancy_grid_t& m) {
+      if (!grid_problem(m).empty()) return false;
       keep_local_map(m);
-    } else if (ch == "SAFE_PATH") {
-      detour::path_t m{};
-      if (!decode(m, data, len)) return false;
+      return true;
+    });
+    on<path_t>(channel::kSafePath, [this](const path_t& m) {
       PlannedPath p{m.utime, m.request_id, m.planning_time_us, m.status, {}};
       for (const auto& pt : m.points) p.points.push_back(vec3(pt.data()));
       r_.paths.push_back(std::move(p));
-    } else if (ch == "SETPOINT") {
-      detour::setpoint_t m{};
-      if (!decode(m, data, len)) return false;
+      return true;
+    });
+    on<setpoint_t>(channel::kSetpoint, [this](const setpoint_t& m) {
       r_.setpoints.push_back({m.utime, vec3(m.position)});
-    } else if (ch == "MISSION") {
-      detour::mission_t m{};
-      if (!decode(m, data, len)) return false;
-      r_.mission = std::move(m);
-    } else if (ch == "CAMERA_TRIGGER") {
-      detour::camera_trigger_t m{};
-      if (!decode(m, data, len)) return false;
+      return true;
+    });
+    on<mission_t>(channel::kMission, [this](const mission_t& m) {
+      r_.mission = m;
+      return true;
+    });
+    on<camera_trigger_t>(channel::kCameraTrigger, [this](const camera_trigger_t& m) {
       r_.triggers.push_back({m.utime, m.index, vec3(m.planned), vec3(m.actual), m.reflown != 0});
-    } else if (ch == "HEARTBEAT") {
-      detour::heartbeat_t m{};
-      if (!decode(m, data, len)) return false;
+      return true;
+    });
+    on<heartbeat_t>(channel::kHeartbeat, [this](const heartbeat_t& m) {
       for (int i = 0; i < m.num_counters; ++i)
         if (m.counter_names[i] == "cpu_s") m_.cpu_s[m.component] = m.counter_values[i];
         else if (m.counter_names[i] == "max_rss_kb") {  // ru_maxrss; the largest over respawns counts
           double& peak = m_.peak_rss_mb[m.component];
           peak = std::max(peak, m.counter_values[i] / 1024.0);
         }
-    } else if (ch == "RUN_EVENT") {
-      detour::run_event_t m{};
-      if (!decode(m, data, len)) return false;
+      return true;
+    });
+    on<run_event_t>(channel::kRunEvent, [this](const run_event_t& m) {
       r_.events.push_back({m.utime, m.event});
+      return true;
+    });
+  }
+
+  // Generated decoders throw (e.g. std::length_error) on a negative array length.
+  bool dispatch_guarded(const std::string& ch, const void* data, int len) {
+    try {
+      auto h = handlers_.find(ch);
+      return h == handlers_.end() || h->second(data, len);  // other channels are counted only
+    } catch (const std::exception&) {
+      return false;
     }
-    // Other channels are counted only.
-    return true;
   }
 
   void keep_local_map(const detour::occupancy_grid_t& m) {
@@ -214,6 +209,7 @@ class LogReader {
   const MetricsOptions& opts_;
   RunMetrics& m_;
   LogRecords& r_;
+  std::map<std::string, std::function<bool(const void*, int)>, std::less<>> handlers_;
 };
 
 double seconds(int64_t us) { return static_cast<double>(us) * 1e-6; }
@@ -319,7 +315,7 @@ void compute(LogRecords& r, const sim::World& world, const MetricsOptions& o, Ru
   tr.mission_start_utime = *start;
   tr.mission_end_utime = end;
   if (done) m.mission_time_s = seconds(*done - *start);
-  m.lockstep = m.messages.count(kLockstepChannel) > 0;
+  m.lockstep = m.messages.count(channel::kLockstep) > 0;
   for (const auto& [ch, us] : r.utimes) {
     if (std::find(kWallTimedChannels.begin(), kWallTimedChannels.end(), ch) != kWallTimedChannels.end()) continue;
     const auto n = std::count_if(us.begin(), us.end(), [&](int64_t u) { return u >= *start && u <= end; });
@@ -527,7 +523,7 @@ JsonObject json_map(const Map& m) {
 
 }  // namespace
 
-const std::vector<std::string> kWallTimedChannels{"HEARTBEAT", kLockstepChannel, "RUN_EVENT", "SIM_COMMAND", "SIM_STATUS"};
+const std::vector<std::string> kWallTimedChannels{channel::kHeartbeat, channel::kLockstep, channel::kRunEvent, channel::kSimCommand, channel::kSimStatus};
 
 std::vector<Eigen::Vector3d> RunTrace::mission_positions() const {
   std::vector<Eigen::Vector3d> out;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <detour/channels.hpp>
 
 #include <cstdint>
 #include <map>
@@ -40,8 +41,8 @@ struct MetricsOptions {
   }
 };
 
-// master_status_t::MODE_* (kept here so the analysis does not depend on generated headers).
-enum class Mode : int8_t { kIdle = 0, kMission = 1, kAvoiding = 2, kReturning = 3, kHolding = 4, kDone = 5, kAborted = 6 };
+// master_status_t::MODE_* (generated from lcmtypes/master_status_t.lcm; no LCM header).
+using Mode = msg::master_status::Mode;
 
 // For the first obstacle the camera sees: sim-time latencies of the system's reaction.
 struct ReactionLatency {

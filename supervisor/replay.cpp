@@ -8,10 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <detour/master_status_t.hpp>
-#include <detour/occupancy_grid_t.hpp>
-#include <detour/path_t.hpp>
-#include <detour/sim_status_t.hpp>
+#include <detour/registry.hpp>
 
 #include "supervisor/inspect.hpp"
 
@@ -21,9 +18,9 @@ namespace {
 // Who publishes what (components/*_main.cpp); the simulator and the supervisor are never re-run.
 const std::map<std::string, std::vector<std::string>>& outputs() {
   static const std::map<std::string, std::vector<std::string>> o{
-      {"mapper", {"LOCAL_MAP", "PROJECTED_MAP"}},
-      {"planner", {"SAFE_PATH", "MAP_REQUEST"}},
-      {"master", {"SETPOINT", "PLAN_REQUEST", "CAMERA_TRIGGER", "MASTER_STATUS", "MISSION"}},
+      {"mapper", {channel::kLocalMap, channel::kProjectedMap}},
+      {"planner", {channel::kSafePath, channel::kMapRequest}},
+      {"master", {channel::kSetpoint, channel::kPlanRequest, channel::kCameraTrigger, channel::kMasterStatus, channel::kMission}},
   };
   return o;
 }
@@ -68,8 +65,8 @@ std::optional<M> decode(const std::vector<uint8_t>& d) {
 }
 
 // Compares one pair; true when they differ. Fills the channel's cell and point figures.
-bool differ(const std::string& channel, const Event& a, const Event& b, ChannelDiff& cd) {
-  if (channel == "LOCAL_MAP" || channel == "PROJECTED_MAP") {
+bool differ(const std::string& ch, const Event& a, const Event& b, ChannelDiff& cd) {
+  if (ch == channel::kLocalMap || ch == channel::kProjectedMap) {
     auto ga = decode<occupancy_grid_t>(a.data), gb = decode<occupancy_grid_t>(b.data);
     if (!ga || !gb) return a.data != b.data;
     const bool same_geometry = ga->width == gb->width && ga->height == gb->height && ga->origin_x == gb->origin_x &&
@@ -89,7 +86,7 @@ bool differ(const std::string& channel, const Event& a, const Event& b, ChannelD
     cd.stamp_only += ga->utime != gb->utime;
     return false;
   }
-  if (channel == "SAFE_PATH") {  // planning_time_us is wall clock: compare the geometry
+  if (ch == channel::kSafePath) {  // planning_time_us is wall clock: compare the geometry
     auto pa = decode<path_t>(a.data), pb = decode<path_t>(b.data);
     if (!pa || !pb) return a.data != b.data;
     if (pa->points.size() != pb->points.size()) {
@@ -154,18 +151,6 @@ std::vector<std::string> parse_rerun(const std::string& list) {
   return out;
 }
 
-const std::map<std::string, std::string>& channel_types() {
-  static const std::map<std::string, std::string> t{
-      {"CAMERA_TRIGGER", "camera_trigger_t"}, {"DEPTH_IMAGE", "depth_image_t"},   {"HEARTBEAT", "heartbeat_t"},
-      {"LOCAL_MAP", "occupancy_grid_t"},      {"LOCKSTEP", "lockstep_ack_t"},     {"MAP_REQUEST", "map_request_t"},
-      {"MAPPER_CONFIG", "mapper_config_t"},   {"MASTER_STATUS", "master_status_t"}, {"MISSION", "mission_t"},
-      {"PLAN_REQUEST", "plan_request_t"},     {"PROJECTED_MAP", "occupancy_grid_t"}, {"RUN_EVENT", "run_event_t"},
-      {"SAFE_PATH", "path_t"},                {"SETPOINT", "setpoint_t"},         {"SIM_COMMAND", "sim_command_t"},
-      {"SIM_STATUS", "sim_status_t"},         {"VEHICLE_STATE", "vehicle_state_t"},
-  };
-  return t;
-}
-
 std::string FingerprintMismatch::message() const {
   return "channel " + channel + " (" + type + "): expected fingerprint " + hex(expected) + " (this build), found " +
          hex(found) + " (log event " + std::to_string(index) + ")";
@@ -173,22 +158,23 @@ std::string FingerprintMismatch::message() const {
 
 LogCheck check_log(const std::string& path) {
   std::map<std::string, int64_t> expected;
-  for (const auto& [channel, type] : channel_types())
+  std::map<std::string, std::string> types;
+  for (const auto& [ch, type] : registry::kChannels)
     for (const auto& t : inspect::known_types())
-      if (t.name == type) expected[channel] = t.hash;
+      if (t.name == type) expected[std::string(ch)] = t.hash, types[std::string(ch)] = type;
   LogCheck out;
   std::map<std::string, bool> reported;
   std::vector<int64_t> steps;
   inspect::LogSummary s = inspect::read_log(path, [&](const inspect::LogEvent& ev) {
     ++out.counts[ev.channel];
     sim_status_t st;
-    if (ev.channel == "SIM_STATUS" && st.decode(ev.data, 0, ev.size) >= 0 && !st.paused) steps.push_back(st.utime);
+    if (ev.channel == channel::kSimStatus && st.decode(ev.data, 0, ev.size) >= 0 && !st.paused) steps.push_back(st.utime);
     auto it = expected.find(ev.channel);
     if (it == expected.end() || reported[ev.channel]) return true;
     auto fp = inspect::fingerprint(ev.data, static_cast<std::size_t>(std::max(ev.size, 0)));
     if (fp && *fp != it->second) {
       reported[ev.channel] = true;
-      out.mismatches.push_back({ev.channel, channel_types().at(ev.channel), it->second, *fp, ev.index});
+      out.mismatches.push_back({ev.channel, types.at(ev.channel), it->second, *fp, ev.index});
     }
     return true;
   });
@@ -205,7 +191,7 @@ LogCheck check_log(const std::string& path) {
 
 ReplayDiff diff_logs(const std::string& original, const std::string& replayed, const std::vector<std::string>& channels) {
   std::vector<std::string> wanted = channels;
-  if (std::find(wanted.begin(), wanted.end(), "MASTER_STATUS") == wanted.end()) wanted.push_back("MASTER_STATUS");
+  if (std::find(wanted.begin(), wanted.end(), channel::kMasterStatus) == wanted.end()) wanted.push_back(channel::kMasterStatus);
   auto a = load(original, wanted), b = load(replayed, wanted);
   ReplayDiff out;
   for (const auto& ch : channels) {
@@ -229,8 +215,8 @@ ReplayDiff diff_logs(const std::string& original, const std::string& replayed, c
     if (cd.first_divergence_utime) earliest(out.first_divergence_utime, *cd.first_divergence_utime);
     out.channels.push_back(cd);
   }
-  out.original_modes = mode_changes(a["MASTER_STATUS"]);
-  out.replayed_modes = mode_changes(b["MASTER_STATUS"]);
+  out.original_modes = mode_changes(a[channel::kMasterStatus]);
+  out.replayed_modes = mode_changes(b[channel::kMasterStatus]);
   const auto &ma = out.original_modes, &mb = out.replayed_modes;
   for (std::size_t i = 0; i < std::max(ma.size(), mb.size()); ++i) {
     if (i < ma.size() && i < mb.size() && ma[i].mode == mb[i].mode && ma[i].utime == mb[i].utime) continue;
@@ -253,9 +239,9 @@ std::string ReplayDiff::json() const {
       << ", \"replayed\": " << c.replayed << ", \"compared\": " << c.compared << ", \"differing\": " << c.differing
       << ", \"stamp_only\": " << c.stamp_only
       << ", \"first_divergence_s\": " << opt_s(c.first_divergence_utime);
-    if (c.channel == "LOCAL_MAP" || c.channel == "PROJECTED_MAP")
+    if (c.channel == channel::kLocalMap || c.channel == channel::kProjectedMap)
       o << ", \"cells\": " << c.cells << ", \"cells_differing\": " << c.cells_differing;
-    if (c.channel == "SAFE_PATH")
+    if (c.channel == channel::kSafePath)
       o << ", \"max_point_distance_m\": "
         << (std::isfinite(c.max_point_distance_m) ? std::to_string(c.max_point_distance_m) : std::string("null"));
     o << "}";
@@ -279,11 +265,11 @@ std::string ReplayDiff::markdown() const {
   o << "| channel | original | replayed | differing pairs | first divergence (s) | cells differing | max path point distance (m) |\n"
     << "|---|---|---|---|---|---|---|\n";
   for (const auto& c : channels) {
-    const bool map = c.channel == "LOCAL_MAP" || c.channel == "PROJECTED_MAP";
+    const bool map = c.channel == channel::kLocalMap || c.channel == channel::kProjectedMap;
     o << "| " << c.channel << " | " << c.original << " | " << c.replayed << " | " << c.differing << " / " << c.compared
       << " | " << (c.first_divergence_utime ? opt_s(c.first_divergence_utime) : "-") << " | "
       << (map ? std::to_string(c.cells_differing) + " / " + std::to_string(c.cells) : "-") << " | "
-      << (c.channel == "SAFE_PATH" ? std::to_string(c.max_point_distance_m) : "-") << " |\n";
+      << (c.channel == channel::kSafePath ? std::to_string(c.max_point_distance_m) : "-") << " |\n";
   }
   o << "\nMode changes: " << original_modes.size() << " in the original, " << replayed_modes.size()
     << " in the replay.\n";

@@ -9,17 +9,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include <detour/camera_trigger_t.hpp>
-#include <detour/depth_image_t.hpp>
-#include <detour/heartbeat_t.hpp>
-#include <detour/master_status_t.hpp>
-#include <detour/mission_t.hpp>
-#include <detour/occupancy_grid_t.hpp>
-#include <detour/path_t.hpp>
-#include <detour/run_event_t.hpp>
-#include <detour/setpoint_t.hpp>
-#include <detour/sim_status_t.hpp>
-#include <detour/vehicle_state_t.hpp>
+#include <detour/registry.hpp>
+
+#include "components/demand.hpp"
 
 namespace detour::supervisor::testing {
 namespace {
@@ -66,8 +58,10 @@ struct Event {
 
 class Recorder {
  public:
+  // A message on a channel of the registry that carries its type.
   template <class T>
   void add(const std::string& channel, const T& msg) {
+    DETOUR_DEMAND(registry::carries<T>(channel));
     std::vector<uint8_t> buf(msg.getEncodedSize());
     msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
     events_.push_back({msg.utime, channel, std::move(buf)});
@@ -120,7 +114,7 @@ void add_depth_frames(Recorder& rec) {
     m.sensor_orientation[2] = q.y(), m.sensor_orientation[3] = q.z();
     m.data_size = 16;  // the pixels are not analysed
     m.data.assign(16, 0);
-    rec.add("DEPTH_IMAGE", m);
+    rec.add(channel::kDepthImage, m);
   }
 }
 
@@ -131,7 +125,7 @@ void add_master_side(Recorder& rec) {
     m.utime = us(t);
     m.mode = segment_at(t).mode;
     m.reason = "synthetic";
-    rec.add("MASTER_STATUS", m);
+    rec.add(channel::kMasterStatus, m);
   }
   mission_t mission{};
   mission.utime = us(0.5);
@@ -140,7 +134,7 @@ void add_master_side(Recorder& rec) {
   mission.cruise_speed = 4.0;
   mission.num_photos = 6;
   for (int i = 0; i < 6; ++i) mission.photo_positions.push_back({10.0 * i, 0, 5});
-  rec.add("MISSION", mission);
+  rec.add(channel::kMission, mission);
 
   int plan = 0;
   auto add_path = [&](double t) {
@@ -152,7 +146,7 @@ void add_master_side(Recorder& rec) {
     p.num_points = static_cast<int32_t>(p.points.size());
     p.planning_time_us = 1000LL * plan;  // 1 … 33 ms
     p.status = path_t::STATUS_EXACT;
-    rec.add("SAFE_PATH", p);
+    rec.add(channel::kSafePath, p);
   };
   for (int k = 0; k < 32; ++k) add_path(3.6 + 0.2 * k);
   add_path(10.5);
@@ -163,7 +157,7 @@ void add_master_side(Recorder& rec) {
     p.plan_id = ++plan;
     p.planning_time_us = 17000;
     p.status = path_t::STATUS_NO_SOLUTION;
-    rec.add("SAFE_PATH", p);
+    rec.add(channel::kSafePath, p);
   }
 
   // Setpoints: a carrot 0.1 s ahead on the flown trajectory, 20 Hz, off the 50 ms grid.
@@ -173,7 +167,7 @@ void add_master_side(Recorder& rec) {
     s.utime = us(t);
     put(s.position, position_at(t + 0.1));
     s.max_speed = 4.0;
-    rec.add("SETPOINT", s);
+    rec.add(channel::kSetpoint, s);
   }
 
   struct Trigger { double t; int index; bool reflown; Eigen::Vector3d offset; };
@@ -186,14 +180,14 @@ void add_master_side(Recorder& rec) {
     put(c.planned, Eigen::Vector3d(10.0 * tr.index, 0, 5));
     put(c.actual, position_at(tr.t) + tr.offset);
     c.reflown = tr.reflown;
-    rec.add("CAMERA_TRIGGER", c);
+    rec.add(channel::kCameraTrigger, c);
   }
   for (auto [t, ev] : {std::pair{1.0, run_event_t::EVENT_START_MISSION}, {17.5, run_event_t::EVENT_COMPLETED}}) {
     run_event_t e{};
     e.utime = us(t);
     e.event = ev;
     e.component = "supervisor";
-    rec.add("RUN_EVENT", e);
+    rec.add(channel::kRunEvent, e);
   }
 
   for (int i = 0; i < 2; ++i) {
@@ -214,7 +208,7 @@ void add_master_side(Recorder& rec) {
       }
     g.d_safe = 3;
     put(g.target, Eigen::Vector3d(30, 0, 5));
-    rec.add("LOCAL_MAP", g);
+    rec.add(channel::kLocalMap, g);
   }
 }
 
@@ -241,7 +235,7 @@ void write_synthetic_log(const std::string& path, const SyntheticOptions& o) {
     put(s.position, position_at(t));
     put(s.velocity, velocity_at(t));
     s.orientation[0] = 1;
-    rec.add("VEHICLE_STATE", s);
+    rec.add(channel::kVehicleState, s);
     if (k % 2 == 0) {
       sim_status_t st{};
       st.utime = s.utime;
@@ -253,7 +247,7 @@ void write_synthetic_log(const std::string& path, const SyntheticOptions& o) {
         put(st.collision_point, Eigen::Vector3d(20, 0.5, 5));
         st.collision_object = "box 20/0";
       }
-      rec.add("SIM_STATUS", st);
+      rec.add(channel::kSimStatus, st);
     }
   }
   add_depth_frames(rec);
@@ -269,11 +263,11 @@ void write_synthetic_log(const std::string& path, const SyntheticOptions& o) {
       // The planner's peak RSS grows to 64 MiB by k = 9 and stays (ru_maxrss never falls).
       h.counter_values = {double(k), cpu_final * k / 18.0, 1024.0 * (name == std::string("planner") ? 32.0 + 32.0 * std::min(k, 9) / 9 : 20.0)};
       h.num_counters = 3;
-      rec.add("HEARTBEAT", h);
+      rec.add(channel::kHeartbeat, h);
     }
   }
   if (o.garbage) {
-    rec.add_raw(us(5.005), "VEHICLE_STATE", std::vector<uint8_t>(40, 0xAB));
+    rec.add_raw(us(5.005), channel::kVehicleState, std::vector<uint8_t>(40, 0xAB));
     rec.add_raw(us(5.0), "SOMETHING_ELSE", std::vector<uint8_t>(8, 1));
   }
   rec.write(path);

@@ -89,7 +89,7 @@ void put_be32(std::vector<uint8_t>& b, std::size_t at, int32_t v) {
   for (int i = 0; i < 4; ++i) b[at + i] = static_cast<uint8_t>(static_cast<uint32_t>(v) >> (24 - 8 * i));
 }
 
-// The layout walk (wire::well_formed) against what lcm-gen encodes: every populated message passes.
+// The layout walk (registry::Type<Msg>::well_formed) against what lcm-gen encodes: every populated message passes.
 TEST(DecodeMessage, AcceptsWhatLcmGenEncodes) {
   detour::heartbeat_t hb{};
   hb.component = "detour-mapper", hb.detail = "", hb.num_counters = 2, hb.counter_names = {"a", "frames"};

@@ -2,22 +2,7 @@
 // loader, the world and the survey generator.
 #include "test/fuzz/fuzz_targets.hpp"
 
-#include <detour/camera_trigger_t.hpp>
-#include <detour/depth_image_t.hpp>
-#include <detour/heartbeat_t.hpp>
-#include <detour/lockstep_ack_t.hpp>
-#include <detour/map_request_t.hpp>
-#include <detour/mapper_config_t.hpp>
-#include <detour/master_status_t.hpp>
-#include <detour/mission_t.hpp>
-#include <detour/occupancy_grid_t.hpp>
-#include <detour/path_t.hpp>
-#include <detour/plan_request_t.hpp>
-#include <detour/run_event_t.hpp>
-#include <detour/setpoint_t.hpp>
-#include <detour/sim_command_t.hpp>
-#include <detour/sim_status_t.hpp>
-#include <detour/vehicle_state_t.hpp>
+#include <detour/registry.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -45,20 +30,32 @@
 namespace detour::fuzz {
 namespace {
 
-using Types = std::tuple<camera_trigger_t, depth_image_t, heartbeat_t, map_request_t, mapper_config_t,
-                         master_status_t, mission_t, occupancy_grid_t, path_t, plan_request_t, run_event_t,
-                         setpoint_t, sim_command_t, sim_status_t, vehicle_state_t,
-                         lockstep_ack_t>;  // new types at the end: the seeds' type bytes stay valid
-constexpr std::size_t kNumTypes = std::tuple_size_v<Types>;
+// Every type of the registry. The seeds' type bytes (corpus/, regressions/) index this order, so
+// types added later come after these, by name.
+constexpr std::string_view kSeedOrder[] = {
+    "camera_trigger_t", "depth_image_t", "heartbeat_t", "map_request_t",   "mapper_config_t", "master_status_t",
+    "mission_t",        "occupancy_grid_t", "path_t",  "plan_request_t", "run_event_t",     "setpoint_t",
+    "sim_command_t",    "sim_status_t",  "vehicle_state_t", "lockstep_ack_t"};
+constexpr std::size_t kNumTypes = std::tuple_size_v<registry::Types>;
+
+const std::vector<std::string_view>& type_order() {
+  static const std::vector<std::string_view> order = [] {
+    std::vector<std::string_view> names;
+    registry::for_each_type([&](const auto* tag) { names.push_back(registry::Type<std::remove_cvref_t<decltype(*tag)>>::name); });
+    auto rank = [](std::string_view n) { return std::find(std::begin(kSeedOrder), std::end(kSeedOrder), n) - std::begin(kSeedOrder); };
+    std::stable_sort(names.begin(), names.end(), [&](auto a, auto b) { return rank(a) < rank(b); });
+    return names;
+  }();
+  return order;
+}
 
 // Calls f(static_cast<T*>(nullptr)) for the k-th type.
-template <class F, std::size_t... I>
-void with_type_impl(std::size_t k, F&& f, std::index_sequence<I...>) {
-  ((k == I ? (f(static_cast<std::tuple_element_t<I, Types>*>(nullptr)), 0) : 0), ...);
-}
 template <class F>
 void with_type(std::size_t k, F&& f) {
-  with_type_impl(k, std::forward<F>(f), std::make_index_sequence<kNumTypes>{});
+  registry::for_each_type([&](const auto* tag) {
+    using Msg = std::remove_cvref_t<decltype(*tag)>;
+    if (registry::Type<Msg>::name == type_order()[k]) f(static_cast<Msg*>(nullptr));
+  });
 }
 
 // The message bytes an input stands for: data[1..], after the type's fingerprint when data[0]'s
