@@ -151,6 +151,15 @@ std::vector<std::string> parse_rerun(const std::string& list) {
   return out;
 }
 
+const std::map<std::string, std::string>& channel_types() {
+  static const std::map<std::string, std::string> t = [] {
+    std::map<std::string, std::string> m;
+    for (const auto& [ch, type] : registry::kChannels) m.emplace(ch, type);
+    return m;
+  }();
+  return t;
+}
+
 std::string FingerprintMismatch::message() const {
   return "channel " + channel + " (" + type + "): expected fingerprint " + hex(expected) + " (this build), found " +
          hex(found) + " (log event " + std::to_string(index) + ")";
@@ -158,10 +167,9 @@ std::string FingerprintMismatch::message() const {
 
 LogCheck check_log(const std::string& path) {
   std::map<std::string, int64_t> expected;
-  std::map<std::string, std::string> types;
-  for (const auto& [ch, type] : registry::kChannels)
+  for (const auto& [ch, type] : channel_types())
     for (const auto& t : inspect::known_types())
-      if (t.name == type) expected[std::string(ch)] = t.hash, types[std::string(ch)] = type;
+      if (t.name == type) expected[ch] = t.hash;
   LogCheck out;
   std::map<std::string, bool> reported;
   std::vector<int64_t> steps;
@@ -174,7 +182,7 @@ LogCheck check_log(const std::string& path) {
     auto fp = inspect::fingerprint(ev.data, static_cast<std::size_t>(std::max(ev.size, 0)));
     if (fp && *fp != it->second) {
       reported[ev.channel] = true;
-      out.mismatches.push_back({ev.channel, types.at(ev.channel), it->second, *fp, ev.index});
+      out.mismatches.push_back({ev.channel, channel_types().at(ev.channel), it->second, *fp, ev.index});
     }
     return true;
   });
