@@ -45,8 +45,7 @@ if(DETOUR_BUILD_TESTS)
   enable_testing()
 endif()
 if(DETOUR_BUILD_BENCHMARKS)
-  find_package(benchmark REQUIRED)
-  find_package(ompl REQUIRED)
+  find_package(ompl REQUIRED)   # the benches time themselves (median of repetitions); no Google Benchmark
 endif()
 
 set(DETOUR_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})

@@ -17,6 +17,7 @@
 #include "components/vec_msg.hpp"
 #include "planner/master.hpp"
 #include "planner/mission.hpp"
+#include "sim/vehicle.hpp"
 
 namespace detour {
 namespace {
@@ -164,6 +165,16 @@ class MasterProcess {
   double bad_maps_ = 0, photos_ = 0, mapper_restarts_ = 0;
 };
 
+// One source for the braking limits: the vehicle's own PX4 parameters (the supervisor and the
+// simulator check the vehicle section's ranges).
+void brake_like_the_vehicle(const config::Document& d, MasterOptions& o) {
+  const sim::VehicleParams defaults;
+  const config::Section v = d.section("vehicle");
+  auto value = [&](const char* key, double fallback) { return v.has(key) ? v.child(key).node().as<double>() : fallback; };
+  o.brake_accel = value("MPC_ACC_HOR", defaults.mpc_acc_hor);
+  o.brake_jerk = value("MPC_JERK_AUTO", defaults.mpc_jerk_auto);
+}
+
 }  // namespace
 }  // namespace detour
 
@@ -176,6 +187,7 @@ int main(int argc, char** argv) {
       [&](detour::Component& c) { p = std::make_unique<detour::MasterProcess>(c, opts, mission); },
       [&](const detour::config::Document& d) {
         opts = detour::config::load<detour::MasterOptions>(d, "master");
+        detour::brake_like_the_vehicle(d, opts);
         mission = detour::build_mission(detour::load_mission(d));
       });
 }

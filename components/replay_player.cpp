@@ -289,7 +289,7 @@ int replay_main(int argc, char** argv) {
   info.title = "replay of " + run_dir.filename().string() + " (re-run: " + rerun_list + ")";
   info.shortest_safe = shortest_safe_length(world, config::load<mapper::MapperOptions>(doc, "mapper").d_safe_m);
   info.mission = build_mission(load_mission(doc));
-  auto analysis = write_run_report(out.string(), world, config::load<MetricsOptions>(doc, "metrics"), info);
+  auto analysis = write_run_report(out.string(), world, load_metrics_options(doc), info);
   ReplayDiff diff = diff_logs(log.string(), (out / "bus.lcmlog").string(), compared);
   diff.original_steps_missing = check.sim_steps_missing;
   std::ofstream(out / "diff.json") << diff.json();

@@ -63,6 +63,11 @@ SimSetup load_sim_setup(const config::Document& doc) {
   s.opts = config::load<sim::SimOptions>(doc, "sim");
   s.world = config::load<sim::WorldSpec>(doc, "world");
   s.vehicle = config::load<sim::VehicleParams>(doc, "vehicle");
+  // One source for the cruise speed: MPC_XY_CRUISE follows the mission's unless the vehicle sets it.
+  if (!doc.section("vehicle").has("MPC_XY_CRUISE")) {
+    s.vehicle.mpc_xy_cruise = load_mission(doc).cruise_speed;
+    config::validate(s.vehicle, "vehicle");
+  }
   s.camera = config::load<sim::CameraOptions>(doc, "camera");
   s.start = s.opts.start.size() == 3 ? from_array(s.opts.start.data())
                                      : build_mission(load_mission(doc)).waypoints.front();

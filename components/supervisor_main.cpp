@@ -24,6 +24,7 @@
 #include <detour/registry.hpp>
 
 #include "components/child_process.hpp"
+#include "components/demand.hpp"
 #include "components/replay_player.hpp"
 #include "components/runtime.hpp"
 #include "mapper/mapper_options.hpp"
@@ -73,7 +74,7 @@ void validate_scenario(const config::Document& doc) {
   (void)config::load<MasterOptions>(doc, "master");
   (void)build_mission(load_mission(doc));
   (void)config::load<SupervisorOptions>(doc, "supervisor");
-  (void)config::load<MetricsOptions>(doc, "metrics");
+  (void)load_metrics_options(doc);
   (void)config::load<faults::FaultOptions>(doc, "faults");
 }
 
@@ -297,6 +298,7 @@ class Run {
   void say(const std::string& s) { std::cout << "[" << std::fixed << std::setprecision(1) << now_s() << " s] " << s << std::endl; }
   bool finished() const { return !outcome_.empty(); }
   void end(const std::string& outcome, const std::string& detail) {
+    DETOUR_DEMAND(!outcome.empty());  // an empty outcome would read as "still running"
     if (finished()) return;
     outcome_ = outcome;
     detail_ = detail;
@@ -437,6 +439,7 @@ class Run {
   }
 
   void start_mission() {
+    DETOUR_DEMAND(!mission_started_ && !finished());  // one start, and never after the outcome
     mission_started_ = true;
     mission_start_sim_s_ = clock_.now_s();
     publish_event(run_event_t::EVENT_START_MISSION, "", "");
@@ -574,12 +577,12 @@ class Run {
         info.title = fs::path(scenario_).stem().string() + ", seed " + std::to_string(seed_) + ", outcome " + outcome_;
         info.shortest_safe = shortest_safe_length(world, config::load<mapper::MapperOptions>(doc_, "mapper").d_safe_m);
         info.mission = build_mission(load_mission(doc_));
-        auto analysis = write_run_report(dir_.string(), world, config::load<MetricsOptions>(doc_, "metrics"), info);
+        auto analysis = write_run_report(dir_.string(), world, load_metrics_options(doc_), info);
         print_summary(analysis.metrics);
         manifest_.messages_json = messages_json(analysis.metrics.messages);
         if (opts_.export_mcap) {
           mcap::ExportOptions mo;
-          mo.convert.airframe_radius_m = config::load<MetricsOptions>(doc_, "metrics").airframe_radius_m;
+          mo.convert.airframe_radius_m = load_metrics_options(doc_).airframe_radius_m;
           auto r = mcap::export_log((dir_ / kLogFile).string(), (dir_ / "run.mcap").string(), mo, world.obstacles());
           std::cout << "mcap: " << (dir_ / "run.mcap").string() << " (" << r.written << " messages)" << std::endl;
         }

@@ -9,8 +9,6 @@ master:
   off_course_m: 1.5         # [m] farther than this from the mission line (a gust): request a plan back
   check_ahead_m: 8.0        # [m] the straight path is checked at least this far (and the braking distance)
   setpoint_lead_m: 8.0      # [m] mission setpoint: farthest free incremental waypoint within this; 0: paper's
-  brake_accel: 5.0          # [m/s^2] MPC_ACC_HOR, for the braking distance
-  brake_jerk: 4.0           # [m/s^3] MPC_JERK_AUTO, for the braking distance (6 m/s -> 7.35 m)
   brake_margin_m: 1.0       # [m] added to the braking distance; kept before a block while waiting for a path
   stale_s: 0.5              # [s] hold when the local map or vehicle state is older than this
   planner_silent_s: 1.0     # [s] hold when an active plan request has had no SAFE_PATH (of any outcome) for this long

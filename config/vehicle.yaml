@@ -1,7 +1,8 @@
 # Simulated multicopter (detour-sim): airframe and PX4 parameters. Keys starting with MPC_ are
 # PX4's own parameter names, in PX4's units; values are the paper's where it gives them
-# (MPC_JERK_AUTO 4, MPC_ACC_HOR 5, MPC_XY_CRUISE 4 — the 6 m/s runs override MPC_XY_CRUISE),
-# PX4 defaults otherwise. Loaded by sim/vehicle.hpp (struct VehicleParams).
+# (MPC_JERK_AUTO 4, MPC_ACC_HOR 5), PX4 defaults otherwise. Loaded by sim/vehicle.hpp (struct
+# VehicleParams). MPC_XY_CRUISE is not set here: it follows mission.cruise_speed unless a scenario
+# sets it; the master's braking distance uses MPC_ACC_HOR and MPC_JERK_AUTO.
 vehicle:
   # ---- airframe (ours, roughly a 3DR Iris) ----
   mass_kg: 1.5                # rigid body mass, kg
@@ -13,7 +14,7 @@ vehicle:
   rate_tau_s: 0.02            # body-rate loop time constant, s (at most half the attitude ones)
   rate_max_dps: 220.0         # body-rate limit, deg/s (PX4 MC_ROLLRATE_MAX)
   # ---- PX4 auto-mode trajectory (FlightTaskAutoLineSmoothVel) ----
-  MPC_XY_CRUISE: 4.0          # horizontal cruise speed when a setpoint gives none, m/s
+  # MPC_XY_CRUISE: horizontal cruise speed when a setpoint gives none, m/s (default: mission.cruise_speed)
   MPC_XY_VEL_MAX: 12.0        # hard cap on horizontal speed, m/s
   MPC_ACC_HOR: 5.0            # horizontal acceleration limit, m/s^2
   MPC_JERK_AUTO: 4.0          # jerk limit, m/s^3

@@ -34,8 +34,8 @@ struct MasterOptions {
   double check_ahead_m = 8.0;        // the straight path is checked at least this far along the mission
   double setpoint_lead_m = 8.0;      // mission setpoint: the farthest incremental waypoint within this
                                      // distance (same mission leg, straight path free); 0: the current one
-  double brake_accel = 5.0;          // MPC_ACC_HOR for the braking distance
-  double brake_jerk = 4.0;           // MPC_JERK_AUTO for the braking distance
+  double brake_accel = 5.0;          // braking distance: the vehicle's MPC_ACC_HOR (no key of its own;
+  double brake_jerk = 4.0;           // detour-master sets both from the vehicle section), MPC_JERK_AUTO
   double brake_margin_m = 1.0;       // added to the braking distance; also kept before a block when waiting
   double stale_s = 0.5;              // hold when the local map or vehicle state is older than this
   std::string yaw_mode = "flight_direction";  // flight_direction | mission
@@ -74,8 +74,6 @@ struct MasterOptions {
     v.param("off_course_m", off_course_m, 0.1, 100.0, "m", "deviation from the mission line that triggers a plan request");
     v.param("check_ahead_m", check_ahead_m, 0.0, 1000.0, "m", "minimum distance checked along the mission");
     v.param("setpoint_lead_m", setpoint_lead_m, 0.0, 100.0, "m", "mission setpoint lead (0: current incremental waypoint)");
-    v.param("brake_accel", brake_accel, 0.1, 50.0, "m/s^2", "deceleration limit for the braking distance");
-    v.param("brake_jerk", brake_jerk, 0.1, 100.0, "m/s^3", "jerk limit for the braking distance");
     v.param("brake_margin_m", brake_margin_m, 0.0, 50.0, "m", "margin added to the braking distance");
     v.param("stale_s", stale_s, 0.01, 60.0, "s", "hold when the local map or vehicle state is older");
     v.choice("yaw_mode", yaw_mode, {"flight_direction", "mission"}, "face the flight direction or the survey line");

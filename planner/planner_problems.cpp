@@ -1,6 +1,8 @@
 // The benchmark worlds (see planner_problems.hpp).
 #include "planner/planner_problems.hpp"
 
+#include "mapper/mapper_options.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -8,7 +10,7 @@ namespace detour {
 
 namespace {
 constexpr double kResolution = 0.2;  // [m]
-constexpr double kInflate = 3.0;     // [m], the paper's d_safe
+const double kInflate = mapper::MapperOptions{}.d_safe_m;  // [m] the mapper's d_safe (the paper's 3 m)
 }  // namespace
 
 Grid2D make_box_grid(const Box2& bounds, const std::vector<Box2>& boxes, double resolution, double inflate_m) {

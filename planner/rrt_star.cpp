@@ -1,6 +1,8 @@
 // RRT* on a Grid2D (see rrt_star.hpp).
 #include "planner/rrt_star.hpp"
 
+#include "components/demand.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <chrono>
@@ -217,6 +219,7 @@ int RrtStar::add_node(const Vec& p, int parent, double cost) {
 }
 
 void RrtStar::link(int c, int p) {
+  DETOUR_DEMAND(c > 0 && p >= 0 && p != 1 && c != p);  // the start is the root; the goal is never a parent
   Node& n = nodes_[c];
   n.parent = p;
   n.prev_sibling = -1;
@@ -346,10 +349,28 @@ Vec RrtStar::sample() {
   return Vec(g.origin_x + uniform() * w, g.origin_y + uniform() * h);
 }
 
+namespace {
+uint64_t cell_sum(const Grid2D& g) {  // FNV-1a over the cells (debug builds only)
+  uint64_t h = 1469598103934665603ull;
+  for (int8_t c : g.cells) h = (h ^ static_cast<uint8_t>(c)) * 1099511628211ull;
+  return h;
+}
+}  // namespace
+
+void RrtStar::demand_grid_unchanged() const {
+  DETOUR_DEMAND(grid_ != nullptr && grid_->cells.data() == grid_cells_ && grid_->cells.size() == grid_size_);
+  DETOUR_ASSERT(cell_sum(*grid_) == grid_sum_);
+}
+
 bool RrtStar::begin(const Grid2D& grid, const Vec& start, const Vec& goal, uint64_t seed,
                     const std::vector<Vec>* warm_path) {
   t0_ns_ = now_ns();
   grid_ = &grid;
+  grid_cells_ = grid.cells.data();
+  grid_size_ = grid.cells.size();
+#ifndef NDEBUG
+  grid_sum_ = cell_sum(grid);
+#endif
   check_.reset(grid, opt_.rule());
   nodes_.clear();
   iterations_ = 0;
@@ -503,6 +524,7 @@ void RrtStar::iterate() {
 
 void RrtStar::run(int64_t max_iterations, int64_t budget_us) {
   if (!ready_) return;
+  demand_grid_unchanged();  // the grid must outlive the query (rrt_star.hpp)
   const int64_t deadline = budget_us > 0 ? now_ns() + budget_us * 1000 : 0;
   for (int64_t i = 0; max_iterations <= 0 || i < max_iterations; ++i) {
     if (opt_.stop_at_first_solution && nodes_[1].parent >= 0) break;
@@ -525,6 +547,7 @@ PlanResult RrtStar::result() const {
     r.status = PlanResult::Status::kNoFreeCell;
     return r;
   }
+  DETOUR_ASSERT(check_tree().empty());  // parents, costs, children lists, no cycles: O(n), debug only
   r.path = tree_path();
   if (r.path.empty()) {
     r.status = PlanResult::Status::kNoSolution;

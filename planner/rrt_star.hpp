@@ -181,6 +181,12 @@ class RrtStar {
   RrtOptions opt_;
   GridChecker check_;
   const Grid2D* grid_ = nullptr;
+  // The grid begin() was given, as it was then: run() demands it is still there (same cells), and
+  // in debug builds unchanged (grid_sum_).
+  const int8_t* grid_cells_ = nullptr;
+  std::size_t grid_size_ = 0;
+  uint64_t grid_sum_ = 0;
+  void demand_grid_unchanged() const;
   Eigen::Vector2d start_{0, 0}, goal_{0, 0};
   bool start_moved_ = false, goal_moved_ = false, ready_ = false, fixed_radius_ = false;
   std::vector<Node> nodes_;

@@ -22,6 +22,7 @@
 
 #include "components/grid_msg.hpp"
 #include "components/lockstep.hpp"
+#include "mapper/mapper_options.hpp"
 
 namespace detour::supervisor {
 bool PlannedPath::found() const {
@@ -552,6 +553,12 @@ double distance_to_polyline_xy(const Eigen::Vector3d& p, const std::vector<Eigen
     best = std::min(best, (q - (a + t * ab)).norm());
   }
   return best;
+}
+
+MetricsOptions load_metrics_options(const config::Document& doc) {
+  MetricsOptions o = config::load<MetricsOptions>(doc, "metrics");
+  o.d_safe_m = config::load<mapper::MapperOptions>(doc, "mapper").d_safe_m;
+  return o;
 }
 
 RunAnalysis analyse_log(const std::string& log_path, const sim::World& world, const MetricsOptions& options) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "components/config.hpp"
 #include "mapper/grid2d.hpp"
 #include "sim/world.hpp"
 
@@ -19,9 +20,9 @@ namespace detour::supervisor {
 // Beside metrics.json in a lockstep run's folder: the figures measured on the wall clock.
 inline constexpr const char* kMetricsWallFile = "metrics_wall.json";
 
-// Section `metrics` of a scenario.
+// Section `metrics` of a scenario (load_metrics_options adds d_safe_m).
 struct MetricsOptions {
-  double d_safe_m = 3.0;             // clearance below this counts toward time_inside_dsafe_s
+  double d_safe_m = 3.0;             // clearance below this counts toward time_inside_dsafe_s (mapper.d_safe_m)
   double airframe_radius_m = 0.36;   // circumscribed horizontal radius of the 0.5 × 0.5 m airframe
   double turn_deviation_m = 0.3;     // a SETPOINT this far off the mission line "turns away"
   int visibility_rays_x = 64;        // sparse ray grid per depth frame for "obstacle visible"
@@ -30,7 +31,6 @@ struct MetricsOptions {
 
   template <class V>
   void visit(V& v) {
-    v.param("d_safe_m", d_safe_m, 0.0, 100.0, "m", "safety distance for time_inside_dsafe_s");
     v.param("airframe_radius_m", airframe_radius_m, 0.0, 10.0, "m",
             "vehicle radius subtracted for min_clearance_airframe_m");
     v.param("turn_deviation_m", turn_deviation_m, 0.01, 100.0, "m",
@@ -196,6 +196,10 @@ struct RunAnalysis {
   RunMetrics metrics;
   RunTrace trace;
 };
+
+// Section `metrics` of doc, with d_safe_m from mapper.d_safe_m: one source for the safety distance
+// the mapper inflates by and the metrics count against. Throws config::Error.
+MetricsOptions load_metrics_options(const config::Document& doc);
 
 // Reads the whole log (up to the first broken event). Throws std::runtime_error when the file
 // cannot be opened.

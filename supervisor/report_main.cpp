@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
     mapper::MapperOptions mapper_options;  // d_safe of the shortest safe route
     config::load(manifest.section("config.mapper"), mapper_options);
     info.shortest_safe = supervisor::shortest_safe_length(world, mapper_options.d_safe_m);
+    options.d_safe_m = mapper_options.d_safe_m;  // as load_metrics_options: one source, mapper.d_safe_m
     // The mission (coverage area, camera, geodetic origin) as the run resolved it; a run folder from
     // before the photogrammetry outputs (or a plan that moved) still gets its other outputs.
     if (manifest.section("config.mission").exists()) {

@@ -185,7 +185,6 @@ std::vector<SweepRun> expand_sweep(const SweepSpec& spec, const std::string& swe
           r.speed = v;
           r.seed = s;
           r.sets.push_back("mission.cruise_speed=" + fmt_speed(v));
-          r.sets.push_back("vehicle.MPC_XY_CRUISE=" + fmt_speed(v));
           r.sets.push_back("seed=" + std::to_string(s));
           std::string cell = r.world + "-v" + fmt_speed(v);
           r.label = r.world + " " + fmt_speed(v) + " m/s seed " + std::to_string(s);

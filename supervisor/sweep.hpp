@@ -48,7 +48,7 @@ struct SweepSpec {
   std::string name = "sweep";              // title of table.md
   std::vector<std::string> scenarios;      // scenario files (relative to the sweep file)
   std::vector<GeneratedGroup> generated;   // generated worlds (written into <sweep folder>/worlds/)
-  std::vector<double> speeds{4.0};         // cruise speeds [m/s]: mission.cruise_speed and vehicle.MPC_XY_CRUISE
+  std::vector<double> speeds{4.0};         // cruise speeds [m/s]: mission.cruise_speed (vehicle.MPC_XY_CRUISE follows)
   int seeds = 10;                          // seeds 1..seeds
   int first_seed = 1;
   std::vector<std::string> set;            // "key=value" applied to every run

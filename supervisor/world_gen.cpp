@@ -466,8 +466,7 @@ std::string write_generated(const GeneratedWorld& g, const std::string& dir, con
       << "\n    image_height_px: " << m.camera.image_height_px << "\n  front_overlap_pct: " << p3(m.front_overlap_pct)
       << "\n  side_overlap_pct: " << p3(m.side_overlap_pct) << "\n  stripe_direction: " << m.stripe_direction << "\n";
   }
-  y << "vehicle:\n  MPC_XY_CRUISE: " << p3(o.speed_mps) << "\n"
-    << "mapper:\n  d_safe_m: " << p3(o.d_safe_m) << "\n  d_corner_m: " << p3(std::max(6.0, o.d_safe_m))
+  y << "mapper:\n  d_safe_m: " << p3(o.d_safe_m) << "\n  d_corner_m: " << p3(std::max(6.0, o.d_safe_m))
     << "\n  band_min_z: " << p3(o.altitude_m - kBelowToleranceM) << "\n  band_max_z: " << p3(o.altitude_m + kBelowToleranceM) << "\n"
     << "planner:\n  max_rate_hz: 50        # leaves CPU for the simulator and mapper on two cores\n"
     << "  time_budget_ms: 2      # anytime RRT*: best path found within 2 ms per replan\n";

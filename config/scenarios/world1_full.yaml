@@ -13,8 +13,6 @@ name: world1_full
 seed: 1
 mission:
   cruise_speed: 4.0
-vehicle:
-  MPC_XY_CRUISE: 4.0
 planner:
   max_rate_hz: 50        # leaves CPU for the simulator and mapper on two cores
   time_budget_ms: 2      # anytime RRT*: best path found within 2 ms per replan
