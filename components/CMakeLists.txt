@@ -10,6 +10,7 @@ target_include_directories(detour_runtime PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_runtime PUBLIC detour_config detour_lcmtypes lcm::lcm Threads::Threads)
 detour_test(clock_test SOURCES clock_test.cpp LIBS detour_runtime)
 detour_test(lockstep_test SOURCES lockstep_test.cpp LIBS detour_runtime)
+detour_test(registry_test SOURCES registry_test.cpp LIBS detour_lcmtypes)
 
 # ---- one thin main per process ----
 add_executable(detour-sim sim_main.cpp)

@@ -71,8 +71,7 @@ struct VehicleParams {
     v.param("yaw_tau_s", yaw_tau_s, 0.01, 5.0, "s", "yaw attitude response time constant");
     v.param("rate_tau_s", rate_tau_s, 0.004, 0.5, "s", "body-rate loop time constant (>= 4 physics steps)");
     v.param("rate_max_dps", rate_max_dps, 10.0, 2000.0, "deg/s", "body-rate limit (PX4 MC_ROLLRATE_MAX)");
-    v.param("MPC_XY_CRUISE", mpc_xy_cruise, 0.1, 30.0, "m/s",
-            "horizontal cruise speed in auto mode (detour-sim: mission.cruise_speed unless set)");
+    v.param("MPC_XY_CRUISE", mpc_xy_cruise, 0.1, 30.0, "m/s", "horizontal cruise speed in auto mode");
     v.param("MPC_XY_VEL_MAX", mpc_xy_vel_max, 0.1, 30.0, "m/s", "maximum horizontal speed");
     v.param("MPC_ACC_HOR", mpc_acc_hor, 0.1, 20.0, "m/s^2", "horizontal acceleration limit in auto mode");
     v.param("MPC_JERK_AUTO", mpc_jerk_auto, 0.1, 80.0, "m/s^3", "jerk limit in auto mode");
