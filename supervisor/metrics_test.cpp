@@ -244,12 +244,14 @@ TEST(MetricsHelpers, PercentileAndPolylineDistance) {
 TEST(MetricsOptionsTest, DefaultsAreValidAndLoad) {
   MetricsOptions o;
   EXPECT_NO_THROW(config::validate(o));
-  auto doc = config::Document::from_string("metrics: {d_safe_m: 2.5, airframe_radius_m: 0.4}\n");
-  config::load(doc.section("metrics"), o);
+  // d_safe has one key, mapper.d_safe_m; the metrics read it from there.
+  auto doc = config::Document::from_string("mapper: {d_safe_m: 2.5}\nmetrics: {airframe_radius_m: 0.4}\n");
+  o = load_metrics_options(doc);
   EXPECT_DOUBLE_EQ(o.d_safe_m, 2.5);
   EXPECT_DOUBLE_EQ(o.airframe_radius_m, 0.4);
-  auto bad = config::Document::from_string("metrics: {d_safe: 2.5}\n");
-  EXPECT_THROW(config::load(bad.section("metrics"), o), config::Error);
+  EXPECT_DOUBLE_EQ(load_metrics_options(config::Document::from_string("metrics: {}\n")).d_safe_m, 3.0);
+  auto bad = config::Document::from_string("metrics: {d_safe_m: 2.5}\n");
+  EXPECT_THROW(load_metrics_options(bad), config::Error);
 }
 
 }  // namespace
