@@ -65,7 +65,7 @@ struct MasterOptions {
   bool climb_in_place = true;        // altitude changes between legs fly vertically (then level), never diagonally
   // Following: a time-parametrised speed profile along the way ahead (planner/speed_profile.hpp), streamed
   // as a moving setpoint with its velocity; off: a setpoint the vehicle stops at (the paper's master).
-  bool speed_profile = true;
+  bool speed_profile = false;
   double corner_cut_m = 0.5;         // a corner is rounded by an arc passing at most this far inside it
   double lateral_share = 0.6;        // share of brake_accel / brake_jerk the arcs may use (the rest: along the way)
   double yaw_rate_dps = 45.0;        // MPC_YAWRAUTO_MAX: an arc turns the heading no faster
