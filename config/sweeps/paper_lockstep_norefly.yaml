@@ -1,6 +1,6 @@
 # The paper's experiment in lockstep without re-flying missed photos (master.refly_missed=false, so no
-# detour through a photo either; the default again): config/sweeps/paper_lockstep.yaml's grid, kept for the
-# README's with/without table should refly become the default.
+# detour through a photo either; refly is on by default): config/sweeps/paper_lockstep.yaml's grid, for the
+# README's table with and without refly.
 # tools/sweep config/sweeps/paper_lockstep_norefly.yaml  -> runs/sweep-paper_lockstep_norefly/{results.csv,table.md}
 sweep:
   name: "Paper experiment in lockstep, no re-fly: worlds 1 and 2 at 4 and 6 m/s, 10 runs each"
