@@ -556,8 +556,17 @@ class Run {
       // Lockstep: once the simulator reports the pause it steps no more, so nothing new happens;
       // the mission's messages came before its outcome, and the recorder is stopped last and
       // writes what it has queued. The grace time ends there rather than after end_grace_s.
+      // (Messages already sent still need a moment to arrive: 0.2 s after the pause is seen.)
       auto until = Clock::now() + std::chrono::duration<double>(opts_.end_grace_s);
-      while (Clock::now() < until && !(lockstep_ && sim_paused_)) bus_->handle(10);
+      bool pause_seen = false;
+      while (Clock::now() < until) {
+        bus_->handle(10);
+        if (lockstep_ && sim_paused_ && !pause_seen) {
+          pause_seen = true;
+          const auto soon = Clock::now() + std::chrono::duration<double>(0.2);
+          if (soon < until) until = soon;
+        }
+      }
     }
     for (auto& [name, c] : children_)
       if (c.frozen_pid > 0 && c.frozen_pid == c.proc.pid()) c.proc.signal(SIGCONT);  // so that it can stop
