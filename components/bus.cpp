@@ -6,7 +6,9 @@
 #include <poll.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -35,16 +37,79 @@ void require_isolated_for(const std::string& url) {
                              ") outside a private network namespace: run through tools/isolate");
 }
 
+bool on_lockstep_bus(const std::string& channel) {
+  return channel == channel::kLockstep || channel == channel::kSetpoint;
+}
+
+std::string lockstep_url(const std::string& url) {
+  const std::string scheme = "udpm://";
+  if (url.rfind(scheme, 0) != 0) return "";
+  const std::size_t q = url.find('?', scheme.size());
+  const std::string address = url.substr(scheme.size(), q == std::string::npos ? std::string::npos : q - scheme.size());
+  const std::string options = q == std::string::npos ? "" : url.substr(q);
+  const std::size_t colon = address.rfind(':');
+  const std::string host = address.empty() ? "239.255.76.67" : address.substr(0, colon);
+  int port = 7667;  // LCM's default
+  if (colon != std::string::npos) {
+    try {
+      std::size_t used = 0;
+      port = std::stoi(address.substr(colon + 1), &used);
+      if (used != address.size() - colon - 1) return "";
+    } catch (const std::exception&) {
+      return "";  // LCM itself rejects the URL
+    }
+  }
+  if (port < 1 || port >= 65535) return "";
+  return scheme + host + ":" + std::to_string(port + 1) + options;
+}
+
+namespace {
+
+// Handles what is waiting on one instance without blocking; returns the number handled or -1.
+int drain(lcm::LCM& l, pollfd& p) {
+  int n = 0;
+  for (;;) {
+    p.revents = 0;
+    const int r = ::poll(&p, 1, 0);
+    if (r < 0) return errno == EINTR ? n : -1;
+    if (r == 0 || !(p.revents & POLLIN)) return n;
+    if (l.handle() != 0) return -1;
+    ++n;
+  }
+}
+
+}  // namespace
+
+int handle_pair(lcm::LCM& main, lcm::LCM* side, int timeout_ms) {
+  pollfd p[2] = {{main.getFileno(), POLLIN, 0}, {side ? side->getFileno() : -1, POLLIN, 0}};
+  const int r = ::poll(p, side ? 2 : 1, timeout_ms);
+  if (r < 0) return errno == EINTR ? 0 : -1;
+  if (r == 0) return 0;
+  int total = 0;
+  for (;;) {  // side first, then main, until both are empty
+    const int a = side ? drain(*side, p[1]) : 0;
+    const int b = drain(main, p[0]);
+    if (a < 0 || b < 0) return -1;
+    total += a + b;
+    if (a + b == 0) return total;
+  }
+}
+
 Bus::Bus(const std::string& url, int64_t run_id) : url_(url), run_id_(run_id) {
   require_isolated_for(url);
   lcm_ = std::make_unique<lcm::LCM>(url);
   if (!lcm_->good()) throw std::runtime_error("cannot start LCM on '" + url + "'");
+  if (const std::string side = lockstep_url(url); !side.empty()) {
+    side_ = std::make_unique<lcm::LCM>(side);
+    if (!side_->good()) throw std::runtime_error("cannot start LCM on '" + side + "' (LOCKSTEP)");
+  }
 }
 
 Bus::~Bus() = default;
 
 void Bus::publish_bytes(const std::string& channel, const void* data, int size) {
-  if (lcm_->publish(channel, data, static_cast<unsigned int>(size)) == 0) {
+  lcm::LCM& l = route_side_ && on_lockstep_bus(channel) ? *side_ : *lcm_;
+  if (l.publish(channel, data, static_cast<unsigned int>(size)) == 0) {
     ++stats_[channel].published;
     ++published_;
   }
@@ -107,25 +172,28 @@ void Bus::add_raw(const std::string& channel, RawHandler fn) {
 
 void Bus::subscribe_raw(const std::string& channel_regex, RawHandler handler) {
   auto h = std::make_unique<Handler>(Handler{std::move(handler), this});
-  lcm::Subscription* sub = lcm_->subscribe(channel_regex, &Handler::handleMessage, h.get());
-  if (sub == nullptr) throw std::runtime_error("cannot subscribe to '" + channel_regex + "'");
-  // Queue more than LCM's default 30 so that bursts (e.g. a slow handler) are not lost.
-  sub->setQueueCapacity(200);
+  bool lockstep = false;
+  try {  // LCM's channel syntax: a POSIX extended regex matched against the whole name
+    const std::regex re(channel_regex, std::regex::extended);
+    for (const char* ch : {channel::kLockstep, channel::kSetpoint}) lockstep |= std::regex_match(ch, re);
+  } catch (const std::regex_error&) {
+    throw std::runtime_error("cannot subscribe to '" + channel_regex + "': not a channel regex");
+  }
+  for (lcm::LCM* l : {lcm_.get(), lockstep ? side_.get() : nullptr}) {
+    if (l == nullptr) continue;
+    lcm::Subscription* sub = l->subscribe(channel_regex, &Handler::handleMessage, h.get());
+    if (sub == nullptr) throw std::runtime_error("cannot subscribe to '" + channel_regex + "'");
+    // Queue more than LCM's default 30 so that bursts (e.g. a slow handler) are not lost.
+    sub->setQueueCapacity(200);
+    if (l == side_.get()) side_subscribed_ = true;
+  }
   handlers_.push_back(std::move(h));
 }
 
 int Bus::handle(int timeout_ms) {
-  int fd = lcm_->getFileno();
-  pollfd p{fd, POLLIN, 0};
   int dispatched = release_delayed();
-  int r = ::poll(&p, 1, dispatched > 0 ? 0 : next_delayed_ms(timeout_ms));
-  while (r > 0 && (p.revents & POLLIN)) {
-    if (lcm_->handle() != 0) break;
-    ++dispatched;
-    p.revents = 0;
-    r = ::poll(&p, 1, 0);
-  }
-  return dispatched + release_delayed();
+  const int n = handle_pair(*lcm_, side_subscribed_ ? side_.get() : nullptr, dispatched > 0 ? 0 : next_delayed_ms(timeout_ms));
+  return dispatched + std::max(0, n) + release_delayed();
 }
 
 void Bus::set_delay(const std::string& channel, double delay_s) { delay_s_[channel] = delay_s; }

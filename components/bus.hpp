@@ -21,6 +21,21 @@ namespace detour {
 // for the biggest message (a 848x480 depth frame is ~800 KB).
 constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
 
+// In lockstep (sim.lockstep) the channels that only the pacer (detour-sim, or the replay player)
+// reads live, LOCKSTEP (four acknowledgements per simulator step) and SETPOINT, travel on a side bus
+// of their own, the next udpm port: multicast hands every datagram to every socket of its group, so
+// on the main bus each acknowledgement woke every process. Both channels share the side bus because
+// LCM reads each bus in a thread of its own: with the setpoint on the main bus, the simulator could
+// see a component's acknowledgement before the setpoint sent ahead of it. lockstep_url returns ""
+// when the URL has no port to shift (memq://: everything stays on one bus).
+bool on_lockstep_bus(const std::string& channel);
+std::string lockstep_url(const std::string& url);
+
+// Waits up to timeout_ms for traffic on either LCM instance (side may be null), then handles all
+// that has arrived: the side bus first, then the main bus, so that what a component published
+// before its acknowledgement is handled in the same call. Returns the number handled, -1 on error.
+int handle_pair(lcm::LCM& main, lcm::LCM* side, int timeout_ms);
+
 struct ChannelStats {
   int64_t received = 0;       // handed to a handler
   int64_t decode_errors = 0;  // wrong fingerprint, truncated or trailing bytes
@@ -112,6 +127,10 @@ class Bus {
   // in arrival order; 0 turns it off (messages already held back are still delivered).
   void set_delay(const std::string& channel, double delay_s);
 
+  // Lockstep: publish the lockstep-bus channels (on_lockstep_bus) on the side bus from now on.
+  // Subscriptions to them listen on both buses either way.
+  void use_lockstep_bus() { route_side_ = side_ != nullptr; }
+
   // Lockstep (sim.lockstep): from now on, messages of every channel but `immediate` are held until
   // flush_deferred(), which hands them to their handlers in lockstep_order() (`sim_channels` last,
   // in arrival order; see components/lockstep.hpp). Returns how many were handed over.
@@ -154,6 +173,8 @@ class Bus {
   std::string url_;
   int64_t run_id_;
   std::unique_ptr<lcm::LCM> lcm_;
+  std::unique_ptr<lcm::LCM> side_;  // LOCKSTEP (lockstep_url); null on one-bus providers
+  bool side_subscribed_ = false, route_side_ = false;
   std::vector<std::unique_ptr<Handler>> handlers_;
   std::map<std::string, ChannelStats> stats_;
   std::map<std::string, double> drop_fraction_;

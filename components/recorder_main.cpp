@@ -14,6 +14,7 @@
 #include <csignal>
 #include <cstring>
 #include <iostream>
+#include <memory>
 #include <set>
 #include <string>
 
@@ -61,6 +62,7 @@ Args parse(int argc, char** argv) {
 
 class Recorder {
  public:
+  // lcm: the side bus the acknowledgements go on (detour::lockstep_url).
   Recorder(const Args& a, lcm::LCM& lcm, lcm::LogFile& log) : a_(a), lcm_(lcm), log_(log) {}
 
   void handleMessage(const lcm::ReceiveBuffer* rb, const std::string& channel) {
@@ -123,19 +125,29 @@ int main(int argc, char** argv) {
     detour::require_isolated_for(a.url);
     lcm::LCM lcm(a.url);
     if (!lcm.good()) throw std::runtime_error("cannot start LCM on '" + a.url + "'");
+    // LOCKSTEP has a bus of its own (detour::lockstep_url): record it too, and acknowledge on it.
+    const std::string side_url = detour::lockstep_url(a.url);
+    std::unique_ptr<lcm::LCM> side;
+    if (!side_url.empty()) {
+      side = std::make_unique<lcm::LCM>(side_url);
+      if (!side->good()) throw std::runtime_error("cannot start LCM on '" + side_url + "'");
+    }
     lcm::LogFile log(a.out, "w");
     if (!log.good()) throw std::runtime_error("cannot open the log file '" + a.out + "'");
-    Recorder rec(a, lcm, log);
-    lcm::Subscription* sub = lcm.subscribe(".*", &Recorder::handleMessage, &rec);
-    // LCM queues 30 messages per subscription by default and drops what comes on top. Recorders
-    // starved of CPU for seconds (load ~30 on 2 cores) lost a VEHICLE_STATE or a SAFE_PATH
-    // (manifest: lost_by_recorder), most likely so, while resends and heartbeats kept arriving.
-    if (sub == nullptr) throw std::runtime_error("cannot subscribe to every channel");
-    sub->setQueueCapacity(100000);
+    Recorder rec(a, side ? *side : lcm, log);
+    for (lcm::LCM* l : {&lcm, side.get()}) {
+      if (l == nullptr) continue;
+      lcm::Subscription* sub = l->subscribe(".*", &Recorder::handleMessage, &rec);
+      // LCM queues 30 messages per subscription by default and drops what comes on top. Recorders
+      // starved of CPU for seconds (load ~30 on 2 cores) lost a VEHICLE_STATE or a SAFE_PATH
+      // (manifest: lost_by_recorder), most likely so, while resends and heartbeats kept arriving.
+      if (sub == nullptr) throw std::runtime_error("cannot subscribe to every channel");
+      sub->setQueueCapacity(100000);
+    }
     while (!g_stop)
-      if (lcm.handleTimeout(100) < 0 && !g_stop && errno != EINTR) throw std::runtime_error("LCM receive failed");
+      if (detour::handle_pair(lcm, side.get(), 100) < 0 && !g_stop) throw std::runtime_error("LCM receive failed");
     // Stopping: write what is already queued, then close.
-    while (lcm.handleTimeout(0) > 0) {
+    while (detour::handle_pair(lcm, side.get(), 0) > 0) {
     }
     std::cerr << "detour-recorder: " << rec.events() << " events in " << a.out << std::endl;
   } catch (const std::exception& e) {

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <set>
 #include <thread>
 
@@ -62,16 +63,26 @@ class PlayerBus {
       : lcm_(url), log_(log, "w") {
     if (!lcm_.good()) throw Fail("cannot open the LCM bus " + url);
     if (!log_.good()) throw Fail("cannot write " + log);
-    lcm_.subscribe(channel::kLockstep, &PlayerBus::on_ack, this);
+    if (const std::string side = lockstep_url(url); !side.empty()) {  // LOCKSTEP's own bus
+      side_ = std::make_unique<lcm::LCM>(side);
+      if (!side_->good()) throw Fail("cannot open the LCM bus " + side);
+    }
+    // The re-run components publish the lockstep-bus channels there in lockstep, on the main bus
+    // when free-running: listen on both.
+    for (lcm::LCM* l : {&lcm_, side_.get()}) {
+      if (l == nullptr) continue;
+      l->subscribe(channel::kLockstep, &PlayerBus::on_ack, this);
+      for (const auto& ch : live)
+        if (l == &lcm_ || on_lockstep_bus(ch)) l->subscribe(ch, &PlayerBus::on_live, this);
+    }
     lcm_.subscribe(channel::kHeartbeat, &PlayerBus::on_heartbeat, this);
-    for (const auto& ch : live) lcm_.subscribe(ch, &PlayerBus::on_live, this);
   }
   void publish(const std::string& channel, const uint8_t* data, int size) {
     lcm_.publish(channel, data, size);
     record(channel, wall_utime(), data, size);
   }
   void handle(int timeout_ms) {
-    if (lcm_.handleTimeout(timeout_ms) < 0) throw Fail("LCM handle failed");
+    if (handle_pair(lcm_, side_.get(), timeout_ms) < 0) throw Fail("LCM handle failed");
   }
   int64_t acked(const std::string& c) const {
     auto it = acks_.find(c);
@@ -96,6 +107,7 @@ class PlayerBus {
     if (log_.writeEvent(&ev) != 0) throw Fail("cannot write the replay log");
   }
   lcm::LCM lcm_;
+  std::unique_ptr<lcm::LCM> side_;  // LOCKSTEP (lockstep_url), null on one-bus providers
   lcm::LogFile log_;
   std::map<std::string, int64_t> acks_;
   std::set<std::string> heard_;

@@ -191,6 +191,7 @@ Component::Component(std::string name, ProcessArgs args, config::Document config
 void Component::setup_lockstep() {
   // Read raw: the simulator and the supervisor check the `sim` section strictly.
   if (!scenario_lockstep(config_)) return;
+  bus_->use_lockstep_bus();
   const config::Section sim = config_.section("sim");
   std::vector<std::string> members{"mapper", "planner", "master"};
   if (sim.has("lockstep_components")) members = sim.node()["lockstep_components"].as<std::vector<std::string>>();
