@@ -12,6 +12,8 @@
 
 #include <detour/depth_image_t.hpp>
 #include <detour/heartbeat_t.hpp>
+#include <detour/lockstep_ack_t.hpp>
+#include <detour/setpoint_t.hpp>
 #include <detour/path_t.hpp>
 #include <detour/run_event_t.hpp>
 #include <detour/sim_status_t.hpp>
@@ -117,6 +119,57 @@ TEST_F(ProbeTest, SigtermStopsCleanlyWithinOneSecond) {
   EXPECT_TRUE(st->exited);
   EXPECT_EQ(st->code, 0);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+}
+
+TEST(LockstepBus, SideBusIsTheNextPortWithTheSameOptions) {
+  EXPECT_EQ(lockstep_url("udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"),
+            "udpm://239.255.76.67:7668?ttl=0&recv_buf_size=4194304");
+  EXPECT_EQ(lockstep_url("udpm://239.255.76.68"), "udpm://239.255.76.68:7668");
+  EXPECT_EQ(lockstep_url("memq://"), "");
+  EXPECT_EQ(lockstep_url("udpm://239.255.76.67:x"), "");
+  EXPECT_TRUE(on_lockstep_bus(channel::kLockstep));
+  EXPECT_TRUE(on_lockstep_bus(channel::kSetpoint));
+  EXPECT_FALSE(on_lockstep_bus(channel::kVehicleState));
+}
+
+// In lockstep the acknowledgements and setpoints reach their readers (exact and ".*" subscriptions)
+// and never the main bus, which every process reads.
+TEST(LockstepBus, AcknowledgementsAndSetpointsStayOffTheMainBus) {
+  const std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  Bus sender(url), reader(url), all(url);
+  sender.use_lockstep_bus();
+  lcm::LCM main_only(url);
+  std::vector<std::string> on_main;
+  struct Spy {
+    std::vector<std::string>* seen;
+    void handleMessage(const lcm::ReceiveBuffer*, const std::string& ch) {
+      if (ch != "LCM_SELF_TEST") seen->push_back(ch);  // LCM's own, at start
+    }
+  } spy{&on_main};
+  main_only.subscribe(".*", &Spy::handleMessage, &spy);
+  int acks = 0, setpoints = 0, everything = 0;
+  reader.subscribe<lockstep_ack_t>(channel::kLockstep, std::function<void(const lockstep_ack_t&)>([&](const lockstep_ack_t&) { ++acks; }));
+  reader.subscribe<setpoint_t>(channel::kSetpoint, std::function<void(const setpoint_t&)>([&](const setpoint_t&) { ++setpoints; }));
+  all.subscribe_raw(".*", [&](const lcm::ReceiveBuffer*, const std::string& ch) { everything += ch != "LCM_SELF_TEST"; });
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  lockstep_ack_t a{};
+  a.component = "master";
+  setpoint_t sp{};
+  sim_status_t st{};
+  sender.publish(channel::kSetpoint, sp);
+  sender.publish(channel::kLockstep, a);
+  sender.publish(channel::kSimStatus, st);
+  for (int i = 0; i < 50 && (acks < 1 || setpoints < 1 || everything < 3); ++i) {
+    reader.handle(20);
+    all.handle(20);
+    main_only.handleTimeout(1);
+  }
+  while (main_only.handleTimeout(50) > 0) {
+  }
+  EXPECT_EQ(acks, 1);
+  EXPECT_EQ(setpoints, 1);
+  EXPECT_EQ(everything, 3);
+  EXPECT_EQ(on_main, std::vector<std::string>{channel::kSimStatus});
 }
 
 TEST(ProcessMain, ConfigErrorIsOneLineAndNonZero) {
