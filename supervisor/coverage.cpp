@@ -130,6 +130,20 @@ std::optional<double> overlap_vs_plan_pct(const Coverage& actual, const Coverage
   return 100.0 * static_cast<double>(ok) / static_cast<double>(ref);
 }
 
+std::optional<double> obstacle_free_overlap_ok_pct(const Coverage& c,
+                                                   const std::function<bool(const Eigen::Vector2d&)>& ground_free) {
+  long free = 0, ok = 0;
+  for (int j = 0; j < c.ny; ++j)
+    for (int i = 0; i < c.nx; ++i) {
+      const int v = c.views[static_cast<std::size_t>(j) * c.nx + i];
+      if (v < 0 || !ground_free(c.origin + Eigen::Vector2d(i + 0.5, j + 0.5) * c.res)) continue;
+      ++free;
+      ok += v >= c.required;
+    }
+  if (free == 0) return std::nullopt;
+  return 100.0 * static_cast<double>(ok) / static_cast<double>(free);
+}
+
 Quad inset_rectangle(const Quad& q, double d_m) {
   const Eigen::Vector2d a = q[1] - q[0], b = q[3] - q[0];
   const double la = a.norm(), lb = b.norm();

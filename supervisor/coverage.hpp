@@ -46,6 +46,13 @@ Coverage compute_coverage(const std::vector<std::vector<Eigen::Vector2d>>& area,
 std::optional<double> overlap_vs_plan_pct(const Coverage& actual, const Coverage& plan,
                                           const std::function<bool(const Eigen::Vector2d&)>& ground_free);
 
+// Issue #13's target measure, "obstacle-free area covered with the planned overlap": of the area's cells
+// where `ground_free` holds (no obstacle's ground footprint), the share `c` sees with c.required views.
+// Unlike overlap_vs_plan_pct nothing is excused: not the edges the plan leaves thin, not the ground only a
+// photo in an inflated zone would see. Nullopt when no cell of the area is free.
+std::optional<double> obstacle_free_overlap_ok_pct(const Coverage& c,
+                                                   const std::function<bool(const Eigen::Vector2d&)>& ground_free);
+
 // A footprint rectangle (corners as footprint() gives them) with every edge moved inward by d_m: the
 // ground a photo sees wherever within d_m of its position it is taken. Degenerates to its centre.
 Quad inset_rectangle(const Quad& q, double d_m);

@@ -81,6 +81,28 @@ TEST(Coverage, AgainstThePlanOverTheObstacleFreeGround) {
   EXPECT_THROW(overlap_vs_plan_pct(other, plan, everywhere), std::invalid_argument);
 }
 
+TEST(Coverage, ObstacleFreeAreaWithThePlannedOverlap) {
+  // Two views required. A 6 x 10 m photo over x 0-6 and a 10 x 10 m one over the whole square: x 0-6 has
+  // two views (60 m²), x 6-10 one (40 m²).
+  const Coverage c = compute_coverage(kSquare, {footprint({3, 5, 10}, 0.0, 1.0, 0.6), footprint({5, 5, 10}, 0.0, 1.0, 1.0)}, 2);
+  auto everywhere = [](const Eigen::Vector2d&) { return true; };
+  EXPECT_NEAR(*obstacle_free_overlap_ok_pct(c, everywhere), 60.0, 1e-9);
+  // An obstacle's ground on x 2-4 (20 m², all of it seen twice): 40 of the 80 free m² are ok.
+  auto obstacle_on_ok = [](const Eigen::Vector2d& p) { return p.x() < 2.0 || p.x() > 4.0; };
+  EXPECT_NEAR(*obstacle_free_overlap_ok_pct(c, obstacle_on_ok), 50.0, 1e-9);
+  // On x 8-10 instead (seen once): 60 of 80.
+  auto obstacle_on_thin = [](const Eigen::Vector2d& p) { return p.x() < 8.0; };
+  EXPECT_NEAR(*obstacle_free_overlap_ok_pct(c, obstacle_on_thin), 75.0, 1e-9);
+  // Ground outside the area never counts: the same photos over a 20 x 10 m area (x 10-20 unseen).
+  const Coverage wide = compute_coverage({{{0, 0}, {20, 0}, {20, 10}, {0, 10}}}, {footprint({3, 5, 10}, 0.0, 1.0, 0.6),
+                                         footprint({5, 5, 10}, 0.0, 1.0, 1.0)}, 2);
+  EXPECT_NEAR(*obstacle_free_overlap_ok_pct(wide, everywhere), 30.0, 1e-9);
+  EXPECT_NEAR(*obstacle_free_overlap_ok_pct(wide, obstacle_on_thin), 75.0, 1e-9);
+  // No free ground, or no area: no figure.
+  EXPECT_FALSE(obstacle_free_overlap_ok_pct(c, [](const Eigen::Vector2d&) { return false; }));
+  EXPECT_FALSE(obstacle_free_overlap_ok_pct(compute_coverage({}, {}, 1), everywhere));
+}
+
 TEST(Coverage, APlannedPhotoFacesAlongItsLeg) {
   const std::vector<Eigen::Vector3d> w = {{0, 0, 20}, {40, 0, 20}, {40, 10, 20}, {0, 10, 20}};
   EXPECT_NEAR(nearest_leg_yaw(w, {20, 0.5, 20}), 0.0, 1e-9);
@@ -133,8 +155,13 @@ TEST(Geotags, PhotosCsvGeoTxtAndGeojsonFromASyntheticRun) {
   EXPECT_TRUE(fs::exists(dir / kCoveragePlot));
   const YAML::Node m = YAML::LoadFile((dir / kMetricsFile).string());
   for (const char* k : {"coverage_pct", "overlap_ok_pct", "largest_gap_m2", "photos_unreachable", "refly_extra_m",
-                        "refly_extra_s"})
+                        "refly_extra_s", "obstacle_free_overlap_ok_pct", "obstacle_free_overlap_ok_plan_pct",
+                        "obstacle_free_overlap_ok_taken_as_planned_pct"})
     EXPECT_TRUE(m[k]) << k;
+  // Photos every 10 m with a 5 m footprint along the line: the plan itself sees half the corridor.
+  EXPECT_NEAR(m["obstacle_free_overlap_ok_plan_pct"].as<double>(), 50.0, 1.0);
+  EXPECT_LE(m["obstacle_free_overlap_ok_taken_as_planned_pct"].as<double>(),
+            m["obstacle_free_overlap_ok_plan_pct"].as<double>());
   EXPECT_EQ(m["photos_unreachable"].as<int>(), 0);
   EXPECT_TRUE(m["refly_extra_m"].IsNull());  // the synthetic master never re-flies
   fs::remove_all(dir);

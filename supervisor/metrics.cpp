@@ -685,6 +685,9 @@ std::string metrics_json(const RunMetrics& m) {
       .add("coverage_pct", json_number(m.coverage_pct))
       .add("overlap_ok_pct", json_number(m.overlap_ok_pct))
       .add("overlap_vs_plan_pct", json_number(m.overlap_vs_plan_pct))
+      .add("obstacle_free_overlap_ok_pct", json_number(m.obstacle_free_overlap_ok_pct))
+      .add("obstacle_free_overlap_ok_plan_pct", json_number(m.obstacle_free_overlap_ok_plan_pct))
+      .add("obstacle_free_overlap_ok_taken_as_planned_pct", json_number(m.obstacle_free_overlap_ok_taken_as_planned_pct))
       .add("largest_gap_m2", json_number(m.largest_gap_m2))
       .add("refly_extra_m", json_number(m.refly_extra_m))
       .add("refly_extra_s", json_number(m.refly_extra_s))
@@ -807,6 +810,9 @@ RunMetrics read_metrics_json(const std::string& path) {
   m.coverage_pct = num(j["coverage_pct"]);
   m.overlap_ok_pct = num(j["overlap_ok_pct"]);
   m.overlap_vs_plan_pct = num(j["overlap_vs_plan_pct"]);
+  m.obstacle_free_overlap_ok_pct = num(j["obstacle_free_overlap_ok_pct"]);
+  m.obstacle_free_overlap_ok_plan_pct = num(j["obstacle_free_overlap_ok_plan_pct"]);
+  m.obstacle_free_overlap_ok_taken_as_planned_pct = num(j["obstacle_free_overlap_ok_taken_as_planned_pct"]);
   m.largest_gap_m2 = num(j["largest_gap_m2"]);
   m.refly_extra_m = num(j["refly_extra_m"]);
   m.refly_extra_s = num(j["refly_extra_s"]);

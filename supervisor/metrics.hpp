@@ -126,6 +126,14 @@ struct RunMetrics {
   // footprint less 1 m on every side, the trigger tolerance), the share the photos taken reach too (the
   // issue's "obstacle-free polygon area covered with the planned overlap").
   std::optional<double> overlap_vs_plan_pct;
+  // Issue #13's target measure: of the coverage area less every obstacle's ground (outside every true obstacle at
+  // 0.1 m and at the flight altitude), the share the photos taken see with required_views(); nothing excused.
+  std::optional<double> obstacle_free_overlap_ok_pct;
+  // The same share for the planned photos taken exactly where planned: the most a flight of this plan reaches.
+  std::optional<double> obstacle_free_overlap_ok_plan_pct;
+  // And for the photos taken, each as if exactly where planned: plan − this is what the photos never taken
+  // cost, this − obstacle_free_overlap_ok_pct what taking the others off their place and heading cost.
+  std::optional<double> obstacle_free_overlap_ok_taken_as_planned_pct;
   std::optional<double> largest_gap_m2;     // largest connected unseen region (0.25 m raster)
   std::optional<double> refly_extra_m;      // distance flown while the master's reason says re-flying
   std::optional<double> refly_extra_s;      // and the sim time

@@ -133,6 +133,9 @@ std::string summary_markdown(const RunMetrics& m, const RunInfo& info) {
       {"coverage (>= 1 photo)", opt(m.coverage_pct, "%.1f"), "%"},
       {"area with the planned overlap", opt(m.overlap_ok_pct, "%.1f"), "%"},
       {"obstacle-free area the plan overlaps, overlapped", opt(m.overlap_vs_plan_pct, "%.1f"), "%"},
+      {"obstacle-free area with the planned overlap", opt(m.obstacle_free_overlap_ok_pct, "%.1f"), "%"},
+      {"obstacle-free area with the planned overlap, photos exactly as planned", opt(m.obstacle_free_overlap_ok_plan_pct, "%.1f"), "%"},
+      {"the same, photos taken as if exactly where planned", opt(m.obstacle_free_overlap_ok_taken_as_planned_pct, "%.1f"), "%"},
       {"photos within 1 m of their position", std::to_string(m.photos_within_1m), ""},
       {"largest uncovered region", opt(m.largest_gap_m2, "%.2f"), "m²"},
       {"re-fly distance", opt(m.refly_extra_m, "%.1f"), "m"},
@@ -292,8 +295,9 @@ std::string photo_table(const std::vector<RunRow>& rows) {
   std::ostringstream o;
   // Runs that never flew (no MISSION on the bus: a fault before the start) have no photo figures.
   o << "| world | cruise | runs flown | photos taken / planned | within 1 m / reachable | shifted | unreachable | re-flown "
-       "| coverage % | overlap ok % | overlap vs plan %, mean | min | refly extra (m) | refly extra (s) | D_trv (m) "
-       "| mission time (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "| coverage % | overlap ok % | overlap vs plan %, mean | min | obstacle-free overlap ok %, mean | min "
+       "| as planned | taken, as planned | refly extra (m) | refly extra (s) | D_trv (m) "
+       "| mission time (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& k : keys) {
     std::vector<RunRow> runs;
     for (const auto& r : rows)
@@ -308,9 +312,12 @@ std::string photo_table(const std::vector<RunRow>& rows) {
       reflown += m.photos_reflown;
     }
     const int shifted = taken - within;
-    std::vector<double> vs_plan;
-    for (const auto& r : runs)
-      if (r.metrics.overlap_vs_plan_pct) vs_plan.push_back(*r.metrics.overlap_vs_plan_pct);
+    auto min_of = [&](std::optional<double> RunMetrics::*field) {
+      std::optional<double> lo;
+      for (const auto& r : runs)
+        if (const auto& v = r.metrics.*field; v) lo = std::min(lo.value_or(*v), *v);
+      return lo ? fmt("%.1f", *lo) : std::string("–");
+    };
     const auto& [kind, mission, cruise] = k;
     o << "| " << kind << (mission.empty() ? "" : " " + mission) << " | " << fmt("%g m/s", cruise) << " | "
       << runs.size() << " | " << taken << " / " << planned << " | " << within << " / "
@@ -318,7 +325,11 @@ std::string photo_table(const std::vector<RunRow>& rows) {
       << mean_sd(runs, [](const RunMetrics& m) { return m.coverage_pct; }, "%.1f") << " | "
       << mean_sd(runs, [](const RunMetrics& m) { return m.overlap_ok_pct; }, "%.1f") << " | "
       << mean_sd(runs, [](const RunMetrics& m) { return m.overlap_vs_plan_pct; }, "%.1f") << " | "
-      << (vs_plan.empty() ? std::string("–") : fmt("%.1f", *std::min_element(vs_plan.begin(), vs_plan.end())))
+      << min_of(&RunMetrics::overlap_vs_plan_pct) << " | "
+      << mean_sd(runs, [](const RunMetrics& m) { return m.obstacle_free_overlap_ok_pct; }, "%.1f") << " | "
+      << min_of(&RunMetrics::obstacle_free_overlap_ok_pct) << " | "
+      << mean_sd(runs, [](const RunMetrics& m) { return m.obstacle_free_overlap_ok_plan_pct; }, "%.1f") << " | "
+      << mean_sd(runs, [](const RunMetrics& m) { return m.obstacle_free_overlap_ok_taken_as_planned_pct; }, "%.1f")
       << " | " << mean_sd(runs, [](const RunMetrics& m) { return m.refly_extra_m; }, "%.1f") << " | "
       << mean_sd(runs, [](const RunMetrics& m) { return m.refly_extra_s; }, "%.1f") << " | "
       << mean_sd(runs, [](const RunMetrics& m) { return m.distance_m; }, "%.1f") << " | "
@@ -360,16 +371,27 @@ RunAnalysis write_run_report(const std::string& run_dir, const sim::World& world
     // The reference the flight is judged against: the planned photos (planned position and altitude, along
     // their leg), each footprint less the trigger tolerance (kPhotoTargetM) on every side, i.e. the overlap
     // the plan guarantees for photos taken anywhere within that tolerance, over the ground no obstacle stands on.
-    std::vector<Quad> planned;
-    for (const auto& p : a.trace.photo_positions)
-      planned.push_back(inset_rectangle(footprint(p, nearest_leg_yaw(a.trace.mission_waypoints, p),
-                                                  mission.footprint_side_per_m, mission.footprint_front_per_m),
-                                        kPhotoTargetM));
+    std::vector<Quad> exact, planned;  // the planned photos' footprints, and those less the tolerance
+    for (const auto& p : a.trace.photo_positions) {
+      exact.push_back(footprint(p, nearest_leg_yaw(a.trace.mission_waypoints, p), mission.footprint_side_per_m,
+                                mission.footprint_front_per_m));
+      planned.push_back(inset_rectangle(exact.back(), kPhotoTargetM));
+    }
     const Coverage plan = compute_coverage(mission.coverage_area, planned, c.required);
     const double z_fly = a.trace.photo_positions.empty() ? 0.1 : a.trace.photo_positions.front().z();
-    a.metrics.overlap_vs_plan_pct = overlap_vs_plan_pct(c, plan, [&](const Eigen::Vector2d& q) {
+    auto ground_free = [&](const Eigen::Vector2d& q) {
       return world.clearance_2d(q.x(), q.y(), 0.1) > 0.0 && world.clearance_2d(q.x(), q.y(), z_fly) > 0.0;
-    });
+    };
+    a.metrics.overlap_vs_plan_pct = overlap_vs_plan_pct(c, plan, ground_free);
+    a.metrics.obstacle_free_overlap_ok_pct = obstacle_free_overlap_ok_pct(c, ground_free);
+    a.metrics.obstacle_free_overlap_ok_plan_pct =
+        obstacle_free_overlap_ok_pct(compute_coverage(mission.coverage_area, exact, c.required), ground_free);
+    std::vector<Quad> taken_as_planned;
+    for (std::size_t i = 0; i < exact.size(); ++i)
+      if (std::any_of(a.trace.shots.begin(), a.trace.shots.end(), [&](const auto& s) { return s.index == int(i); }))
+        taken_as_planned.push_back(exact[i]);
+    a.metrics.obstacle_free_overlap_ok_taken_as_planned_pct =
+        obstacle_free_overlap_ok_pct(compute_coverage(mission.coverage_area, taken_as_planned, c.required), ground_free);
     plot_coverage(c, mission.coverage_area, quads, (dir / kCoveragePlot).string(), title + " - coverage");
     info.plots.push_back(kCoveragePlot);
   }

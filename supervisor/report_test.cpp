@@ -115,16 +115,19 @@ TEST(KindTable, ListsTheRunsThatDidNotComplete) {
 
 TEST(PhotoTable, SumsPhotosAndAveragesCoverage) {
   // Two runs of world1: 11 planned each, 8 taken of which 7 within 1 m (one from beside a zone), 3 unreachable.
-  auto photos = [](double cov, double vs_plan, double extra) {
+  auto photos = [](double cov, double vs_plan, double extra, double free_ok) {
     RunMetrics m = run(3.3, 1.8, 50, 60, true);
     m.photos_planned = 11, m.photos_taken = 8, m.photos_within_1m = 7;
     m.photos_unreachable = 3, m.photos_reflown = 1;
     m.coverage_pct = m.overlap_ok_pct = cov;
     m.overlap_vs_plan_pct = vs_plan;
+    m.obstacle_free_overlap_ok_pct = free_ok;
+    m.obstacle_free_overlap_ok_plan_pct = 100.0;
+    m.obstacle_free_overlap_ok_taken_as_planned_pct = 80.0;
     m.refly_extra_m = extra;
     return m;
   };
-  RunRow a{"world1", 4, 1, photos(80.0, 78.0, 10.0)}, b{"world1", 4, 2, photos(82.0, 80.0, 12.0)};
+  RunRow a{"world1", 4, 1, photos(80.0, 78.0, 10.0, 70.0)}, b{"world1", 4, 2, photos(82.0, 80.0, 12.0, 72.0)};
   a.kind = b.kind = "world1";
   a.mission = b.mission = "waypoints";
   std::istringstream in(photo_table({a, b}));
@@ -133,7 +136,7 @@ TEST(PhotoTable, SumsPhotosAndAveragesCoverage) {
   ASSERT_EQ(lines.size(), 3u);  // header, rule, one group
   // Taken 16 / 22; within 1 m 14 of 22 - 6 unreachable - 2 shifted = 14; mean ± σ and the minimum.
   EXPECT_EQ(lines[2].rfind("| world1 waypoints | 4 m/s | 2 | 16 / 22 | 14 / 14 | 2 | 6 | 2 | 81.0 ± 1.4 | 81.0 ± 1.4 "
-                           "| 79.0 ± 1.4 | 78.0 | 11.0 ± 1.4 | – |", 0),
+                           "| 79.0 ± 1.4 | 78.0 | 71.0 ± 1.4 | 70.0 | 100.0 ± 0.0 | 80.0 ± 0.0 | 11.0 ± 1.4 | – |", 0),
             0u)
       << lines[2];
 }
