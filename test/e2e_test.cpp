@@ -75,7 +75,9 @@ TEST(E2EPhotogrammetry, SurveyFromAPlanOverObstaclesWritesPhotosAndReachesTheCov
   std::cout << "qgc_survey: photos " << taken << "/" << planned << " (" << within << " within 1 m, " << unreachable
             << " unreachable, " << m["photos_reflown"].as<int>() << " re-flown), coverage "
             << m["coverage_pct"].as<double>() << " %, overlap ok " << m["overlap_ok_pct"].as<double>()
-            << " %, overlap vs plan " << m["overlap_vs_plan_pct"].as<double>() << " %, mission time "
+            << " %, overlap vs plan " << m["overlap_vs_plan_pct"].as<double>() << " %, obstacle-free overlap ok "
+            << m["obstacle_free_overlap_ok_pct"].as<double>() << " % (plan "
+            << m["obstacle_free_overlap_ok_plan_pct"].as<double>() << " %), mission time "
             << m["mission_time_s"].as<double>() << " s" << std::endl;
   EXPECT_GT(planned, 0);
   EXPECT_EQ(taken + unreachable, planned) << "every photo taken or reported unreachable";
