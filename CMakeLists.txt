@@ -34,7 +34,7 @@ find_package(octomap REQUIRED)
 find_package(Bullet REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(embree 3 QUIET)
-find_path(ZSTD_INCLUDE_DIR zstd.h REQUIRED)   # depth frames on the bus (mapper/depth_codec)
+find_path(ZSTD_INCLUDE_DIR zstd.h REQUIRED)   # depth frames on the bus (components/core/depth_codec)
 find_library(ZSTD_LIBRARY zstd REQUIRED)
 add_library(zstd::zstd UNKNOWN IMPORTED)
 set_target_properties(zstd::zstd PROPERTIES IMPORTED_LOCATION ${ZSTD_LIBRARY}
@@ -90,6 +90,13 @@ add_subdirectory(mapper)
 add_subdirectory(planner)
 add_subdirectory(supervisor)
 add_subdirectory(test)
+
+# The layering (docs/architecture.md): no library includes a folder above or beside it, no cycles.
+if(DETOUR_BUILD_TESTS)
+  add_test(NAME include_layers_test COMMAND ${Python3_EXECUTABLE} ${DETOUR_SOURCE_DIR}/tools/include_layers --quiet)
+  add_test(NAME include_layers_self_test COMMAND ${Python3_EXECUTABLE} ${DETOUR_SOURCE_DIR}/tools/include_layers --self-test)
+  set_tests_properties(include_layers_test include_layers_self_test PROPERTIES LABELS unit TIMEOUT 60)
+endif()
 
 if(DETOUR_BUILD_FUZZERS)
   add_subdirectory(test/fuzz)

@@ -1,11 +1,8 @@
-# The component runtime (config, bus, clock, heartbeat, process main) and one thin main per process.
-add_library(detour_config config.cpp)
-target_include_directories(detour_config PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_config PUBLIC yaml-cpp)
+# The component runtime (bus, clock, heartbeat, lockstep, process main) and one thin main per process;
+# core/ is the ground floor below every library (config, grid, mission, depth codec).
+add_subdirectory(core)
 
-detour_test(config_test SOURCES config_test.cpp LIBS detour_config)
-
-add_library(detour_runtime bus.cpp runtime.cpp child_process.cpp lockstep.cpp)
+add_library(detour_runtime bus.cpp runtime.cpp lockstep.cpp)
 target_include_directories(detour_runtime PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_runtime PUBLIC detour_config detour_lcmtypes lcm::lcm Threads::Threads)
 detour_test(clock_test SOURCES clock_test.cpp LIBS detour_runtime)
@@ -23,8 +20,6 @@ add_executable(detour-master master_main.cpp)
 target_link_libraries(detour-master PRIVATE detour_runtime detour_master)
 add_executable(detour-recorder recorder_main.cpp)
 target_link_libraries(detour-recorder PRIVATE detour_runtime)
-add_executable(detour-supervisor supervisor_main.cpp replay_player.cpp)
-target_link_libraries(detour-supervisor PRIVATE detour_runtime detour_sweep detour_inspect detour_replay detour_mcap detour_metrics
-  detour_faults detour_sim detour_mapper detour_planner detour_master)
-target_compile_definitions(detour-supervisor PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")
+add_executable(detour-supervisor supervisor_main.cpp)
+target_link_libraries(detour-supervisor PRIVATE detour_supervisor)
 add_dependencies(detour-supervisor detour-recorder)  # it starts detour-recorder for lockstep runs

@@ -5,7 +5,7 @@
 
 #include <detour/occupancy_grid_t.hpp>
 
-#include "mapper/grid2d.hpp"
+#include "components/core/grid2d.hpp"
 
 namespace detour {
 

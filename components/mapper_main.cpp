@@ -19,7 +19,7 @@
 #include "components/grid_msg.hpp"
 #include "components/runtime.hpp"
 #include "components/vec_msg.hpp"
-#include "mapper/depth_codec.hpp"
+#include "components/core/depth_codec.hpp"
 #include "mapper/mapper.hpp"
 
 namespace detour {

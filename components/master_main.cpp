@@ -15,8 +15,8 @@
 #include "components/grid_msg.hpp"
 #include "components/runtime.hpp"
 #include "components/vec_msg.hpp"
-#include "planner/master.hpp"
-#include "planner/mission.hpp"
+#include "planner/master/master.hpp"
+#include "components/core/mission.hpp"
 #include "sim/vehicle.hpp"
 
 namespace detour {

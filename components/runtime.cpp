@@ -14,9 +14,8 @@
 #include <detour/run_event_t.hpp>
 #include <detour/sim_status_t.hpp>
 
+#include "components/fault_options.hpp"
 #include "components/lockstep.hpp"
-
-#include "supervisor/faults.hpp"
 
 namespace detour {
 

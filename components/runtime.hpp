@@ -17,7 +17,7 @@
 #include <detour/heartbeat_t.hpp>
 
 #include "components/bus.hpp"
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 
 namespace detour {
 

@@ -17,8 +17,8 @@
 #include "components/lockstep.hpp"
 #include "components/runtime.hpp"
 #include "components/vec_msg.hpp"
-#include "mapper/depth_codec.hpp"
-#include "planner/mission.hpp"
+#include "components/core/depth_codec.hpp"
+#include "components/core/mission.hpp"
 #include "sim/simulator.hpp"
 
 namespace detour {

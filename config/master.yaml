@@ -1,4 +1,4 @@
-# Mission master (planner/master.hpp, MasterOptions): the paper's values unless noted.
+# Mission master (planner/master/master.hpp, MasterOptions): the paper's values unless noted.
 master:
   increment_m: 3.0          # [m] incremental waypoints this far apart along the mission (paper: 3 m)
   acceptance_m: 0.7         # [m] a waypoint or path node counts as reached within this (paper: 0.7 m)

@@ -1,10 +1,6 @@
 # mapper: OctoMap band integration, PROJECTED_MAP, LOCAL_MAP (no LCM here; components/ wraps it).
 
-# The depth frame's byte encodings, also for the simulator and detour-inspect.
-add_library(detour_depth_codec depth_codec.cpp)
-target_include_directories(detour_depth_codec PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_depth_codec PRIVATE zstd::zstd)
-detour_test(depth_codec_test SOURCES depth_codec_test.cpp LIBS detour_depth_codec)
+# (The depth frame's byte encodings, detour_depth_codec, are in components/core/.)
 
 add_library(detour_mapper
   band_integrator.cpp

@@ -4,7 +4,7 @@
 
 #include <Eigen/Core>
 
-#include "mapper/grid2d.hpp"
+#include "components/core/grid2d.hpp"
 
 namespace detour::mapper {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 #include "mapper/local_map.hpp"
 
 namespace detour::mapper {

@@ -11,7 +11,7 @@
 
 #include "mapper/band_integrator.hpp"
 #include "mapper/depth_frame.hpp"
-#include "mapper/grid2d.hpp"
+#include "components/core/grid2d.hpp"
 #include "mapper/local_map.hpp"
 #include "mapper/mapper_options.hpp"
 #include "mapper/projected_map.hpp"

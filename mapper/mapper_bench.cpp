@@ -1,6 +1,6 @@
 // Mapper benchmark: detour's band integration against OctoMap's own insertPointCloud (plain and
 // discretized) on the same analytic frames, in one run, one thread; and the cost of each DEPTH_IMAGE
-// encoding (mapper/depth_codec.hpp) against a 16-bit PNG from OpenCV, on the analytic frames and,
+// encoding (components/core/depth_codec.hpp) against a 16-bit PNG from OpenCV, on the analytic frames and,
 // with --log, on a run's recorded DEPTH_IMAGEs. Markdown on stdout, JSON to --out (default
 // build/bench/mapper.json).
 #include <algorithm>
@@ -19,7 +19,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "mapper/depth_codec.hpp"
+#include "components/core/depth_codec.hpp"
 #include "mapper/mapper.hpp"
 #include "mapper/synthetic_scene.hpp"
 

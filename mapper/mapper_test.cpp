@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 #include "mapper/synthetic_scene.hpp"
 
 namespace detour::mapper {

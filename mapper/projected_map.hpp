@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "mapper/grid2d.hpp"
+#include "components/core/grid2d.hpp"
 
 namespace detour::mapper {
 

@@ -8,7 +8,7 @@
 #include <optional>
 #include <vector>
 
-#include "mapper/grid2d.hpp"
+#include "components/core/grid2d.hpp"
 #include "planner/grid_line.hpp"
 
 namespace detour {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "mapper/grid2d.hpp"
+#include "components/core/grid2d.hpp"
 #include "planner/path_check.hpp"
 
 namespace detour {

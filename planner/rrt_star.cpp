@@ -1,7 +1,7 @@
 // RRT* on a Grid2D (see rrt_star.hpp).
 #include "planner/rrt_star.hpp"
 
-#include "components/demand.hpp"
+#include "components/core/demand.hpp"
 
 #include <algorithm>
 #include <bit>

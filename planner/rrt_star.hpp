@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "components/config.hpp"
-#include "mapper/grid2d.hpp"
+#include "components/core/config.hpp"
+#include "components/core/grid2d.hpp"
 #include "planner/path_check.hpp"
 #include "planner/visibility.hpp"
 

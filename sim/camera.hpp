@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "mapper/depth_codec.hpp"  // the DEPTH_IMAGE encodings camera.encoding names
+#include "components/core/depth_codec.hpp"  // the DEPTH_IMAGE encodings camera.encoding names
 #include "sim/world.hpp"
 
 namespace detour::sim {

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 
 namespace detour::sim {
 namespace {

@@ -12,7 +12,7 @@
 #include <numbers>
 #include <set>
 
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 
 namespace detour::sim {
 namespace {

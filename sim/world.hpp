@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 
 class btCollisionObject;
 class btCollisionShape;

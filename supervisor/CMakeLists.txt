@@ -26,7 +26,7 @@ target_link_libraries(detour_ws_server PRIVATE Threads::Threads)
 set_target_properties(detour_ws_server PROPERTIES CXX_STANDARD 17)  # websocketpp 0.8.2 is not C++20 code
 add_executable(detour-view view_main.cpp)
 target_link_libraries(detour-view PRIVATE detour_ws_server detour_mcap detour_runtime nlohmann_json::nlohmann_json)
-detour_test(view_test SOURCES view_test.cpp LIBS detour_runtime nlohmann_json::nlohmann_json ISOLATED LABELS integration TIMEOUT 120)
+detour_test(view_test SOURCES view_test.cpp LIBS detour_runtime detour_child_process nlohmann_json::nlohmann_json ISOLATED LABELS integration TIMEOUT 120)
 if(TARGET view_test)
   add_dependencies(view_test detour-view)
   target_compile_definitions(view_test PRIVATE DETOUR_VIEW_EXE="$<TARGET_FILE:detour-view>")
@@ -82,7 +82,7 @@ endif()
 # (run_route: the shortest safe route of a run report, from detour_worlds below.)
 add_library(detour_sweep sweep.cpp run_route.cpp)
 target_include_directories(detour_sweep PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_sweep PUBLIC detour_metrics detour_runtime detour_worlds detour_master)
+target_link_libraries(detour_sweep PUBLIC detour_metrics detour_runtime detour_child_process detour_worlds detour_master)
 target_compile_definitions(detour_sweep PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")
 detour_test(sweep_test SOURCES sweep_test.cpp synthetic_run.cpp LIBS detour_sweep)
 
@@ -103,3 +103,15 @@ target_link_libraries(detour-worlds PRIVATE detour_worlds)
 detour_test(safe_route_test SOURCES safe_route_test.cpp LIBS detour_worlds)
 detour_test(world_gen_test SOURCES world_gen_test.cpp LIBS detour_worlds)
 target_compile_definitions(detour-worlds PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")
+
+# ---- child processes: spawn in a process group, wait with a timeout, stop with escalation ----
+add_library(detour_child_process child_process.cpp)
+target_include_directories(detour_child_process PUBLIC ${DETOUR_SOURCE_DIR})
+
+# ---- one supervised run, the fault suite, the replay player (detour_supervisor) ----
+# (components/supervisor_main.cpp, detour-supervisor, is the thin shell over them.)
+add_library(detour_supervisor run.cpp run_manifest.cpp fault_suite.cpp replay_player.cpp)
+target_include_directories(detour_supervisor PUBLIC ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_supervisor PUBLIC detour_runtime detour_child_process detour_sweep detour_inspect detour_replay
+  detour_mcap detour_metrics detour_faults detour_sim detour_mapper detour_planner detour_master)
+target_compile_definitions(detour_supervisor PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "planner/mission.hpp"
+#include "components/core/mission.hpp"
 #include "supervisor/metrics.hpp"
 
 namespace detour::supervisor {

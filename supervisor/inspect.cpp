@@ -15,7 +15,7 @@
 #include <sstream>
 
 #include "components/bus.hpp"
-#include "mapper/depth_codec.hpp"
+#include "components/core/depth_codec.hpp"
 
 namespace detour::inspect {
 namespace {

@@ -19,7 +19,7 @@
 
 #include <unistd.h>
 
-#include "mapper/depth_codec.hpp"
+#include "components/core/depth_codec.hpp"
 #include "supervisor/inspect_test_util.hpp"
 
 namespace detour::inspect {

@@ -2,7 +2,7 @@
 // mcap_export.hpp). The LCM JSON comes from inspect::to_json (one field list for every tool).
 #include "supervisor/mcap_export.hpp"
 
-#include "mapper/depth_codec.hpp"
+#include "components/core/depth_codec.hpp"
 
 #include <cctype>
 
@@ -14,7 +14,7 @@
 #include <stdexcept>
 
 #include "components/bus.hpp"
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 #include "supervisor/mcap_writer.hpp"
 
 namespace detour::mcap {

@@ -4,7 +4,7 @@
 // equal to the log's; the decoded Foxglove messages carry the logged values. Damaged logs give
 // an MCAP of everything readable and say where reading stopped.
 #include "supervisor/mcap_export.hpp"
-#include "mapper/depth_codec.hpp"
+#include "components/core/depth_codec.hpp"
 
 #include <detour/depth_image_t.hpp>
 #include <detour/heartbeat_t.hpp>

@@ -3,7 +3,7 @@
 #include "supervisor/metrics.hpp"
 
 #include "components/bus.hpp"
-#include "components/demand.hpp"
+#include "components/core/demand.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 

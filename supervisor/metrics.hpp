@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "components/config.hpp"
-#include "mapper/grid2d.hpp"
+#include "components/core/config.hpp"
+#include "components/core/grid2d.hpp"
 #include "sim/world.hpp"
 
 namespace detour::supervisor {

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 #include "supervisor/synthetic_run.hpp"
 
 namespace detour::supervisor {

@@ -1,7 +1,7 @@
 // Replay through components (tools/replay): which recorded channels a re-run component replaces,
 // the fingerprint check of a log against this build's types, and the diff of a replayed log against
 // the original (maps cell by cell, paths point by point, mode changes, first divergence in sim time).
-// No LCM here: the player that publishes the log lives in components/replay_player.cpp.
+// No LCM here: the player that publishes the log lives in supervisor/replay_player.cpp.
 #pragma once
 
 #include <cstdint>

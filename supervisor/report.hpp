@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "planner/mission.hpp"
+#include "components/core/mission.hpp"
 #include "sim/world.hpp"
 #include "supervisor/metrics.hpp"
 

@@ -7,7 +7,7 @@
 #include <iostream>
 #include <string>
 
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 #include "sim/world.hpp"
 #include "mapper/mapper_options.hpp"
 #include "supervisor/report.hpp"

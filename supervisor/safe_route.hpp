@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "mapper/grid2d.hpp"
+#include "components/core/grid2d.hpp"
 #include "sim/world.hpp"
 
 namespace detour::supervisor {

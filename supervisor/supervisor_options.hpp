@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 
 namespace detour::supervisor {
 

@@ -15,8 +15,8 @@
 #include <sstream>
 #include <thread>
 
-#include "components/child_process.hpp"
-#include "planner/mission.hpp"
+#include "supervisor/child_process.hpp"
+#include "components/core/mission.hpp"
 #include "sim/world.hpp"
 #include "supervisor/plots.hpp"
 #include "supervisor/report.hpp"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 #include "supervisor/report.hpp"
 
 namespace detour::supervisor {

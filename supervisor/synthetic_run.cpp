@@ -11,7 +11,7 @@
 
 #include <detour/registry.hpp>
 
-#include "components/demand.hpp"
+#include "components/core/demand.hpp"
 
 namespace detour::supervisor::testing {
 namespace {

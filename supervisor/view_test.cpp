@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "components/bus.hpp"
-#include "components/child_process.hpp"
+#include "supervisor/child_process.hpp"
 #include "supervisor/inspect_test_util.hpp"
 
 namespace detour {

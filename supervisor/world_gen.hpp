@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "components/config.hpp"
-#include "planner/mission.hpp"
+#include "components/core/config.hpp"
+#include "components/core/mission.hpp"
 #include "sim/world.hpp"
 #include "supervisor/safe_route.hpp"
 

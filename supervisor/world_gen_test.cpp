@@ -8,8 +8,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "components/config.hpp"
-#include "planner/mission.hpp"
+#include "components/core/config.hpp"
+#include "components/core/mission.hpp"
 
 namespace detour::supervisor {
 namespace {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 #include "supervisor/world_gen.hpp"
 
 using namespace detour;

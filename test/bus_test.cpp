@@ -16,7 +16,7 @@
 #include <detour/run_event_t.hpp>
 #include <detour/sim_status_t.hpp>
 
-#include "components/child_process.hpp"
+#include "supervisor/child_process.hpp"
 #include "components/runtime.hpp"
 
 namespace detour {

@@ -10,7 +10,7 @@
 #include <iterator>
 #include <string>
 
-#include "components/child_process.hpp"
+#include "supervisor/child_process.hpp"
 
 namespace detour {
 namespace {

@@ -24,7 +24,7 @@
 #include "components/bus.hpp"
 #include "components/grid_msg.hpp"
 #include "components/runtime.hpp"
-#include "planner/master.hpp"
+#include "planner/master/master.hpp"
 #include "supervisor/faults.hpp"
 #include "test/flight_util.hpp"
 

@@ -21,7 +21,7 @@
 #include <detour/sim_status_t.hpp>
 #include <detour/vehicle_state_t.hpp>
 
-#include "components/child_process.hpp"
+#include "supervisor/child_process.hpp"
 
 namespace detour::test {
 

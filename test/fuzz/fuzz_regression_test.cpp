@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "components/bus.hpp"
-#include "components/config.hpp"
-#include "planner/master.hpp"
-#include "planner/mission.hpp"
+#include "components/core/config.hpp"
+#include "planner/master/master.hpp"
+#include "components/core/mission.hpp"
 #include "supervisor/inspect.hpp"
 #include "test/fuzz/fuzz_targets.hpp"
 

@@ -17,12 +17,12 @@
 #include <unistd.h>
 
 #include "components/bus.hpp"
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 #include "components/grid_msg.hpp"
-#include "mapper/depth_codec.hpp"
+#include "components/core/depth_codec.hpp"
 #include "mapper/mapper_options.hpp"
-#include "planner/master.hpp"
-#include "planner/mission.hpp"
+#include "planner/master/master.hpp"
+#include "components/core/mission.hpp"
 #include "sim/world.hpp"
 #include "supervisor/inspect.hpp"
 #include "test/fuzz/fuzz_input.hpp"

@@ -27,11 +27,11 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "components/config.hpp"
-#include "mapper/depth_codec.hpp"
+#include "components/core/config.hpp"
+#include "components/core/depth_codec.hpp"
 #include "mapper/mapper_options.hpp"
-#include "planner/master.hpp"
-#include "planner/mission.hpp"
+#include "planner/master/master.hpp"
+#include "components/core/mission.hpp"
 #include "sim/world.hpp"
 #include "test/fuzz/fuzz_input.hpp"
 
@@ -117,7 +117,7 @@ void lcm_seeds() {
   di.data.resize(static_cast<std::size_t>(di.data_size));
   for (std::size_t i = 0; i < di.data.size(); ++i) di.data[i] = static_cast<uint8_t>(i * 37);
   write_message(1, "depth_image", di);
-  // The simulator's default encoding: millimetres as one zstd frame (mapper/depth_codec.hpp).
+  // The simulator's default encoding: millimetres as one zstd frame (components/core/depth_codec.hpp).
   std::vector<float> depth_m(static_cast<std::size_t>(di.width * di.height));
   for (std::size_t i = 0; i < depth_m.size(); ++i) depth_m[i] = i % 5 == 0 ? 0.0f : 1.0f + 0.25f * static_cast<float>(i % 7);
   di.encoding = depth_image_t::ENCODING_UINT16_MM_ZSTD;

@@ -1,5 +1,5 @@
 // The master's map checks, smoothing, path cost and braking distance (see path_smoothing.hpp).
-#include "planner/path_smoothing.hpp"
+#include "planner/master/path_smoothing.hpp"
 
 #include <algorithm>
 #include <cmath>

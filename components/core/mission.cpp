@@ -1,5 +1,5 @@
 // Mission loading, checks and survey generation (see mission.hpp).
-#include "planner/mission.hpp"
+#include "components/core/mission.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // The strict configuration: defaults, includes, --set, and one clear error per kind of mistake.
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 
 #include <gtest/gtest.h>
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "planner/geo.hpp"
+#include "components/core/geo.hpp"
 
 namespace detour {
 

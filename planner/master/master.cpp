@@ -1,12 +1,12 @@
 // The mission master's decision logic (see master.hpp).
-#include "planner/master.hpp"
+#include "planner/master/master.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
-#include "planner/refly.hpp"
+#include "planner/master/refly.hpp"
 
 namespace detour {
 namespace {

@@ -7,8 +7,8 @@
 #include <optional>
 #include <vector>
 
-#include "mapper/grid2d.hpp"
-#include "planner/path_smoothing.hpp"
+#include "components/core/grid2d.hpp"
+#include "planner/master/path_smoothing.hpp"
 
 namespace detour {
 

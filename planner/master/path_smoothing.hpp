@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "mapper/grid2d.hpp"
+#include "components/core/grid2d.hpp"
 
 namespace detour {
 

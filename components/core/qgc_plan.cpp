@@ -1,5 +1,5 @@
 // QGroundControl .plan reading, survey transects and plan writing (see qgc_plan.hpp).
-#include "planner/qgc_plan.hpp"
+#include "components/core/qgc_plan.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "components/config.hpp"
+#include "components/core/config.hpp"
 
 namespace detour {
 namespace {

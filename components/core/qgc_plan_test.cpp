@@ -1,6 +1,6 @@
 // QGroundControl .plan reading: the example plans against QGC's own Items, hand-computed transects,
 // broken plans (one clear line each) and the GeographicLib ENU round trip.
-#include "planner/qgc_plan.hpp"
+#include "components/core/qgc_plan.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "planner/mission.hpp"
+#include "components/core/mission.hpp"
 
 namespace detour {
 namespace {

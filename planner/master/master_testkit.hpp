@@ -11,9 +11,9 @@
 #include <queue>
 #include <vector>
 
-#include "mapper/grid2d.hpp"
-#include "planner/master.hpp"
-#include "planner/path_smoothing.hpp"
+#include "components/core/grid2d.hpp"
+#include "planner/master/master.hpp"
+#include "planner/master/path_smoothing.hpp"
 
 namespace detour::testkit {
 

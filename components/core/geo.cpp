@@ -1,5 +1,5 @@
 // Geodetic conversions (see geo.hpp).
-#include "planner/geo.hpp"
+#include "components/core/geo.hpp"
 
 #include <GeographicLib/LocalCartesian.hpp>
 

@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "mapper/grid2d.hpp"
-#include "planner/mission.hpp"
-#include "planner/path_smoothing.hpp"
-#include "planner/speed_profile.hpp"
+#include "components/core/grid2d.hpp"
+#include "components/core/mission.hpp"
+#include "planner/master/path_smoothing.hpp"
+#include "planner/master/speed_profile.hpp"
 
 namespace detour {
 

@@ -1,7 +1,7 @@
 // The speed profile keeps the PX4-like limits: tangential acceleration and jerk within what the arcs leave,
 // centripetal acceleration, its jerk and the yaw rate within the arcs' share, the speed at each corner
 // within that corner's bound, stops where the camera must look first, cruise on long straights.
-#include "planner/speed_profile.hpp"
+#include "planner/master/speed_profile.hpp"
 
 #include <gtest/gtest.h>
 

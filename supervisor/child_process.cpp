@@ -1,5 +1,5 @@
 // Child processes (see child_process.hpp).
-#include "components/child_process.hpp"
+#include "supervisor/child_process.hpp"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -1,6 +1,6 @@
 // Photos are not given up silently: the re-fly order (nearest neighbour + 2-opt), the reachable
 // position of a photo inside an inflated zone, and closed loops that re-fly (refly_when both ways).
-#include "planner/refly.hpp"
+#include "planner/master/refly.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,7 +10,7 @@
 #include <numeric>
 #include <random>
 
-#include "planner/master_testkit.hpp"
+#include "planner/master/master_testkit.hpp"
 
 namespace detour {
 namespace {

@@ -1,5 +1,5 @@
 // Mission loading and survey generation against hand-computed stripes and photo counts.
-#include "planner/mission.hpp"
+#include "components/core/mission.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // The master's rules: options, incremental waypoints, path cost and hysteresis, smoothing, stale-input
 // hold, braking, plan requests, heading, and kinematic closed loops around an inflated box.
-#include "planner/master.hpp"
+#include "planner/master/master.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include <random>
 
 #include "planner/grid_line.hpp"
-#include "planner/master_testkit.hpp"
+#include "planner/master/master_testkit.hpp"
 
 namespace detour {
 namespace {

@@ -4,7 +4,7 @@
 // has acknowledged it, so the components see the same batches of messages as in the original run and
 // a replay of unchanged code repeats it exactly. A free-running run is paced by the recorded receive
 // times (as lcm-logplayer does, which cannot skip channels by name list nor wait for a component).
-#include "components/replay_player.hpp"
+#include "supervisor/replay_player.hpp"
 
 #include <chrono>
 #include <cstdlib>
@@ -21,11 +21,11 @@
 #include <detour/lockstep_ack_t.hpp>
 #include <detour/sim_status_t.hpp>
 
-#include "components/child_process.hpp"
+#include "supervisor/child_process.hpp"
 #include "components/lockstep.hpp"
 #include "components/runtime.hpp"
 #include "mapper/mapper_options.hpp"
-#include "planner/mission.hpp"
+#include "components/core/mission.hpp"
 #include "sim/simulator.hpp"
 #include "supervisor/inspect.hpp"
 #include "supervisor/replay.hpp"

@@ -1,5 +1,5 @@
 // Depth encodings: lossless round trips at millimetre resolution, and bad bytes refused, never a crash.
-#include "mapper/depth_codec.hpp"
+#include "components/core/depth_codec.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Re-fly order and reachable photo positions (see refly.hpp).
-#include "planner/refly.hpp"
+#include "planner/master/refly.hpp"
 
 #include <algorithm>
 #include <cmath>

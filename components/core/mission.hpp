@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "components/config.hpp"
-#include "planner/geo.hpp"
-#include "planner/qgc_plan.hpp"
+#include "components/core/config.hpp"
+#include "components/core/geo.hpp"
+#include "components/core/qgc_plan.hpp"
 
 namespace detour {
 

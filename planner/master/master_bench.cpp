@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "planner/master_testkit.hpp"
+#include "planner/master/master_testkit.hpp"
 
 namespace {
 

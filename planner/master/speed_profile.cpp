@@ -1,5 +1,5 @@
 // The master's speed profile along its way ahead (see speed_profile.hpp).
-#include "planner/speed_profile.hpp"
+#include "planner/master/speed_profile.hpp"
 
 #include <algorithm>
 #include <cmath>

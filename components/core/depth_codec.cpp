@@ -1,5 +1,5 @@
 // Depth frame byte encodings (see depth_codec.hpp).
-#include "mapper/depth_codec.hpp"
+#include "components/core/depth_codec.hpp"
 
 #include <zstd.h>
 

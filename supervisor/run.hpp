@@ -1,0 +1,13 @@
+// detour-supervisor run: one supervised run of a scenario into a run folder (bus.lcmlog,
+// manifest.json, metrics.json, summary.md, plots). The class Run lives in run.cpp.
+#pragma once
+
+#include <atomic>
+
+namespace detour::supervisor {
+
+// `detour-supervisor run SCENARIO [--set k=v]... [--out DIR]` (argv[1] is "run"); stop is set by
+// SIGINT / SIGTERM; --help prints usage. Returns the exit code: 0 completed, 3 other outcomes, 130 interrupted.
+int run_main(int argc, char** argv, const std::atomic<bool>& stop, const char* usage);
+
+}  // namespace detour::supervisor
