@@ -93,8 +93,8 @@ add_subdirectory(test)
 
 # The layering (docs/architecture.md): no library includes a folder above or beside it, no cycles.
 if(DETOUR_BUILD_TESTS)
-  add_test(NAME include_layers_test COMMAND ${Python3_EXECUTABLE} ${DETOUR_SOURCE_DIR}/tools/include_layers --quiet)
-  add_test(NAME include_layers_self_test COMMAND ${Python3_EXECUTABLE} ${DETOUR_SOURCE_DIR}/tools/include_layers --self-test)
+  add_test(NAME include_layers_test COMMAND ${DETOUR_SOURCE_DIR}/tools/include_layers --quiet)
+  add_test(NAME include_layers_self_test COMMAND ${DETOUR_SOURCE_DIR}/tools/include_layers --self-test)
   set_tests_properties(include_layers_test include_layers_self_test PROPERTIES LABELS unit TIMEOUT 60)
 endif()
 

@@ -27,7 +27,7 @@ struct Manifest {
   };
   std::vector<Event> events;
 
-  // manifest.json in dir, atomically (written at the start, when the processes are up, at the end).
+  // manifest.json in dir, atomically: a killed run never leaves half a manifest (rewritten as the run goes).
   void write(const std::filesystem::path& dir) const;
 };
 
