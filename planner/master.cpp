@@ -515,7 +515,15 @@ void Master::bend_through_photos(FollowedPath* P) const {
       if ((k == P->cur ? escape_scan(a, *q) : scan_segment(*map_, a, *q, rules_)).blocked) continue;
       if (scan_segment(*map_, *q, b, rules_).blocked) continue;
       const double extra = via_extra_m(*map_, rules_, a, *q, b);
-      if (extra < best) best = extra, at = k;
+      if (extra >= best) continue;
+      if (opts_.speed_profile) {
+        // A bend the drone cannot brake for at its speed (the photo's corner is a stop for the camera, or
+        // too sharp for the speed) would carry it on past the photo, toward what the path went round.
+        std::vector<Eigen::Vector2d> way(P->nodes.begin() + static_cast<long>(P->cur), P->nodes.end());
+        way.insert(way.begin() + static_cast<long>(k - P->cur), *q);
+        if (!way_flyable(way)) continue;
+      }
+      best = extra, at = k;
     }
     if (best >= opts_.photo_weight_m) continue;
     P->nodes.insert(P->nodes.begin() + static_cast<long>(at), *q);
@@ -1106,6 +1114,23 @@ void Master::append_continuation(int j, std::vector<Eigen::Vector3d>* points) co
   }
 }
 
+RoundedPath Master::rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const {
+  std::vector<Eigen::Vector2d> pts{pos2()};
+  pts.insert(pts.end(), points.begin(), points.end());
+  return RoundedPath(pts, lim, [this](const Eigen::Vector2d& p) {
+    return map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.blocked_value;
+  });
+}
+
+bool Master::way_flyable(const std::vector<Eigen::Vector2d>& points) const {
+  if (!vehicle_) return true;
+  const SpeedLimits lim = speed_limits();
+  // At the higher of the vehicle's speed and its reference's (the one it catches up with).
+  const double v0 = std::max(speed_h(), profile_ ? profile_->speed() : 0.0);
+  const double a0 = profile_ ? std::max(0.0, profile_->accel()) : 0.0;
+  return SpeedProfile(rounded_way(points, lim), lim, v0, a0).corners_reachable();
+}
+
 // Streams the profile's reference (position and velocity: the vehicle's generator moves the target on between
 // two setpoints) instead of the setpoint mission_step / detour_step chose. False: not now (no way, or the
 // camera must look first), and the caller's setpoint stands.
@@ -1125,11 +1150,9 @@ bool Master::follow(double dt, SetpointOut* sp) {
   if (!profile_ || (way_key_ != profile_key_ && !near_arc())) {
     // From the vehicle, as the master checked the way (the reference is within follow_lag_m of it).
     double v0 = profile_ ? profile_->speed() : 0.0, a0 = profile_ ? profile_->accel() : 0.0;
-    std::vector<Eigen::Vector2d> pts{pos2()};
+    std::vector<Eigen::Vector2d> pts;
     for (const auto& w : way_) pts.push_back(w.head<2>());
-    RoundedPath path(pts, lim, [this](const Eigen::Vector2d& p) {
-      return map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.blocked_value;
-    });
+    RoundedPath path = rounded_way(pts, lim);
     if (path.length() < 1e-3) return false;
     const Eigen::Vector2d d1 = path.at(0.0).tangent;
     // The camera must look first. A reference about to stop anyway (the corner the master counted as reached

@@ -360,6 +360,11 @@ class Master {
   // The mission line beyond incremental waypoint j, up to lead_m() further (the way on after a detour).
   void append_continuation(int j, std::vector<Eigen::Vector3d>* points) const;
   bool follow(double dt, SetpointOut* sp);
+  // The way from the drone (pos2, then points) with its corners rounded where the map lets them be.
+  RoundedPath rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const;
+  // With the speed profile: whether the drone, braking from its speed now, still meets every corner of that
+  // way up to its first stop (a bend through a photo it cannot turn at is not taken).
+  bool way_flyable(const std::vector<Eigen::Vector2d>& points) const;
   SpeedLimits speed_limits() const;
   double lead_m() const;  // mission setpoint lead: setpoint_lead_m, or the profile's stopping distance from cruise
   double mission_yaw() const;

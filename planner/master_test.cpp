@@ -385,6 +385,36 @@ TEST(MasterTest, FliesToACornerNodeBeforeTurningRoundIt) {
   EXPECT_NEAR((out.setpoint->position.head<2>() - Eigen::Vector2d(15.2, 3.8)).norm(), 0.0, 1e-9);
 }
 
+// With the speed profile a detour bends through a photo only where the drone can brake for the bend. World 1
+// at 6 m/s (the lockstep paper sweep, where every run hit the pillar): 3.3 m before photo 2 at (10, 0) at
+// 5.8 m/s, the bend from it to the path's first node turns 47 deg, a stop for the forward camera that needs
+// ~7 m; bent through it, the reference stopped at the photo and the vehicle ran on into the pillar. At
+// 1 m/s the same bend is flown.
+TEST(MasterTest, BendsThroughAPhotoOnlyWhereItCanBrakeForTheBend) {
+  const Grid2D g = grid_with_box({16.5, 18.5, -0.5, 0.5});  // world 1's pillar 17.5/0
+  for (const double v : {5.8, 1.0}) {
+    SCOPED_TRACE("at " + std::to_string(v) + " m/s");
+    MasterOptions o = paper_master();
+    o.speed_profile = true;
+    Master m = flying_at(o, line_mission(6.0), g, {6.7, 0, 5}, {v, 0, 0});
+    auto out = m.step(0.05);  // (the request went out at the start: the lead from cruise sees the pillar)
+    ASSERT_EQ(out.status.mode, Mode::kAvoiding);
+    ASSERT_GT(out.status.request_id, 0);
+    const std::vector<Eigen::Vector2d> below = {{6.7, 0}, {13.4, -3.6}, {22.0, -3.6}, out.status.target.head<2>()};
+    m.on_path({out.status.request_id, 1, below, testkit::polyline_length(below), 0});
+    out = m.step(0.1);
+    ASSERT_EQ(m.paths_accepted(), 1) << out.status.reason << "; target " << out.status.target.transpose();
+    const auto path = m.current_path();
+    const bool bent = std::any_of(path.begin(), path.end(),
+                                  [](const Eigen::Vector2d& n) { return (n - Eigen::Vector2d(10, 0)).norm() < 0.3; });
+    EXPECT_EQ(bent, v < 2.0) << "path from " << path.front().transpose() << ", " << path.size() << " nodes";
+    ASSERT_TRUE(out.setpoint);
+    if (!bent) {
+      EXPECT_LT(out.setpoint->position.y(), -0.01) << "the reference turns toward the path's first node";
+    }
+  }
+}
+
 TEST(MasterTest, BrakesWhenBlockedWithinBrakingDistanceAndNoPath) {
   const Grid2D g = grid_with_box({18, 20, -1, 1});
   // 6 m/s, 5 m from the rim: braking distance 7.35 m + 1 m reaches the safety zone.

@@ -153,6 +153,23 @@ double SpeedProfile::command(double dt) const {
   return v;
 }
 
+bool SpeedProfile::corners_reachable() const {
+  const double s_now = s();
+  const auto& corners = path_.corners();
+  for (std::size_t i = static_cast<std::size_t>(stops_made_); i < corners.size(); ++i) {
+    const Corner& c = corners[i];
+    if (s_now > c.s_in) continue;  // on the arc already (or past it)
+    if (speed() > c.speed) {
+      sim::VelocitySmoothing probe = smooth_;
+      probe.update_durations(c.speed);
+      probe.update_traj(probe.total_time());
+      if (probe.state().x > c.s_in + 1e-6) return false;
+    }
+    if (c.speed <= 0.0) break;  // nothing beyond a stop matters before it is made
+  }
+  return true;
+}
+
 void SpeedProfile::step(double dt, double time_stretch) {
   smooth_.update_traj(dt, std::clamp(time_stretch, 0.0, 1.0));
   const auto& corners = path_.corners();

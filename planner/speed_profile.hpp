@@ -98,6 +98,10 @@ class SpeedProfile {
   bool finished() const { return s() >= path_.length() - 0.02 && speed() < 0.02; }
   // Corners before this index have been passed (a stop among them made).
   int corners_passed() const { return stops_made_; }
+  // Whether braking from the current state, begun now, still meets the speed of every corner ahead up to
+  // (and with) the first stop; false: the path turns (or stops) too close for the limits at this speed. The
+  // path's end is no constraint here (the master's way moves on as the drone does).
+  bool corners_reachable() const;
   const RoundedPath& path() const { return path_; }
   const SpeedLimits& limits() const { return lim_; }
 
