@@ -1139,10 +1139,16 @@ bool Master::follow(double dt, SetpointOut* sp) {
   // A new way is taken over from the vehicle, but not inside an arc (nor just before it): that arc
   // would be cut off with a kink. The old way holds on for that second (the mission line after a detour,
   // a path a metre cheaper); a way that has to end now is no way (the caller stops).
+  // Only while the new way goes on the way the arc does: a new way that starts off elsewhere (a photo
+  // to re-fly behind the drone once a detour ends) would see the old arc carry the drone on at speed,
+  // away from it and toward what lies beyond (world 1 at 6 m/s: 3 m further, 0.85 m from the next pillar).
   auto near_arc = [&] {
     const double s = profile_->s();
+    const double same = lim.look_first_rad > 0.0 ? lim.look_first_rad : M_PI / 2.0;
+    const Eigen::Vector2d first = way_.front().head<2>() - pos2();
     for (const Corner& c : profile_->path().corners())
-      if (!c.stop && s >= c.s_in - 2.0 && s <= c.s_out) return true;
+      if (!c.stop && s >= c.s_in - 2.0 && s <= c.s_out)
+        return first.norm() < 1e-6 || std::acos(std::clamp(first.normalized().dot(c.out_dir), -1.0, 1.0)) <= same;
     return false;
   };
   // A vehicle pushed away from the reference (a gust) starts a new one where it is.
