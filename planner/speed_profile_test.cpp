@@ -138,6 +138,21 @@ TEST(SpeedProfile, GentleCornersKeepCruise) {
   EXPECT_GE(min_after_cruise, 4.0 - 1e-6);
 }
 
+// A stop (a 47 deg bend for the forward camera) 3.3 m ahead cannot be braked for at 5.8 m/s, but can at 1 m/s
+// or from 12 m away; the way's end is no constraint.
+TEST(SpeedProfile, CornersReachableFromTheCurrentSpeed) {
+  const SpeedLimits lim = limits(6.0);
+  auto way = [](double before) {
+    return std::vector<Eigen::Vector2d>{{0, 0}, {before, 0}, {before + 3.4, -3.6}, {before + 12, -3.6}};
+  };
+  const RoundedPath near(way(3.3), lim), far(way(12.0), lim);
+  ASSERT_TRUE(near.corners().front().stop);
+  EXPECT_FALSE(SpeedProfile(near, lim, 5.8).corners_reachable());
+  EXPECT_TRUE(SpeedProfile(near, lim, 1.0).corners_reachable());
+  EXPECT_TRUE(SpeedProfile(far, lim, 5.8).corners_reachable());
+  EXPECT_TRUE(SpeedProfile(RoundedPath({{0, 0}, {2, 0}}, lim), lim, 5.8).corners_reachable());
+}
+
 TEST(SpeedProfile, TimeStretchWaitsAndAStartAtSpeedContinues) {
   const SpeedLimits lim = limits(4.0);
   SpeedProfile prof(RoundedPath({{0, 0}, {100, 0}}, lim), lim, 3.0, 0.0);
