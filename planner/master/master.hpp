@@ -63,7 +63,7 @@ struct MasterOptions {
   double progress_m = 1.0;           // progress: this much closer to the detour target than ever before
   double retarget_ahead_m = 6.0;     // the re-target step moves the target at least this far along the mission
   bool climb_in_place = true;        // altitude changes between legs fly vertically (then level), never diagonally
-  // Following: a time-parametrised speed profile along the way ahead (planner/speed_profile.hpp), streamed
+  // Following: a time-parametrised speed profile along the way ahead (planner/master/speed_profile.hpp), streamed
   // as a moving setpoint with its velocity; off: a setpoint the vehicle stops at (the paper's master).
   bool speed_profile = false;
   double corner_cut_m = 0.5;         // a corner is rounded by an arc passing at most this far inside it
