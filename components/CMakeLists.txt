@@ -5,9 +5,16 @@ target_link_libraries(detour_config PUBLIC yaml-cpp)
 
 detour_test(config_test SOURCES config_test.cpp LIBS detour_config)
 
-add_library(detour_runtime bus.cpp runtime.cpp child_process.cpp lockstep.cpp)
+# The bus on the Transport interface, and the in-memory transport: what the process nodes and their
+# in-process tests use. The LCM transport and the process runtime sit on top.
+add_library(detour_bus bus.cpp transport.cpp lockstep.cpp)
+target_include_directories(detour_bus PUBLIC ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_bus PUBLIC detour_lcmtypes Threads::Threads)
+detour_test(transport_test SOURCES transport_test.cpp LIBS detour_bus)
+
+add_library(detour_runtime lcm_transport.cpp runtime.cpp child_process.cpp)
 target_include_directories(detour_runtime PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_runtime PUBLIC detour_config detour_lcmtypes lcm::lcm Threads::Threads)
+target_link_libraries(detour_runtime PUBLIC detour_bus detour_config detour_lcmtypes lcm::lcm Threads::Threads)
 detour_test(clock_test SOURCES clock_test.cpp LIBS detour_runtime)
 detour_test(lockstep_test SOURCES lockstep_test.cpp LIBS detour_runtime)
 detour_test(registry_test SOURCES registry_test.cpp LIBS detour_lcmtypes)

@@ -1,9 +1,7 @@
-// Typed publish/subscribe over LCM (see bus.hpp).
+// Typed publish/subscribe over a Transport (see bus.hpp).
 #include "bus.hpp"
 
 #include "components/lockstep.hpp"
-
-#include <poll.h>
 
 #include <algorithm>
 #include <fstream>
@@ -35,22 +33,25 @@ void require_isolated_for(const std::string& url) {
                              ") outside a private network namespace: run through tools/isolate");
 }
 
-Bus::Bus(const std::string& url, int64_t run_id) : url_(url), run_id_(run_id) {
-  require_isolated_for(url);
-  lcm_ = std::make_unique<lcm::LCM>(url);
-  if (!lcm_->good()) throw std::runtime_error("cannot start LCM on '" + url + "'");
+Bus::Bus(std::unique_ptr<Transport> transport, int64_t run_id) : Bus(*transport, run_id) {
+  owned_ = std::move(transport);
 }
 
-Bus::~Bus() = default;
+Bus::Bus(Transport& transport, int64_t run_id) : transport_(&transport), url_(transport.url()), run_id_(run_id) {}
+
+Bus::~Bus() {
+  for (int id : subscriptions_) transport_->unsubscribe(id);
+}
 
 void Bus::publish_bytes(const std::string& channel, const void* data, int size) {
-  if (lcm_->publish(channel, data, static_cast<unsigned int>(size)) == 0) {
+  if (transport_->publish(channel, data, size)) {
     ++stats_[channel].published;
     ++published_;
   }
 }
 
-void Bus::Handler::handleMessage(const lcm::ReceiveBuffer* rb, const std::string& ch) {
+void Bus::Handler::on_message(const RawMessage& m, const std::string& ch) {
+  const RawMessage* rb = &m;
   bus->stats_[ch].bytes_in += rb->data_size;
   if (bus->should_drop(ch)) {
     ++bus->stats_[ch].dropped;
@@ -89,7 +90,7 @@ int Bus::flush_deferred() {
   for (const auto& h : held) channels.push_back(h.channel);
   for (std::size_t i : lockstep_order(channels, sim_channels_)) {
     Held& h = held[i];
-    lcm::ReceiveBuffer rb{h.data.data(), static_cast<uint32_t>(h.data.size()), h.recv_utime};
+    RawMessage rb{h.data.data(), static_cast<uint32_t>(h.data.size()), h.recv_utime};
     h.handler->fn(&rb, h.channel);
   }
   return static_cast<int>(held.size());
@@ -107,24 +108,14 @@ void Bus::add_raw(const std::string& channel, RawHandler fn) {
 
 void Bus::subscribe_raw(const std::string& channel_regex, RawHandler handler) {
   auto h = std::make_unique<Handler>(Handler{std::move(handler), this});
-  lcm::Subscription* sub = lcm_->subscribe(channel_regex, &Handler::handleMessage, h.get());
-  if (sub == nullptr) throw std::runtime_error("cannot subscribe to '" + channel_regex + "'");
-  // Queue more than LCM's default 30 so that bursts (e.g. a slow handler) are not lost.
-  sub->setQueueCapacity(200);
+  Handler* raw = h.get();
   handlers_.push_back(std::move(h));
+  subscriptions_.push_back(transport_->subscribe(channel_regex, [raw](const RawMessage& m, const std::string& ch) { raw->on_message(m, ch); }));
 }
 
 int Bus::handle(int timeout_ms) {
-  int fd = lcm_->getFileno();
-  pollfd p{fd, POLLIN, 0};
   int dispatched = release_delayed();
-  int r = ::poll(&p, 1, dispatched > 0 ? 0 : next_delayed_ms(timeout_ms));
-  while (r > 0 && (p.revents & POLLIN)) {
-    if (lcm_->handle() != 0) break;
-    ++dispatched;
-    p.revents = 0;
-    r = ::poll(&p, 1, 0);
-  }
+  dispatched += transport_->handle(dispatched > 0 ? 0 : next_delayed_ms(timeout_ms));
   return dispatched + release_delayed();
 }
 
@@ -148,7 +139,7 @@ int Bus::release_delayed() {
     }
     Delayed d = std::move(*it);
     it = delayed_.erase(it);
-    lcm::ReceiveBuffer rb{d.data.data(), static_cast<uint32_t>(d.data.size()), d.recv_utime};
+    RawMessage rb{d.data.data(), static_cast<uint32_t>(d.data.size()), d.recv_utime};
     d.handler->fn(&rb, d.channel);
     ++n;
   }

@@ -1,9 +1,10 @@
-// Typed publish/subscribe over LCM. Decodes by itself, so a wrong fingerprint, truncated bytes or a
-// message from another run are counted per channel and dropped, never a crash.
+// Typed publish/subscribe over a Transport (transport.hpp: LCM for the processes, in-memory for
+// tests). Decodes by itself, so a wrong fingerprint, truncated bytes or a message from another run
+// are counted per channel and dropped, never a crash; injects the message faults (drop, delay) and
+// holds messages for lockstep, the same on every transport.
 #pragma once
 
 #include <detour/registry.hpp>
-#include <lcm/lcm-cpp.hpp>
 
 #include <chrono>
 #include <cstdint>
@@ -13,7 +14,10 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <type_traits>
 #include <vector>
+
+#include "components/transport.hpp"
 
 namespace detour {
 
@@ -33,7 +37,7 @@ struct ChannelStats {
 
 struct ReceiveInfo {
   const std::string& channel;
-  int64_t recv_utime;  // wall clock [us] when LCM received it
+  int64_t recv_utime;  // wall clock [us] when the transport received it
   int size;            // bytes
 };
 
@@ -52,10 +56,24 @@ bool decode_message(const void* data, int size, Msg& msg) {
   }
 }
 
-// Throws std::runtime_error when LCM cannot start (e.g. a bad URL).
+namespace bus_detail {
+template <class F>
+struct first_arg : first_arg<decltype(&F::operator())> {};
+template <class C, class R, class A, class... As>
+struct first_arg<R (C::*)(A, As...) const> {
+  using type = A;
+};
+}  // namespace bus_detail
+
 class Bus {
  public:
+  // On LCM at url (defined in lcm_transport.cpp: link detour_runtime). Throws std::runtime_error
+  // when LCM cannot start (e.g. a bad URL).
   explicit Bus(const std::string& url = kDefaultLcmUrl, int64_t run_id = 0);
+  // On a transport the bus owns, or on one it shares with other buses (it must outlive the bus;
+  // the bus's subscriptions end with it).
+  explicit Bus(std::unique_ptr<Transport> transport, int64_t run_id = 0);
+  explicit Bus(Transport& transport, int64_t run_id = 0);
   ~Bus();
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
@@ -74,7 +92,7 @@ class Bus {
   // Calls handler for every well-formed message of type Msg on channel (exact name).
   template <class Msg>
   void subscribe(const std::string& channel, std::function<void(const Msg&, const ReceiveInfo&)> handler) {
-    add_raw(channel, [this, handler = std::move(handler)](const lcm::ReceiveBuffer* rb, const std::string& ch) {
+    add_raw(channel, [this, handler = std::move(handler)](const RawMessage* rb, const std::string& ch) {
       ChannelStats& st = stats_[ch];
       Msg msg;
       if (!decode_message(rb->data, static_cast<int>(rb->data_size), msg)) {
@@ -99,8 +117,19 @@ class Bus {
   }
 
   // Raw bytes of every message on channels matching the regex (LCM syntax, e.g. ".*").
-  using RawHandler = std::function<void(const lcm::ReceiveBuffer*, const std::string&)>;
+  using RawHandler = std::function<void(const RawMessage*, const std::string&)>;
   void subscribe_raw(const std::string& channel_regex, RawHandler handler);
+  // A handler written against lcm::ReceiveBuffer (the same three fields) until its callers move to
+  // RawMessage: the buffer type is the handler's own, so this header needs no LCM.
+  template <class F>
+    requires(!std::is_convertible_v<F, RawHandler>)
+  void subscribe_raw(const std::string& channel_regex, F handler) {
+    using Buffer = std::remove_cv_t<std::remove_pointer_t<typename bus_detail::first_arg<F>::type>>;
+    subscribe_raw(channel_regex, RawHandler([h = std::move(handler)](const RawMessage* m, const std::string& ch) {
+      Buffer b{const_cast<void*>(m->data), m->data_size, m->recv_utime};
+      h(&b, ch);
+    }));
+  }
 
   // Waits up to timeout_ms for traffic, then dispatches everything that has arrived.
   // Returns the number of messages dispatched (0 on timeout).
@@ -125,13 +154,13 @@ class Bus {
   int64_t published() const { return published_; }
   int64_t decode_errors() const { return decode_errors_; }
   int64_t foreign_run() const { return foreign_run_; }
-  lcm::LCM& lcm() { return *lcm_; }
+  Transport& transport() { return *transport_; }
 
  private:
   struct Handler {
     RawHandler fn;
     Bus* bus;
-    void handleMessage(const lcm::ReceiveBuffer* rb, const std::string& ch);
+    void on_message(const RawMessage& m, const std::string& ch);
   };
   struct Delayed {
     std::chrono::steady_clock::time_point due;
@@ -151,10 +180,12 @@ class Bus {
   int release_delayed();  // hands over the held-back messages that are due; returns how many
   int next_delayed_ms(int cap_ms) const;
 
+  std::unique_ptr<Transport> owned_;
+  Transport* transport_;
   std::string url_;
   int64_t run_id_;
-  std::unique_ptr<lcm::LCM> lcm_;
   std::vector<std::unique_ptr<Handler>> handlers_;
+  std::vector<int> subscriptions_;  // the transport's ids, ended by ~Bus
   std::map<std::string, ChannelStats> stats_;
   std::map<std::string, double> drop_fraction_;
   std::map<std::string, double> delay_s_;

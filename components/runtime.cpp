@@ -315,8 +315,11 @@ int64_t steady_us() {
 HeartbeatThread::HeartbeatThread(const std::string& lcm_url, double period_s, const std::atomic<int64_t>& progress)
     : period_s_(period_s), progress_(progress) {
   // Publish only: an LCM instance without subscriptions opens no receive socket (and no thread).
-  lcm_ = std::make_unique<lcm::LCM>(lcm_url);
-  if (!lcm_->good()) throw std::runtime_error("cannot start LCM on '" + lcm_url + "' for the heartbeat");
+  try {
+    transport_ = std::make_unique<LcmTransport>(lcm_url);
+  } catch (const std::runtime_error&) {
+    throw std::runtime_error("cannot start LCM on '" + lcm_url + "' for the heartbeat");
+  }
   thread_ = std::thread([this] { run(); });
 }
 
@@ -380,7 +383,7 @@ void HeartbeatThread::publish_locked(std::unique_lock<std::mutex>& lock) {
   const int size = hb.getEncodedSize();
   buffer_.resize(static_cast<std::size_t>(size));
   hb.encode(buffer_.data(), 0, size);
-  if (lcm_->publish(channel::kHeartbeat, buffer_.data(), static_cast<unsigned int>(size)) == 0) published_.fetch_add(1);
+  if (transport_->publish(channel::kHeartbeat, buffer_.data(), size)) published_.fetch_add(1);
   lock.lock();
 }
 

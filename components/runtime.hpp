@@ -18,6 +18,7 @@
 
 #include "components/bus.hpp"
 #include "components/config.hpp"
+#include "components/lcm_transport.hpp"
 
 namespace detour {
 
@@ -97,7 +98,7 @@ uint64_t scenario_seed(const config::Document& doc);
 // sim.lockstep (default false), read without the simulator's options (which check it strictly).
 bool scenario_lockstep(const config::Document& doc);
 
-// Publishes HEARTBEAT at 5 Hz (wall) from its own thread and its own LCM instance on the same URL,
+// Publishes HEARTBEAT at 5 Hz (wall) from its own thread and its own LCM transport on the same URL,
 // so that work on the component's loop (a long frame, a backlog) cannot delay it: the supervisor
 // tells a slow process from a dead one by the progress counter the heartbeat carries. What the
 // loop knows (state, counters, bus figures) reaches it as a snapshot the loop refreshes; progress
@@ -113,7 +114,7 @@ class HeartbeatThread {
  private:
   void run();
   void publish_locked(std::unique_lock<std::mutex>& lock);
-  std::unique_ptr<lcm::LCM> lcm_;
+  std::unique_ptr<LcmTransport> transport_;
   double period_s_;
   const std::atomic<int64_t>& progress_;
   std::mutex mu_;

@@ -635,7 +635,7 @@ Traffic log_traffic(const std::string& path, TimeBase base, LogSummary* summary)
 Traffic listen(Bus& bus, double seconds, TimeBase base, const std::atomic<bool>* stop,
                const std::function<void()>& on_listening) {
   Traffic traffic(base);
-  bus.subscribe_raw(".*", [&](const lcm::ReceiveBuffer* rb, const std::string& ch) {
+  bus.subscribe_raw(".*", [&](const RawMessage* rb, const std::string& ch) {
     traffic.add(ch, rb->recv_utime, static_cast<const uint8_t*>(rb->data), static_cast<int>(rb->data_size));
   });
   if (on_listening) on_listening();

@@ -158,7 +158,7 @@ class View {
 
   void open_bus() {
     bus_ = std::make_unique<detour::Bus>(args_.lcm_url);
-    bus_->subscribe_raw(".*", [this](const lcm::ReceiveBuffer* rb, const std::string& ch) {
+    bus_->subscribe_raw(".*", [this](const detour::RawMessage* rb, const std::string& ch) {
       if (!args_.depth && ch == detour::channel::kDepthImage) return;
       out_.clear();
       if (!conv_.convert(ch, static_cast<const uint8_t*>(rb->data), static_cast<int>(rb->data_size), out_)) return;
