@@ -7,7 +7,7 @@ detour_test(config_test SOURCES config_test.cpp LIBS detour_config)
 
 # The bus on the Transport interface, and the in-memory transport: what the process nodes and their
 # in-process tests use. The LCM transport and the process runtime sit on top.
-add_library(detour_bus bus.cpp transport.cpp lockstep.cpp)
+add_library(detour_bus bus.cpp transport.cpp lockstep.cpp loop.cpp)
 target_include_directories(detour_bus PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_bus PUBLIC detour_lcmtypes Threads::Threads)
 detour_test(transport_test SOURCES transport_test.cpp LIBS detour_bus)
@@ -21,11 +21,11 @@ detour_test(registry_test SOURCES registry_test.cpp LIBS detour_lcmtypes)
 
 # ---- one thin main per process ----
 add_executable(detour-sim sim_main.cpp)
-target_link_libraries(detour-sim PRIVATE detour_runtime detour_sim detour_master detour_depth_codec)
+target_link_libraries(detour-sim PRIVATE detour_runtime detour_sim_node)
 add_executable(detour-planner planner_main.cpp)
-target_link_libraries(detour-planner PRIVATE detour_runtime detour_planner)
+target_link_libraries(detour-planner PRIVATE detour_runtime detour_planner_node)
 add_executable(detour-mapper mapper_main.cpp)
-target_link_libraries(detour-mapper PRIVATE detour_runtime detour_mapper)
+target_link_libraries(detour-mapper PRIVATE detour_runtime detour_mapper_node)
 add_executable(detour-master master_main.cpp)
 target_link_libraries(detour-master PRIVATE detour_runtime detour_master)
 add_executable(detour-recorder recorder_main.cpp)

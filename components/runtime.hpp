@@ -19,63 +19,10 @@
 #include "components/bus.hpp"
 #include "components/config.hpp"
 #include "components/lcm_transport.hpp"
+#include "components/loop.hpp"
+#include "components/node_host.hpp"
 
 namespace detour {
-
-int64_t wall_utime();  // wall clock, us since epoch
-
-// Sim time as published by detour-sim on SIM_STATUS; no time before the first message.
-class SimClock {
- public:
-  void update(int64_t utime) {
-    if (utime > utime_ || !valid_) utime_ = utime;
-    valid_ = true;
-    last_update_wall_ = wall_utime();
-  }
-  bool valid() const { return valid_; }
-  int64_t now_us() const { return utime_; }
-  double now_s() const { return static_cast<double>(utime_) * 1e-6; }
-  int64_t last_update_wall() const { return last_update_wall_; }
-
- private:
-  bool valid_ = false;
-  int64_t utime_ = 0;
-  int64_t last_update_wall_ = 0;
-};
-
-enum class TimeBase { kSim, kWall };
-
-// A poll loop: dispatches bus messages, then fires the timers that are due.
-// Sim-time timers fire only once the clock is valid and advance with it, so a real-time factor
-// other than 1 changes nothing in their logic.
-class Loop {
- public:
-  Loop(Bus& bus, const SimClock& clock) : bus_(bus), clock_(clock) {}
-  void every(double period_s, std::function<void()> fn, TimeBase base = TimeBase::kSim);
-  // Called every iteration; returns how long the loop may sleep waiting for messages [ms].
-  void set_idle(std::function<int()> fn) { idle_ = std::move(fn); }
-  void run(const std::atomic<bool>& stop);
-  void run_once(int max_wait_ms);
-  // Lockstep: run_once() fires only wall-clock timers; the component fires the sim-time timers
-  // itself, through fire_sim_timers(), when it handles a simulator step.
-  void set_sim_timers_external(bool external) { sim_timers_external_ = external; }
-  void fire_sim_timers();
-
- private:
-  struct Timer {
-    double period_s;
-    std::function<void()> fn;
-    TimeBase base;
-    int64_t next_us = -1;
-  };
-  int64_t now_us(TimeBase b) const;
-  void fire(bool wall, bool sim);  // the due timers of these bases, in registration order
-  bool sim_timers_external_ = false;
-  Bus& bus_;
-  const SimClock& clock_;
-  std::vector<Timer> timers_;
-  std::function<int()> idle_;
-};
 
 struct ProcessArgs {
   std::string config_file;
@@ -127,34 +74,35 @@ class HeartbeatThread {
   std::thread thread_;
 };
 
-// One process of detour: bus, clock (from SIM_STATUS), loop, heartbeat and signal handling.
-class Component {
+// One process of detour: bus, clock (from SIM_STATUS), loop, heartbeat and signal handling; the
+// host of the process's node.
+class Component final : public NodeHost {
  public:
-  enum class State : int8_t { kStarting = 0, kReady = 1, kError = 2, kStopping = 3 };
+  using State = NodeState;
 
   Component(std::string name, ProcessArgs args, config::Document config);
-  ~Component();
+  ~Component() override;
 
-  const std::string& name() const { return name_; }
+  const std::string& name() const override { return name_; }
   const config::Document& config() const { return config_; }
-  Bus& bus() { return *bus_; }
-  SimClock& clock() { return clock_; }
-  Loop& loop() { return *loop_; }
+  Bus& bus() override { return *bus_; }
+  SimClock& clock() override { return clock_; }
+  Loop& loop() override { return *loop_; }
   // When false the component publishes the clock itself (the simulator) and does not follow SIM_STATUS.
-  void follow_sim_clock(bool follow) { follow_clock_ = follow; }
+  void follow_sim_clock(bool follow) override { follow_clock_ = follow; }
   // sim.lockstep and this component is one of sim.lockstep_components: it handles the messages
   // between two SIM_STATUS steps in a fixed order, fires its sim timers at each step and
   // acknowledges it on LOCKSTEP (components/lockstep.hpp).
-  bool lockstep() const { return lockstep_; }
+  bool lockstep() const override { return lockstep_; }
 
-  void set_state(State s, const std::string& detail = "");
-  State state() const { return state_; }
+  void set_state(State s, const std::string& detail = "") override;
+  State state() const override { return state_; }
   // Counters reported in every heartbeat next to messages in/out and decode errors.
-  void set_counter(const std::string& key, double value) { counters_[key] = value; }
+  void set_counter(const std::string& key, double value) override { counters_[key] = value; }
   // The progress counter every heartbeat carries ("progress"): units of the component's work
   // (frames integrated, plans made, setpoints sent, steps simulated). The supervisor kills a process
   // whose progress stands still while its inputs keep arriving (supervisor/liveness.hpp); any thread.
-  void add_progress(int64_t n = 1) { progress_.fetch_add(n, std::memory_order_relaxed); }
+  void add_progress(int64_t n = 1) override { progress_.fetch_add(n, std::memory_order_relaxed); }
   int64_t progress() const { return progress_.load(std::memory_order_relaxed); }
   // Refreshes the heartbeat thread's snapshot and has it published now.
   void publish_heartbeat() { refresh_heartbeat(true); }

@@ -19,6 +19,11 @@ target_link_libraries(detour_mapper PUBLIC ${OCTOMAP_LIBRARIES} Eigen3::Eigen de
 add_library(detour_mapper_synthetic synthetic_scene.cpp)
 target_link_libraries(detour_mapper_synthetic PUBLIC detour_mapper)
 
+# The mapper process's policy on the bus (no LCM transport: its test runs on the in-memory one).
+add_library(detour_mapper_node mapper_node.cpp)
+target_link_libraries(detour_mapper_node PUBLIC detour_mapper detour_bus detour_depth_codec)
+detour_test(mapper_node_test SOURCES mapper_node_test.cpp LIBS detour_mapper_node detour_mapper_synthetic)
+
 detour_test(mapper_test
   SOURCES mapper_test.cpp band_integrator_test.cpp local_map_test.cpp
   LIBS detour_mapper detour_mapper_synthetic)

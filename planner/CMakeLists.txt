@@ -25,6 +25,11 @@ endif()
 # (geo, qgc_plan: GeographicLib's LocalCartesian frames, QGroundControl .plan files in and out.)
 find_package(nlohmann_json 3 REQUIRED)
 find_library(DETOUR_GEOGRAPHICLIB NAMES Geographic GeographicLib REQUIRED)
+# The planner process's policy on the bus (no LCM transport: its test runs on the in-memory one).
+add_library(detour_planner_node planner_node.cpp)
+target_link_libraries(detour_planner_node PUBLIC detour_planner detour_bus)
+detour_test(planner_node_test SOURCES planner_node_test.cpp LIBS detour_planner_node)
+
 add_library(detour_master mission.cpp master.cpp path_smoothing.cpp speed_profile.cpp geo.cpp qgc_plan.cpp refly.cpp)
 target_include_directories(detour_master PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_master PUBLIC Eigen3::Eigen detour_config detour_sim_trajectory detour_channels PRIVATE nlohmann_json::nlohmann_json ${DETOUR_GEOGRAPHICLIB})

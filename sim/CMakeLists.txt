@@ -48,3 +48,8 @@ endif()
 add_library(detour_sim simulator.cpp)
 target_link_libraries(detour_sim PUBLIC detour_sim_world detour_sim_vehicle)
 detour_test(simulator_test SOURCES simulator_test.cpp LIBS detour_sim)
+
+# The simulator process's policy (its pacing) on the bus; its test runs on the in-memory transport.
+add_library(detour_sim_node sim_node.cpp)
+target_link_libraries(detour_sim_node PUBLIC detour_sim detour_bus detour_config detour_master detour_depth_codec)
+detour_test(sim_node_test SOURCES sim_node_test.cpp LIBS detour_sim_node)
