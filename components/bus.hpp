@@ -1,9 +1,10 @@
-// Typed publish/subscribe over LCM. Decodes by itself, so a wrong fingerprint, truncated bytes or a
-// message from another run are counted per channel and dropped, never a crash.
+// Typed publish/subscribe over a Transport (transport.hpp: LCM for the processes, in-memory for
+// tests). Decodes by itself, so a wrong fingerprint, truncated bytes or a message from another run
+// are counted per channel and dropped, never a crash; injects the message faults (drop, delay) and
+// holds messages for lockstep, the same on every transport.
 #pragma once
 
 #include <detour/registry.hpp>
-#include <lcm/lcm-cpp.hpp>
 
 #include <chrono>
 #include <cstdint>
@@ -13,7 +14,10 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <type_traits>
 #include <vector>
+
+#include "components/transport.hpp"
 
 namespace detour {
 
@@ -23,18 +27,11 @@ constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf
 
 // In lockstep (sim.lockstep) the channels that only the pacer (detour-sim, or the replay player)
 // reads live, LOCKSTEP (four acknowledgements per simulator step) and SETPOINT, travel on a side bus
-// of their own, the next udpm port: multicast hands every datagram to every socket of its group, so
-// on the main bus each acknowledgement woke every process. Both channels share the side bus because
-// LCM reads each bus in a thread of its own: with the setpoint on the main bus, the simulator could
-// see a component's acknowledgement before the setpoint sent ahead of it. lockstep_url returns ""
-// when the URL has no port to shift (memq://: everything stays on one bus).
+// of their own (LcmTransport: the next udpm port): multicast hands every datagram to every socket of
+// its group, so on the main bus each acknowledgement woke every process. Both channels share the
+// side bus because LCM reads each bus in a thread of its own: with the setpoint on the main bus, the
+// simulator could see a component's acknowledgement before the setpoint sent ahead of it.
 bool on_lockstep_bus(const std::string& channel);
-std::string lockstep_url(const std::string& url);
-
-// Waits up to timeout_ms for traffic on either LCM instance (side may be null), then handles all
-// that has arrived: the side bus first, then the main bus, so that what a component published
-// before its acknowledgement is handled in the same call. Returns the number handled, -1 on error.
-int handle_pair(lcm::LCM& main, lcm::LCM* side, int timeout_ms);
 
 struct ChannelStats {
   int64_t received = 0;       // handed to a handler
@@ -48,7 +45,7 @@ struct ChannelStats {
 
 struct ReceiveInfo {
   const std::string& channel;
-  int64_t recv_utime;  // wall clock [us] when LCM received it
+  int64_t recv_utime;  // wall clock [us] when the transport received it
   int size;            // bytes
 };
 
@@ -67,10 +64,24 @@ bool decode_message(const void* data, int size, Msg& msg) {
   }
 }
 
-// Throws std::runtime_error when LCM cannot start (e.g. a bad URL).
+namespace bus_detail {
+template <class F>
+struct first_arg : first_arg<decltype(&F::operator())> {};
+template <class C, class R, class A, class... As>
+struct first_arg<R (C::*)(A, As...) const> {
+  using type = A;
+};
+}  // namespace bus_detail
+
 class Bus {
  public:
+  // On LCM at url (defined in lcm_transport.cpp: link detour_runtime). Throws std::runtime_error
+  // when LCM cannot start (e.g. a bad URL).
   explicit Bus(const std::string& url = kDefaultLcmUrl, int64_t run_id = 0);
+  // On a transport the bus owns, or on one it shares with other buses (it must outlive the bus;
+  // the bus's subscriptions end with it).
+  explicit Bus(std::unique_ptr<Transport> transport, int64_t run_id = 0);
+  explicit Bus(Transport& transport, int64_t run_id = 0);
   ~Bus();
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
@@ -89,7 +100,7 @@ class Bus {
   // Calls handler for every well-formed message of type Msg on channel (exact name).
   template <class Msg>
   void subscribe(const std::string& channel, std::function<void(const Msg&, const ReceiveInfo&)> handler) {
-    add_raw(channel, [this, handler = std::move(handler)](const lcm::ReceiveBuffer* rb, const std::string& ch) {
+    add_raw(channel, [this, handler = std::move(handler)](const RawMessage* rb, const std::string& ch) {
       ChannelStats& st = stats_[ch];
       Msg msg;
       if (!decode_message(rb->data, static_cast<int>(rb->data_size), msg)) {
@@ -114,8 +125,19 @@ class Bus {
   }
 
   // Raw bytes of every message on channels matching the regex (LCM syntax, e.g. ".*").
-  using RawHandler = std::function<void(const lcm::ReceiveBuffer*, const std::string&)>;
+  using RawHandler = std::function<void(const RawMessage*, const std::string&)>;
   void subscribe_raw(const std::string& channel_regex, RawHandler handler);
+  // A handler written against lcm::ReceiveBuffer (the same three fields) until its callers move to
+  // RawMessage: the buffer type is the handler's own, so this header needs no LCM.
+  template <class F>
+    requires(!std::is_convertible_v<F, RawHandler>)
+  void subscribe_raw(const std::string& channel_regex, F handler) {
+    using Buffer = std::remove_cv_t<std::remove_pointer_t<typename bus_detail::first_arg<F>::type>>;
+    subscribe_raw(channel_regex, RawHandler([h = std::move(handler)](const RawMessage* m, const std::string& ch) {
+      Buffer b{const_cast<void*>(m->data), m->data_size, m->recv_utime};
+      h(&b, ch);
+    }));
+  }
 
   // Waits up to timeout_ms for traffic, then dispatches everything that has arrived.
   // Returns the number of messages dispatched (0 on timeout).
@@ -127,9 +149,9 @@ class Bus {
   // in arrival order; 0 turns it off (messages already held back are still delivered).
   void set_delay(const std::string& channel, double delay_s);
 
-  // Lockstep: publish the lockstep-bus channels (on_lockstep_bus) on the side bus from now on.
-  // Subscriptions to them listen on both buses either way.
-  void use_lockstep_bus() { route_side_ = side_ != nullptr; }
+  // Lockstep: publish the lockstep-bus channels (on_lockstep_bus) on the transport's side bus from
+  // now on (a transport without one keeps them with the rest).
+  void use_lockstep_bus() { transport_->use_lockstep_bus(); }
 
   // Lockstep (sim.lockstep): from now on, messages of every channel but `immediate` are held until
   // flush_deferred(), which hands them to their handlers in lockstep_order() (`sim_channels` last,
@@ -144,13 +166,13 @@ class Bus {
   int64_t published() const { return published_; }
   int64_t decode_errors() const { return decode_errors_; }
   int64_t foreign_run() const { return foreign_run_; }
-  lcm::LCM& lcm() { return *lcm_; }
+  Transport& transport() { return *transport_; }
 
  private:
   struct Handler {
     RawHandler fn;
     Bus* bus;
-    void handleMessage(const lcm::ReceiveBuffer* rb, const std::string& ch);
+    void on_message(const RawMessage& m, const std::string& ch);
   };
   struct Delayed {
     std::chrono::steady_clock::time_point due;
@@ -170,12 +192,12 @@ class Bus {
   int release_delayed();  // hands over the held-back messages that are due; returns how many
   int next_delayed_ms(int cap_ms) const;
 
+  std::unique_ptr<Transport> owned_;
+  Transport* transport_;
   std::string url_;
   int64_t run_id_;
-  std::unique_ptr<lcm::LCM> lcm_;
-  std::unique_ptr<lcm::LCM> side_;  // LOCKSTEP (lockstep_url); null on one-bus providers
-  bool side_subscribed_ = false, route_side_ = false;
   std::vector<std::unique_ptr<Handler>> handlers_;
+  std::vector<int> subscriptions_;  // the transport's ids, ended by ~Bus
   std::map<std::string, ChannelStats> stats_;
   std::map<std::string, double> drop_fraction_;
   std::map<std::string, double> delay_s_;

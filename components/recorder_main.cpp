@@ -23,6 +23,7 @@
 #include <detour/sim_status_t.hpp>
 
 #include "components/bus.hpp"
+#include "components/lcm_transport.hpp"
 #include "components/lockstep.hpp"
 
 namespace {

@@ -21,5 +21,10 @@ if(TARGET planner_test)
   target_compile_definitions(planner_test PRIVATE DETOUR_SOURCE_DIR_DEFAULT="${DETOUR_SOURCE_DIR}")
 endif()
 
+# The planner process's policy on the bus (no LCM transport: its test runs on the in-memory one).
+add_library(detour_planner_node planner_node.cpp)
+target_link_libraries(detour_planner_node PUBLIC detour_planner detour_bus)
+detour_test(planner_node_test SOURCES planner_node_test.cpp LIBS detour_planner_node)
+
 # ---- the master (detour_master): planner/master/ ----
 add_subdirectory(master)
