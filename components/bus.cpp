@@ -11,7 +11,9 @@
 namespace detour {
 
 bool on_lockstep_bus(const std::string& channel) {
-  return channel == channel::kLockstep || channel == channel::kSetpoint;
+  for (const char* ch : kLockstepBusChannels)
+    if (channel == ch) return true;
+  return false;
 }
 
 bool in_isolated_network() {

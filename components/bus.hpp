@@ -31,6 +31,7 @@ constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf
 // its group, so on the main bus each acknowledgement woke every process. Both channels share the
 // side bus because LCM reads each bus in a thread of its own: with the setpoint on the main bus, the
 // simulator could see a component's acknowledgement before the setpoint sent ahead of it.
+inline constexpr const char* kLockstepBusChannels[] = {channel::kLockstep, channel::kSetpoint};
 bool on_lockstep_bus(const std::string& channel);
 
 struct ChannelStats {

@@ -34,6 +34,14 @@ std::string lockstep_url(const std::string& url) {
   return scheme + host + ":" + std::to_string(port + 1) + options;
 }
 
+std::unique_ptr<lcm::LCM> open_lockstep_bus(const std::string& url) {
+  const std::string side = lockstep_url(url);
+  if (side.empty()) return nullptr;
+  auto l = std::make_unique<lcm::LCM>(side);
+  if (!l->good()) throw std::runtime_error("cannot start LCM on '" + side + "' (LOCKSTEP, SETPOINT)");
+  return l;
+}
+
 namespace {
 
 // Handles what is waiting on one instance without blocking; returns the number handled or -1.
@@ -70,10 +78,7 @@ LcmTransport::LcmTransport(const std::string& url) : url_(url) {
   require_isolated_for(url);
   lcm_ = std::make_unique<lcm::LCM>(url);
   if (!lcm_->good()) throw std::runtime_error("cannot start LCM on '" + url + "'");
-  if (const std::string side = lockstep_url(url); !side.empty()) {
-    side_ = std::make_unique<lcm::LCM>(side);
-    if (!side_->good()) throw std::runtime_error("cannot start LCM on '" + side + "' (LOCKSTEP, SETPOINT)");
-  }
+  side_ = open_lockstep_bus(url);
 }
 
 LcmTransport::~LcmTransport() = default;
@@ -95,7 +100,7 @@ int LcmTransport::subscribe(const std::string& channel_regex, Handler handler) {
   bool side = false;
   try {  // LCM's channel syntax: a POSIX extended regex matched against the whole name
     const std::regex re(channel_regex, std::regex::extended);
-    for (const char* ch : {channel::kLockstep, channel::kSetpoint}) side |= side_ && std::regex_match(ch, re);
+    for (const char* ch : kLockstepBusChannels) side |= side_ && std::regex_match(ch, re);
   } catch (const std::regex_error&) {
     throw std::runtime_error("cannot subscribe to '" + channel_regex + "': not a channel regex");
   }

@@ -14,6 +14,8 @@ namespace detour {
 // The side bus of on_lockstep_bus (bus.hpp): the next udpm port, with the same options; "" when
 // the URL has no port to shift (memq://: everything stays on one bus).
 std::string lockstep_url(const std::string& url);
+// LCM on lockstep_url(url); null when there is none. Throws std::runtime_error when LCM cannot start.
+std::unique_ptr<lcm::LCM> open_lockstep_bus(const std::string& url);
 
 // Waits up to timeout_ms for traffic on either LCM instance (side may be null), then handles all
 // that has arrived: the side bus first, then the main bus, so that what a component published

@@ -127,12 +127,7 @@ int main(int argc, char** argv) {
     lcm::LCM lcm(a.url);
     if (!lcm.good()) throw std::runtime_error("cannot start LCM on '" + a.url + "'");
     // LOCKSTEP has a bus of its own (detour::lockstep_url): record it too, and acknowledge on it.
-    const std::string side_url = detour::lockstep_url(a.url);
-    std::unique_ptr<lcm::LCM> side;
-    if (!side_url.empty()) {
-      side = std::make_unique<lcm::LCM>(side_url);
-      if (!side->good()) throw std::runtime_error("cannot start LCM on '" + side_url + "'");
-    }
+    const std::unique_ptr<lcm::LCM> side = detour::open_lockstep_bus(a.url);
     lcm::LogFile log(a.out, "w");
     if (!log.good()) throw std::runtime_error("cannot open the log file '" + a.out + "'");
     Recorder rec(a, side ? *side : lcm, log);

@@ -63,9 +63,10 @@ class PlayerBus {
       : lcm_(url), log_(log, "w") {
     if (!lcm_.good()) throw Fail("cannot open the LCM bus " + url);
     if (!log_.good()) throw Fail("cannot write " + log);
-    if (const std::string side = lockstep_url(url); !side.empty()) {  // LOCKSTEP's own bus
-      side_ = std::make_unique<lcm::LCM>(side);
-      if (!side_->good()) throw Fail("cannot open the LCM bus " + side);
+    try {
+      side_ = open_lockstep_bus(url);  // LOCKSTEP's and SETPOINT's own bus
+    } catch (const std::runtime_error& e) {
+      throw Fail(e.what());
     }
     // The re-run components publish the lockstep-bus channels there in lockstep, on the main bus
     // when free-running: listen on both.
