@@ -115,3 +115,4 @@ target_include_directories(detour_supervisor PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_supervisor PUBLIC detour_runtime detour_child_process detour_sweep detour_inspect detour_replay
   detour_mcap detour_metrics detour_faults detour_sim detour_mapper detour_planner detour_master)
 target_compile_definitions(detour_supervisor PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")
+detour_test(fault_pool_test SOURCES fault_pool_test.cpp LIBS detour_supervisor)

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -41,6 +42,7 @@ ChildProcess ChildProcess::spawn(const std::vector<std::string>& argv, const Spa
         close(fd);
       }
     }
+    if (opts.nice > 0) setpriority(PRIO_PROCESS, 0, getpriority(PRIO_PROCESS, 0) + opts.nice);
     int devnull = open("/dev/null", O_RDONLY);
     if (devnull >= 0) dup2(devnull, STDIN_FILENO);
     for (const auto& [k, v] : opts.env) setenv(k.c_str(), v.c_str(), 1);

@@ -16,6 +16,7 @@ struct SpawnOptions {
   std::map<std::string, std::string> env;      // added to the environment
   bool own_process_group = true;
   bool die_with_parent = true;                 // PR_SET_PDEATHSIG(SIGKILL)
+  int nice = 0;                                // added niceness (0..19), inherited by its children
 };
 
 struct ExitStatus {

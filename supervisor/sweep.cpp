@@ -26,6 +26,15 @@ namespace fs = std::filesystem;
 
 namespace detour::supervisor {
 
+std::string fmt_duration(double s) {
+  int t = static_cast<int>(std::lround(s));
+  std::ostringstream o;
+  if (t >= 3600) o << t / 3600 << "h" << std::setw(2) << std::setfill('0') << (t % 3600) / 60 << "m";
+  else if (t >= 60) o << t / 60 << "m" << std::setw(2) << std::setfill('0') << t % 60 << "s";
+  else o << t << "s";
+  return o.str();
+}
+
 namespace {
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -39,15 +48,6 @@ std::vector<std::string> split(const std::string& s, char sep) {
 std::string fmt_speed(double v) {
   std::ostringstream o;
   o << v;
-  return o.str();
-}
-
-std::string fmt_duration(double s) {
-  int t = static_cast<int>(std::lround(s));
-  std::ostringstream o;
-  if (t >= 3600) o << t / 3600 << "h" << std::setw(2) << std::setfill('0') << (t % 3600) / 60 << "m";
-  else if (t >= 60) o << t / 60 << "m" << std::setw(2) << std::setfill('0') << t % 60 << "s";
-  else o << t << "s";
   return o.str();
 }
 
@@ -353,8 +353,10 @@ std::string fixed(double v, int digits) {
   return o.str();
 }
 
+}  // namespace
+
 // Starts run R of the sweep into its folder: the supervisor's `run`, in its own network namespace.
-ChildProcess spawn_run(const SweepRun& r, const fs::path& root, const std::string& supervisor) {
+ChildProcess spawn_run(const SweepRun& r, const fs::path& root, const std::string& supervisor, int nice) {
   const std::string isolate = std::string(DETOUR_SOURCE_DIR) + "/tools/isolate";
   fs::path dir = root / r.dir;
   fs::create_directories(dir);
@@ -365,6 +367,7 @@ ChildProcess spawn_run(const SweepRun& r, const fs::path& root, const std::strin
   }
   SpawnOptions so;
   so.log_file = (dir / "supervisor.log").string();
+  so.nice = nice;
   return ChildProcess::spawn(argv, so);
 }
 
@@ -377,8 +380,6 @@ std::string run_outcome(const fs::path& dir, const ChildProcess& proc) {
   }
   return outcome;
 }
-
-}  // namespace
 
 std::string sweep_only_command(const std::string& supervisor, const std::string& sweep_file,
                                const std::string& sweep_dir, std::size_t index) {

@@ -9,7 +9,10 @@
 #include <string>
 #include <vector>
 
+#include <filesystem>
+
 #include "components/core/config.hpp"
+#include "supervisor/child_process.hpp"
 #include "supervisor/report.hpp"
 
 namespace detour::supervisor {
@@ -112,6 +115,15 @@ int auto_jobs_lockstep();
 bool all_lockstep(const std::vector<SweepRun>& runs);
 // The `sweep` section of a sweep file, strictly; `jobs: auto` becomes auto_jobs().
 SweepSpec load_sweep_spec(config::Document doc);
+
+// Starts run R of a sweep into ROOT/R.dir: SUPERVISOR's `run`, in its own network namespace, its log in
+// supervisor.log there; NICE is added to the niceness of the run and all its processes.
+ChildProcess spawn_run(const SweepRun& r, const std::filesystem::path& root, const std::string& supervisor, int nice = 0);
+// How a run that has ended ended: the manifest's outcome, else "failed (exit code N)".
+std::string run_outcome(const std::filesystem::path& dir, const ChildProcess& proc);
+
+// A wall time as 45s, 3m07s or 1h02m.
+std::string fmt_duration(double s);
 
 // The command an engine (GNU parallel, a Slurm array task, a shell loop) runs to make run INDEX of
 // the sweep into its folder: `SUPERVISOR sweep SWEEP_FILE --out SWEEP_DIR --only INDEX`, shell-quoted.
