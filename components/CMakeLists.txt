@@ -6,7 +6,7 @@ add_subdirectory(core)
 # in-process tests use. The LCM transport and the process runtime sit on top.
 add_library(detour_bus bus.cpp transport.cpp lockstep.cpp loop.cpp)
 target_include_directories(detour_bus PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_bus PUBLIC detour_lcmtypes Threads::Threads)
+target_link_libraries(detour_bus PUBLIC detour_lcmtypes detour_record_stream Threads::Threads)
 detour_test(transport_test SOURCES transport_test.cpp LIBS detour_bus)
 
 add_library(detour_runtime lcm_transport.cpp runtime.cpp)
@@ -15,6 +15,9 @@ target_link_libraries(detour_runtime PUBLIC detour_bus detour_config detour_lcmt
 detour_test(clock_test SOURCES clock_test.cpp LIBS detour_runtime)
 detour_test(lockstep_test SOURCES lockstep_test.cpp LIBS detour_runtime)
 detour_test(registry_test SOURCES registry_test.cpp LIBS detour_lcmtypes)
+# The recorder (detour-recorder): every message into an LCM log, the lockstep acknowledgements.
+add_library(detour_recorder recorder.cpp)
+target_link_libraries(detour_recorder PUBLIC detour_runtime)
 
 # ---- one thin main per process ----
 add_executable(detour-sim sim_main.cpp)
@@ -24,9 +27,9 @@ target_link_libraries(detour-planner PRIVATE detour_runtime detour_planner_node)
 add_executable(detour-mapper mapper_main.cpp)
 target_link_libraries(detour-mapper PRIVATE detour_runtime detour_mapper_node)
 add_executable(detour-master master_main.cpp)
-target_link_libraries(detour-master PRIVATE detour_runtime detour_master)
+target_link_libraries(detour-master PRIVATE detour_runtime detour_master_node)
 add_executable(detour-recorder recorder_main.cpp)
-target_link_libraries(detour-recorder PRIVATE detour_runtime)
+target_link_libraries(detour-recorder PRIVATE detour_recorder)
 add_executable(detour-supervisor supervisor_main.cpp)
 target_link_libraries(detour-supervisor PRIVATE detour_supervisor)
 add_dependencies(detour-supervisor detour-recorder)  # it starts detour-recorder for lockstep runs

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "components/transport.hpp"
+#include "lcmtypes/record_stream.hpp"
 
 namespace detour {
 
@@ -50,20 +51,7 @@ struct ReceiveInfo {
   int size;            // bytes
 };
 
-// Decodes exactly `size` bytes into msg; false when they are not one well-formed message of type Msg
-// (wrong fingerprint, truncated, lengths that do not fit, trailing bytes). The registry's walk of
-// the encoded layout (detour/registry.hpp, generated from lcmtypes/) comes first, without allocating:
-// lcm-gen's decoders trust the lengths a message declares.
-template <class Msg>
-bool decode_message(const void* data, int size, Msg& msg) {
-  if (data == nullptr || size < 8 || !registry::Type<Msg>::well_formed(static_cast<const uint8_t*>(data), size))
-    return false;
-  try {  // still: a well-formed message may be too large for the memory left
-    return msg.decode(data, 0, size) == size;
-  } catch (const std::exception&) {
-    return false;
-  }
-}
+// decode_message (a checked decode of exactly one message): lcmtypes/record_stream.hpp.
 
 namespace bus_detail {
 template <class F>

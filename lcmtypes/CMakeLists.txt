@@ -31,13 +31,21 @@ add_custom_target(detour_lcmtypes_gen DEPENDS ${GEN_HEADERS} ${JSON_SCHEMA_HEADE
 add_library(detour_channels INTERFACE)
 add_dependencies(detour_channels detour_lcmtypes_gen)
 target_include_directories(detour_channels SYSTEM INTERFACE ${GEN_DIR})
-# The types and the registry (detour/registry.hpp includes lcmtypes/wire_walker.hpp).
+# The types and the registry (detour/registry.hpp includes lcmtypes/wire_walker.hpp). Header-only
+# and without liblcm: lcm-gen's types include only <lcm/lcm_coretypes.h>, whose coders are all
+# static inline functions; only the LCM transport and the recorder in components/ link lcm::lcm.
 add_library(detour_lcmtypes INTERFACE)
-target_include_directories(detour_lcmtypes INTERFACE ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_lcmtypes INTERFACE detour_channels lcm::lcm)
+target_include_directories(detour_lcmtypes INTERFACE ${DETOUR_SOURCE_DIR} ${LCM_INCLUDE_DIR})
+target_link_libraries(detour_lcmtypes INTERFACE detour_channels)
 # lcm-gen 1.3.1 type-puns double <-> int64 through pointer casts; without this GCC may optimise
 # decoded doubles away (seen in Release: every decoded position read back as 0).
 target_compile_options(detour_lcmtypes INTERFACE -fno-strict-aliasing)
+
+# The record stream (record_stream.hpp): logs read and written in the LCM event-log format, events
+# decoded through the registry; what the analysis code, the test logs and the benches use.
+add_library(detour_record_stream record_stream.cpp)
+target_link_libraries(detour_record_stream PUBLIC detour_lcmtypes)
+detour_test(record_stream_test SOURCES record_stream_test.cpp LIBS detour_record_stream)
 
 find_package(Java QUIET COMPONENTS Development)
 find_file(LCM_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)

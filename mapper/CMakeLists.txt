@@ -26,5 +26,5 @@ detour_test(mapper_test
 
 if(DETOUR_BUILD_BENCHMARKS)
   add_executable(mapper_bench mapper_bench.cpp)
-  target_link_libraries(mapper_bench PRIVATE detour_mapper detour_mapper_synthetic detour_lcmtypes ${OpenCV_LIBS})
+  target_link_libraries(mapper_bench PRIVATE detour_mapper detour_mapper_synthetic detour_record_stream ${OpenCV_LIBS})
 endif()

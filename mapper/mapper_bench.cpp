@@ -16,11 +16,11 @@
 #include <vector>
 
 #include <detour/depth_image_t.hpp>
-#include <lcm/lcm-cpp.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "components/core/depth_codec.hpp"
 #include "mapper/mapper.hpp"
+#include "lcmtypes/record_stream.hpp"
 #include "mapper/synthetic_scene.hpp"
 
 using namespace detour;
@@ -115,13 +115,11 @@ std::vector<CodecRow> codec_rows(const std::string& config, const std::vector<De
 // Up to n frames of a recorded run (every k-th DEPTH_IMAGE, spread over the whole flight), any encoding.
 std::vector<DepthFrame> frames_from_log(const std::string& path, int n) {
   std::vector<depth_image_t> all;
-  lcm::LogFile log(path, "r");
-  if (!log.good()) throw std::runtime_error("cannot read " + path);
-  for (const lcm::LogEvent* e; (e = log.readNextEvent()) != nullptr;) {
-    if (e->channel != "DEPTH_IMAGE") continue;
+  record::read_log(path, [&](const record::LogEvent& e) {
     depth_image_t m;
-    if (m.decode(e->data, 0, e->datalen) >= 0) all.push_back(std::move(m));
-  }
+    if (e.channel == channel::kDepthImage && record::decode(e, m)) all.push_back(std::move(m));
+    return true;
+  });
   std::vector<DepthFrame> out;
   const std::size_t step = std::max<std::size_t>(1, all.size() / std::max(1, n));
   for (std::size_t i = 0; i < all.size() && static_cast<int>(out.size()) < n; i += step) {

@@ -3,7 +3,7 @@
 # ---- inspect: detour-inspect (log/live channel statistics, messages as JSON/text/CSV) ----
 add_library(detour_inspect inspect.cpp)
 target_include_directories(detour_inspect PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_inspect PUBLIC detour_lcmtypes detour_runtime PRIVATE detour_depth_codec)
+target_link_libraries(detour_inspect PUBLIC detour_record_stream detour_bus PRIVATE detour_depth_codec)
 # MCAP: a small writer against the spec, and the conversion to Foxglove's JSON topics (also the live view's).
 find_package(nlohmann_json 3 REQUIRED)
 add_library(detour_mcap mcap_writer.cpp mcap_export.cpp)
@@ -16,7 +16,7 @@ target_include_directories(detour_flight_problems PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_flight_problems PUBLIC detour_inspect detour_planner)
 target_compile_options(detour_flight_problems PRIVATE -fno-strict-aliasing)
 add_executable(detour-inspect inspect_main.cpp)
-target_link_libraries(detour-inspect PRIVATE detour_inspect detour_mcap detour_flight_problems)
+target_link_libraries(detour-inspect PRIVATE detour_inspect detour_mcap detour_flight_problems detour_runtime)  # live: LCM
 # detour-view: the live Foxglove WebSocket bridge (websocketpp on standalone asio, both header-only).
 find_path(WEBSOCKETPP_INCLUDE_DIR websocketpp/server.hpp REQUIRED)
 find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
@@ -38,7 +38,7 @@ if(TARGET mcap_export_test)
 endif()
 detour_test(inspect_test SOURCES inspect_test.cpp LIBS detour_inspect detour_depth_codec LABELS unit)
 detour_test(flight_problems_test SOURCES flight_problems_test.cpp LIBS detour_flight_problems LABELS unit)
-detour_test(inspect_live_test SOURCES inspect_live_test.cpp LIBS detour_inspect ISOLATED LABELS integration)
+detour_test(inspect_live_test SOURCES inspect_live_test.cpp LIBS detour_inspect detour_runtime ISOLATED LABELS integration)
 foreach(t inspect_test inspect_live_test flight_problems_test)
   if(TARGET ${t})
     add_dependencies(${t} detour-inspect)
@@ -54,14 +54,14 @@ endif()
 # ---- replay through components (detour_replay): channel ownership, fingerprint check, replay diff ----
 add_library(detour_replay replay.cpp)
 target_include_directories(detour_replay PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_replay PUBLIC detour_inspect detour_lcmtypes)
+target_link_libraries(detour_replay PUBLIC detour_inspect detour_record_stream)
 target_compile_options(detour_replay PRIVATE -fno-strict-aliasing)
 detour_test(replay_test SOURCES replay_test.cpp LIBS detour_replay LABELS unit)
 
 # ---- run metrics, plots and reports (detour_metrics), detour-report ----
 add_library(detour_metrics metrics.cpp plots.cpp report.cpp coverage.cpp geotags.cpp)
 target_include_directories(detour_metrics PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_metrics PUBLIC detour_lcmtypes detour_runtime detour_config detour_sim_world detour_master Eigen3::Eigen
+target_link_libraries(detour_metrics PUBLIC detour_record_stream detour_bus detour_config detour_sim_world detour_master Eigen3::Eigen
   PRIVATE ${OpenCV_LIBS})
 # lcm-gen's double/float coders pun through int64_t*; with strict aliasing GCC -O2 keeps the
 # zero-initialised doubles (every decoded position read 0). Needed wherever messages are coded.
@@ -82,7 +82,7 @@ endif()
 # (run_route: the shortest safe route of a run report, from detour_worlds below.)
 add_library(detour_sweep sweep.cpp run_route.cpp)
 target_include_directories(detour_sweep PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_sweep PUBLIC detour_metrics detour_runtime detour_child_process detour_worlds detour_master)
+target_link_libraries(detour_sweep PUBLIC detour_metrics detour_child_process detour_worlds detour_master)
 target_compile_definitions(detour_sweep PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")
 detour_test(sweep_test SOURCES sweep_test.cpp synthetic_run.cpp LIBS detour_sweep)
 

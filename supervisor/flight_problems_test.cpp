@@ -47,8 +47,7 @@ class FlightProblems : public ::testing::Test {
     dir_ = fs::path(::testing::TempDir()) / ("flight_problems_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
     log_ = (dir_ / "bus.lcmlog").string();
-    lcm::LogFile log(log_, "w");
-    ASSERT_TRUE(log.good());
+    record::LogWriter log(log_);
     int64_t t = 1'000'000;
     auto at = [&](int64_t utime) { return t = utime; };
     vehicle_state_t vs{};

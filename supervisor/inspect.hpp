@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "lcmtypes/record_stream.hpp"
+
 namespace detour {
 class Bus;
 }
@@ -24,9 +26,7 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 // Unreadable or unusable input: missing file, not a log, unknown channel (exit code 1).
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using InputError = record::InputError;
 
 // Receives a message's fields in declaration order. Arrays arrive as begin_array, their elements
 // (with an empty name), end_array; `fixed` tells a declared size from a length-field size.
@@ -81,25 +81,10 @@ std::string csv_header(const TypeInfo& type);
 bool csv_row(const TypeInfo& type, const uint8_t* data, int size, std::string& out);
 std::string json_escape(std::string_view s);  // with the quotes; invalid UTF-8 becomes U+FFFD
 
-// ---- logs ----
-struct LogEvent {
-  int64_t index;      // 0-based position in the log
-  int64_t timestamp;  // wall clock when the logger received it [us since epoch]
-  const std::string& channel;
-  const uint8_t* data;
-  int size;
-};
-struct LogSummary {
-  int64_t events = 0;
-  int64_t file_bytes = 0;
-  int64_t skipped_bytes = 0;  // garbage between events that the reader jumped over
-  bool truncated = false;     // the file ends inside an event (or with garbage)
-  int64_t good_bytes = 0;     // offset where the last complete event ends
-  std::string problem() const;  // "" when clean, else one line for the user
-};
-// Calls fn for every event in order until fn returns false. Throws InputError when the file is
-// missing, unreadable or does not start like an LCM log; a damaged tail is reported in the summary.
-LogSummary read_log(const std::string& path, const std::function<bool(const LogEvent&)>& fn);
+// ---- logs: the record stream (lcmtypes/record_stream.hpp) ----
+using record::LogEvent;
+using record::LogSummary;
+using record::read_log;
 
 // ---- statistics ----
 enum class TimeBase { kReceive, kSim };  // logger/receiver wall clock, or each message's utime

@@ -1,8 +1,6 @@
 // detour-inspect benchmark (`tools/bench inspect`): how fast a run's log is read, tallied, dumped
-// as JSON and written as CSV, with lcm::LogFile's own read loop on the same file as the yardstick.
+// as JSON and written as CSV, with a plain read of the same file (the I/O floor) as the yardstick.
 // Markdown on stdout, JSON to --out (default build/bench/inspect.json).
-#include <lcm/lcm-cpp.hpp>
-
 #include <detour/depth_image_t.hpp>
 #include <detour/occupancy_grid_t.hpp>
 #include <detour/sim_status_t.hpp>
@@ -29,47 +27,33 @@ namespace fs = std::filesystem;
 constexpr double kRunSeconds = 10;  // sim length of the synthetic run
 constexpr double kMinSeconds = 0.5; // timing window per case
 
-template <class Msg>
-std::vector<uint8_t> encode(const Msg& m) {
-  std::vector<uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
-  m.encode(b.data(), 0, static_cast<int>(b.size()));
-  return b;
-}
-
 // A run's traffic: state and clock at 100 Hz, 424x240 depth frames at 15 Hz, a 200x200 local map
 // at 5 Hz, interleaved in time order as the logger writes them.
 void write_run(const std::string& path) {
-  lcm::LogFile log(path, "w");
-  auto put = [&](const char* ch, int64_t t, const std::vector<uint8_t>& d) {
-    lcm::LogEvent ev;
-    ev.timestamp = t;
-    ev.channel = ch;
-    ev.datalen = static_cast<int32_t>(d.size());
-    ev.data = const_cast<uint8_t*>(d.data());
-    log.writeEvent(&ev);
-  };
+  record::LogWriter log(path);
+  auto put = [&](const char* ch, int64_t t, const std::vector<uint8_t>& d) { log.write(ch, t, d); };
   const int64_t t0 = 1'700'000'000'000'000;
   for (int64_t us = 0; us < static_cast<int64_t>(kRunSeconds * 1e6); us += 10'000) {
     vehicle_state_t v{};
     v.utime = us;
     v.position[0] = us * 1e-6;
     v.orientation[0] = 1;
-    put("VEHICLE_STATE", t0 + us, encode(v));
+    put("VEHICLE_STATE", t0 + us, encode_message(v));
     sim_status_t s{};
     s.utime = us;
     s.collision_object = "";
-    put("SIM_STATUS", t0 + us + 50, encode(s));
+    put("SIM_STATUS", t0 + us + 50, encode_message(s));
     if (us % 70'000 == 0) {
       depth_image_t d{};
       d.utime = us, d.width = 424, d.height = 240, d.data_size = 424 * 240 * 2;
       d.data.assign(static_cast<std::size_t>(d.data_size), 0x12);
-      put("DEPTH_IMAGE", t0 + us + 100, encode(d));
+      put("DEPTH_IMAGE", t0 + us + 100, encode_message(d));
     }
     if (us % 200'000 == 0) {
       occupancy_grid_t g{};
       g.utime = us, g.width = 200, g.height = 200, g.num_cells = 40'000;
       g.values.assign(40'000, 0);
-      put("LOCAL_MAP", t0 + us + 150, encode(g));
+      put("LOCAL_MAP", t0 + us + 150, encode_message(g));
     }
   }
 }
@@ -120,9 +104,10 @@ int main(int argc, char** argv) {
     double passes = rate([&] { return pass(), int64_t{1}; });
     cases.push_back({name, passes * static_cast<double>(events), "events", passes * log_mb});
   };
-  log_case("lcm::LogFile read loop (yardstick)", [&] {
-    lcm::LogFile f(log_path, "r");
-    while (f.readNextEvent()) {
+  log_case("file read, 1 MiB chunks (yardstick)", [&] {
+    std::ifstream f(log_path, std::ios::binary);
+    std::vector<char> buf(1 << 20);
+    while (f.read(buf.data(), static_cast<std::streamsize>(buf.size())) || f.gcount() > 0) {
     }
   });
   log_case("read_log", [&] { read_log(log_path, [](const LogEvent&) { return true; }); });
@@ -144,16 +129,16 @@ int main(int argc, char** argv) {
   };
   vehicle_state_t v{};
   v.yaw = 0.123456789;
-  msg_case("JSON vehicle_state_t", encode(v), true);
-  msg_case("CSV row vehicle_state_t", encode(v), false);
+  msg_case("JSON vehicle_state_t", encode_message(v), true);
+  msg_case("CSV row vehicle_state_t", encode_message(v), false);
   occupancy_grid_t g{};
   g.num_cells = 40'000;
   g.values.assign(40'000, 30);
-  msg_case("JSON occupancy_grid_t 200x200", encode(g), true);
+  msg_case("JSON occupancy_grid_t 200x200", encode_message(g), true);
   depth_image_t d{};
   d.data_size = 424 * 240 * 2;
   d.data.assign(static_cast<std::size_t>(d.data_size), 1);
-  msg_case("JSON depth_image_t 424x240 (length only)", encode(d), true);
+  msg_case("JSON depth_image_t 424x240 (length only)", encode_message(d), true);
 
   std::ostringstream sink;
   double dumps = rate([&] {

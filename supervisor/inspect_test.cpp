@@ -106,8 +106,7 @@ class InspectLog : public ::testing::Test {
     evs.push_back({kT0 + 6, "MIXED", encode(sp)});
     evs.push_back({kT0 + 500'006, "MIXED", foreign_message(4)});
     std::stable_sort(evs.begin(), evs.end(), [](const Ev& a, const Ev& b) { return a.t < b.t; });
-    lcm::LogFile log(path_, "w");
-    ASSERT_TRUE(log.good());
+    record::LogWriter log(path_);
     for (const Ev& e : evs) testing::write_event(log, e.ch, e.t, e.data);
     total_ = static_cast<int64_t>(evs.size());
   }
@@ -307,8 +306,7 @@ TEST(InspectDepth, OldFloatDepthLogStillReads) {
   const std::vector<mapper::DepthEncoding> encodings = {mapper::DepthEncoding::kFloat32M, mapper::DepthEncoding::kUint16Mm,
                                                         mapper::DepthEncoding::kUint16MmZstd};
   {
-    lcm::LogFile log(path, "w");
-    ASSERT_TRUE(log.good());
+    record::LogWriter log(path);
     int64_t t = kT0;
     for (auto e : encodings) testing::write_event(log, "DEPTH_IMAGE", t += 33'000, encode(depth_message(d, w, h, e)));
     depth_image_t bad = depth_message(d, w, h, mapper::DepthEncoding::kUint16MmZstd);
@@ -316,18 +314,20 @@ TEST(InspectDepth, OldFloatDepthLogStillReads) {
     testing::write_event(log, "DEPTH_IMAGE", t += 33'000, encode(bad));
   }
   // The mapper's path: every message back to the same millimetres.
-  lcm::LogFile log(path, "r");
+  std::vector<std::vector<uint8_t>> logged;
+  read_log(path, [&](const LogEvent& ev) { return logged.emplace_back(ev.data, ev.data + ev.size), true; });
   int n = 0;
-  for (const lcm::LogEvent* ev; (ev = log.readNextEvent()) != nullptr; ++n) {
+  for (const auto& bytes : logged) {
+    const int k = n++;
     depth_image_t m{};
-    ASSERT_GE(m.decode(ev->data, 0, ev->datalen), 0);
+    ASSERT_GE(m.decode(bytes.data(), 0, static_cast<int>(bytes.size())), 0);
     std::vector<float> out;
     const std::string why = mapper::decode_depth(m.encoding, m.data.data(), m.data.size(), m.width, m.height, &out);
-    if (n == 3) {
+    if (k == 3) {
       EXPECT_NE(why.find("zstd frame is damaged"), std::string::npos) << why;
       continue;
     }
-    ASSERT_EQ(why, "") << "frame " << n;
+    ASSERT_EQ(why, "") << "frame " << k;
     for (std::size_t i = 0; i < d.size(); ++i) ASSERT_EQ(std::lround(out[i] * 1000.0), std::lround(d[i] * 1000.0)) << i;
   }
   EXPECT_EQ(n, 4);

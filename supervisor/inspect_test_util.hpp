@@ -1,8 +1,6 @@
-// Test helpers for detour-inspect: encoding messages, writing LCM logs, running the executable, and
+// Test helpers for detour-inspect: encoding messages, writing LCM logs (the record stream), running the executable, and
 // a minimal JSON reader so that the tests parse what the tool writes instead of matching text.
 #pragma once
-
-#include <lcm/lcm-cpp.hpp>
 
 #include <cstdio>
 #include <cstring>
@@ -13,23 +11,18 @@
 #include <sys/wait.h>
 #include <vector>
 
+#include "lcmtypes/record_stream.hpp"
+
 namespace detour::inspect::testing {
 
 template <class Msg>
 std::vector<uint8_t> encode(const Msg& m) {
-  std::vector<uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
-  m.encode(b.data(), 0, static_cast<int>(b.size()));
-  return b;
+  return encode_message(m);
 }
 
-inline void write_event(lcm::LogFile& log, const std::string& channel, int64_t timestamp,
+inline void write_event(record::LogWriter& log, const std::string& channel, int64_t timestamp,
                         const std::vector<uint8_t>& data) {
-  lcm::LogEvent ev;
-  ev.timestamp = timestamp;
-  ev.channel = channel;
-  ev.datalen = static_cast<int32_t>(data.size());
-  ev.data = const_cast<uint8_t*>(data.data());
-  if (log.writeEvent(&ev) != 0) throw std::runtime_error("cannot write log event");
+  log.write(channel, timestamp, data);
 }
 
 struct RunResult {

@@ -83,7 +83,7 @@ class McapExport : public ::testing::Test {
     std::ofstream(dir_ / "scenario.yaml") << "world:\n  obstacles:\n"
                                             "    - {type: box, center: [10, 2], size: [2, 3, 8], yaw_deg: 30}\n"
                                             "    - {type: cylinder, center: [20, -1], radius: 1.5, height: 10}\n";
-    lcm::LogFile log((dir_ / "bus.lcmlog").string(), "w");
+    record::LogWriter log((dir_ / "bus.lcmlog").string());
     int64_t t = 1'700'000'000'000'000;
     auto put = [&](const std::string& ch, const std::vector<uint8_t>& b) {
       inspect::testing::write_event(log, ch, t += 1000, b);

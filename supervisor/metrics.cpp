@@ -5,7 +5,7 @@
 #include "components/bus.hpp"
 #include "components/core/demand.hpp"
 
-#include <lcm/lcm-cpp.hpp>
+#include "lcmtypes/record_stream.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -81,34 +81,37 @@ class LogReader {
   LogReader(const MetricsOptions& o, RunMetrics& m, LogRecords& r) : opts_(o), m_(m), r_(r) { add_handlers(); }
 
   void read(const std::string& path) {
-    lcm::LogFile log(path, "r");
-    if (!log.good()) throw std::runtime_error("cannot open LCM log '" + path + "'");
-    std::error_code ec;
-    const auto size = static_cast<long>(std::filesystem::file_size(path, ec));
-    long pos = 0;
-    while (const lcm::LogEvent* ev = log.readNextEvent()) {
-      long next = std::ftell(log.getFilePtr());
-      // The reader skips garbage up to the next sync word; a gap means a broken event.
-      if (next - pos != kEventHeaderBytes + static_cast<long>(ev->channel.size()) + ev->datalen) {
+    int64_t pos = 0;
+    record::LogSummary sum;
+    try {
+      sum = record::read_log(path, [&](const record::LogEvent& ev) {
+        // The reader skips garbage up to the next sync word; a gap means a broken event.
+        if (ev.offset != pos) {
+          m_.partial = true;
+          return false;
+        }
+        pos = ev.offset + kEventHeaderBytes + static_cast<int64_t>(ev.channel.size()) + ev.size;
+        ++m_.messages[ev.channel];
+        // Every detour type starts with int64 utime after the 8-byte fingerprint (big endian).
+        if (ev.size >= 16) r_.utimes[ev.channel].push_back(record::be64(ev.data + 8));
+        if (!dispatch_guarded(ev.channel, ev.data, ev.size)) {
+          ++m_.decode_errors[ev.channel];
+          ++m_.decode_errors_total;
+        }
+        return true;
+      });
+    } catch (const record::InputError& e) {
+      // A readable file that does not start with an event: a broken log, with nothing in it (as
+      // lcm::LogFile read it: garbage up to the first sync word is a gap).
+      std::error_code ec;
+      if (std::filesystem::is_regular_file(path, ec) && std::ifstream(path).good()) {
         m_.partial = true;
         return;
       }
-      pos = next;
-      ++m_.messages[ev->channel];
-      // Every detour type starts with int64 utime after the 8-byte fingerprint (big endian).
-      if (ev->datalen >= 16) {
-        const auto* b = static_cast<const uint8_t*>(ev->data) + 8;
-        uint64_t u = 0;
-        for (int i = 0; i < 8; ++i) u = (u << 8) | b[i];
-        r_.utimes[ev->channel].push_back(static_cast<int64_t>(u));
-      }
-      if (!dispatch_guarded(ev->channel, ev->data, ev->datalen)) {
-        ++m_.decode_errors[ev->channel];
-        ++m_.decode_errors_total;
-      }
+      throw std::runtime_error("cannot open LCM log '" + path + "': " + e.what());
     }
     // A clean log ends exactly after its last event; anything else is a truncated event.
-    if (!ec && pos != size) m_.partial = true;
+    if (!m_.partial && pos != sum.file_bytes) m_.partial = true;
   }
 
  private:

@@ -16,13 +16,12 @@
 #include <set>
 #include <thread>
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <detour/heartbeat_t.hpp>
 #include <detour/lockstep_ack_t.hpp>
 #include <detour/sim_status_t.hpp>
 
 #include "supervisor/child_process.hpp"
+#include "components/lcm_transport.hpp"
 #include "components/lockstep.hpp"
 #include "components/runtime.hpp"
 #include "mapper/mapper_options.hpp"
@@ -53,38 +52,37 @@ struct Fail : std::runtime_error {
 
 std::string self_dir() { return fs::canonical("/proc/self/exe").parent_path().string(); }
 
-// The bus of the replay: raw publishing of recorded bytes, acknowledgements and heartbeats.
+// The bus of the replay: raw publishing of recorded bytes, acknowledgements and heartbeats, on the
+// Transport interface (LcmTransport: the main bus and, for LOCKSTEP and SETPOINT, the side bus).
 // It writes the new log itself: every played event as published, then what the re-run components
 // answer, as it receives them. (lcm-logger, a process of its own, lost up to a third of the played
 // messages here when the player outran it on a loaded machine; the player cannot lose its own.)
 class PlayerBus {
  public:
   PlayerBus(const std::string& url, const std::string& log, const std::vector<std::string>& live)
-      : lcm_(url), log_(log, "w") {
-    if (!lcm_.good()) throw Fail("cannot open the LCM bus " + url);
-    if (!log_.good()) throw Fail("cannot write " + log);
-    try {
-      side_ = open_lockstep_bus(url);  // LOCKSTEP's and SETPOINT's own bus
-    } catch (const std::runtime_error& e) {
-      throw Fail(e.what());
-    }
+      : transport_(open_transport(url)), log_(open_log(log)) {
     // The re-run components publish the lockstep-bus channels there in lockstep, on the main bus
-    // when free-running: listen on both.
-    for (lcm::LCM* l : {&lcm_, side_.get()}) {
-      if (l == nullptr) continue;
-      l->subscribe(channel::kLockstep, &PlayerBus::on_ack, this);
-      for (const auto& ch : live)
-        if (l == &lcm_ || on_lockstep_bus(ch)) l->subscribe(ch, &PlayerBus::on_live, this);
-    }
-    lcm_.subscribe(channel::kHeartbeat, &PlayerBus::on_heartbeat, this);
+    // when free-running: a subscription to them listens on both. The player itself publishes on
+    // the main bus only (it never calls use_lockstep_bus).
+    transport_->subscribe(channel::kLockstep, [this](const RawMessage& m, const std::string&) {
+      lockstep_ack_t a{};
+      if (decode_message(m.data, static_cast<int>(m.data_size), a)) acks_[a.component] = std::max(acked(a.component), a.utime);
+    });
+    for (const auto& ch : live)
+      transport_->subscribe(ch, [this](const RawMessage& m, const std::string& channel) {
+        record(channel, m.recv_utime, static_cast<const uint8_t*>(m.data), static_cast<int>(m.data_size));
+      });
+    transport_->subscribe(channel::kHeartbeat, [this](const RawMessage& m, const std::string&) {
+      heartbeat_t h{};
+      if (decode_message(m.data, static_cast<int>(m.data_size), h)) heard_.insert(h.component);
+    });
   }
   void publish(const std::string& channel, const uint8_t* data, int size) {
-    lcm_.publish(channel, data, size);
+    transport_->publish(channel, data, size);
     record(channel, wall_utime(), data, size);
   }
-  void handle(int timeout_ms) {
-    if (handle_pair(lcm_, side_.get(), timeout_ms) < 0) throw Fail("LCM handle failed");
-  }
+  void handle(int timeout_ms) { transport_->handle(timeout_ms); }
+  void flush() { log_->flush(); }  // before the log is read back
   int64_t acked(const std::string& c) const {
     auto it = acks_.find(c);
     return it == acks_.end() ? -1 : it->second;
@@ -92,24 +90,29 @@ class PlayerBus {
   bool heard(const std::string& c) const { return heard_.count(c) > 0; }
 
  private:
-  void on_ack(const lcm::ReceiveBuffer*, const std::string&, const lockstep_ack_t* a) {
-    acks_[a->component] = std::max(acked(a->component), a->utime);
+  static std::unique_ptr<Transport> open_transport(const std::string& url) {
+    try {
+      return std::make_unique<LcmTransport>(url);
+    } catch (const std::runtime_error& e) {
+      throw Fail("cannot open the LCM bus " + url + ": " + e.what());
+    }
   }
-  void on_heartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* h) { heard_.insert(h->component); }
-  void on_live(const lcm::ReceiveBuffer* b, const std::string& channel) {
-    record(channel, b->recv_utime, static_cast<const uint8_t*>(b->data), static_cast<int>(b->data_size));
+  static std::unique_ptr<record::LogWriter> open_log(const std::string& log) {
+    try {
+      return std::make_unique<record::LogWriter>(log);
+    } catch (const std::runtime_error& e) {
+      throw Fail("cannot write " + log);
+    }
   }
   void record(const std::string& channel, int64_t t, const uint8_t* data, int size) {
-    lcm::LogEvent ev{};
-    ev.timestamp = t;
-    ev.channel = channel;
-    ev.datalen = size;
-    ev.data = const_cast<uint8_t*>(data);
-    if (log_.writeEvent(&ev) != 0) throw Fail("cannot write the replay log");
+    try {
+      log_->write(channel, t, data, static_cast<std::size_t>(size));
+    } catch (const std::runtime_error&) {
+      throw Fail("cannot write the replay log");
+    }
   }
-  lcm::LCM lcm_;
-  std::unique_ptr<lcm::LCM> side_;  // LOCKSTEP (lockstep_url), null on one-bus providers
-  lcm::LogFile log_;
+  std::unique_ptr<Transport> transport_;
+  std::unique_ptr<record::LogWriter> log_;
   std::map<std::string, int64_t> acks_;
   std::set<std::string> heard_;
 };
@@ -296,6 +299,7 @@ int replay_main(int argc, char** argv) {
   std::cout << "replay: played " << played << " messages (" << skipped << " left out: the re-run components' recorded outputs, LOCKSTEP, HEARTBEAT), " << steps
             << " lockstep steps, " << since(play_t0) << " s wall" << std::endl;
 
+  bus.flush();
   // The new run's report, then the diff against the original.
   sim::World world(config::load<sim::WorldSpec>(doc, "world"));
   RunInfo info;

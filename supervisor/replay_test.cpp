@@ -53,7 +53,7 @@ TEST(Replay, ComponentsAndTheirChannels) {
 TEST(Replay, ForeignFingerprintIsNamedWithBothHashes) {
   const std::string path = tmp("foreign.lcmlog");
   {
-    lcm::LogFile log(path, "w");
+    record::LogWriter log(path);
     vehicle_state_t v{};
     write_event(log, "VEHICLE_STATE", 1, encode(v));
     std::vector<uint8_t> foreign = encode(v);
@@ -82,7 +82,7 @@ TEST(Replay, DiffOfMapsPathsAndModes) {
   p.num_points = 2;
   p.points = {{0, 0, 5}, {1, 0, 5}};
   {
-    lcm::LogFile la(a, "w"), lb(b, "w");
+    record::LogWriter la(a), lb(b);
     for (auto* l : {&la, &lb}) {
       write_event(*l, "LOCAL_MAP", 1, encode(grid(1'000'000, 0)));
       write_event(*l, "MASTER_STATUS", 1, encode(status(1'000'000, master_status_t::MODE_MISSION)));

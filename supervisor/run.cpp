@@ -219,7 +219,7 @@ class Run {
       if (h.state == heartbeat_t::STATE_ERROR) end("fault", h.component + ": " + h.detail);
     }));
     // The last map the mapper published: what a respawned mapper starts from (mapper.restore_map).
-    bus_->subscribe_raw(channel::kProjectedMap, [this](const lcm::ReceiveBuffer* rb, const std::string&) {
+    bus_->subscribe_raw(channel::kProjectedMap, [this](const RawMessage* rb, const std::string&) {
       occupancy_grid_t g;
       if (!decode_message(rb->data, static_cast<int>(rb->data_size), g) || g.run_id != run_id_) return;
       const auto* p = static_cast<const uint8_t*>(rb->data);

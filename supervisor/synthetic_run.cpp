@@ -1,8 +1,6 @@
 // Writes the synthetic run described in synthetic_run.hpp as an LCM log.
 #include "supervisor/synthetic_run.hpp"
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -12,6 +10,7 @@
 #include <detour/registry.hpp>
 
 #include "components/core/demand.hpp"
+#include "lcmtypes/record_stream.hpp"
 
 namespace detour::supervisor::testing {
 namespace {
@@ -62,26 +61,16 @@ class Recorder {
   template <class T>
   void add(const std::string& channel, const T& msg) {
     DETOUR_DEMAND(registry::carries<T>(channel));
-    std::vector<uint8_t> buf(msg.getEncodedSize());
-    msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
-    events_.push_back({msg.utime, channel, std::move(buf)});
+    events_.push_back({msg.utime, channel, encode_message(msg)});
   }
   void add_raw(int64_t utime, const std::string& channel, std::vector<uint8_t> data) {
     events_.push_back({utime, channel, std::move(data)});
   }
   void write(const std::string& path) {
     std::stable_sort(events_.begin(), events_.end(), [](const Event& a, const Event& b) { return a.utime < b.utime; });
-    lcm::LogFile log(path, "w");
-    if (!log.good()) throw std::runtime_error("cannot create " + path);
-    for (auto& e : events_) {
-      lcm::LogEvent ev;
-      ev.eventnum = 0;
-      ev.timestamp = 1'700'000'000'000'000 + e.utime;  // wall clock: never used by the metrics
-      ev.channel = e.channel;
-      ev.datalen = static_cast<int32_t>(e.data.size());
-      ev.data = e.data.data();
-      log.writeEvent(&ev);
-    }
+    record::LogWriter log(path);
+    // The timestamp is the wall clock: never used by the metrics.
+    for (auto& e : events_) log.write(e.channel, 1'700'000'000'000'000 + e.utime, e.data);
   }
 
  private:

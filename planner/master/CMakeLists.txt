@@ -11,3 +11,8 @@ if(DETOUR_BUILD_BENCHMARKS)
   add_executable(master_bench master_bench.cpp)
   target_link_libraries(master_bench PRIVATE detour_master)
 endif()
+
+# The master process's policy on the bus (no LCM transport: its test runs on the in-memory one).
+add_library(detour_master_node master_node.cpp)
+target_link_libraries(detour_master_node PUBLIC detour_master detour_bus detour_mission)
+detour_test(master_node_test SOURCES master_node_test.cpp LIBS detour_master_node)

@@ -25,14 +25,13 @@
 #include <string>
 #include <vector>
 
-#include <lcm/lcm-cpp.hpp>
-
 #include "components/core/config.hpp"
 #include "components/core/depth_codec.hpp"
 #include "mapper/mapper_options.hpp"
 #include "planner/master/master.hpp"
 #include "components/core/mission.hpp"
 #include "sim/world.hpp"
+#include "lcmtypes/record_stream.hpp"
 #include "test/fuzz/fuzz_input.hpp"
 
 namespace fs = std::filesystem;
@@ -57,8 +56,7 @@ std::vector<std::pair<std::string, std::vector<uint8_t>>> g_events;
 // The type index in fuzz_targets.cpp's list (high bit: the target prepends the fingerprint).
 template <class Msg>
 void write_message(int type_index, const std::string& name, const Msg& m) {
-  std::vector<uint8_t> buf(static_cast<std::size_t>(m.getEncodedSize()));
-  m.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  const std::vector<uint8_t> buf = encode_message(m);
   std::vector<uint8_t> seed = {static_cast<uint8_t>(type_index | 0x80)};
   seed.insert(seed.end(), buf.begin() + 8, buf.end());  // without the fingerprint
   for (const char* t : {"lcm_decode", "bus_dispatch"}) write(t, name, seed);
@@ -68,16 +66,13 @@ void write_message(int type_index, const std::string& name, const Msg& m) {
   g_events.emplace_back(channel, buf);
 }
 
-// LCM logs as lcm-logger writes them (lcm::LogFile), whole and damaged.
+// LCM logs as lcm-logger writes them (byte for byte: the record stream's writer), whole and damaged.
 std::vector<uint8_t> write_log(const std::vector<std::pair<std::string, std::vector<uint8_t>>>& events) {
   const fs::path tmp = fs::temp_directory_path() / "detour-make-seeds.lcm";
   {
-    lcm::LogFile log(tmp.string(), "w");
+    record::LogWriter log(tmp.string());
     int64_t t = 1'700'000'000'000'000;
-    for (const auto& [channel, bytes] : events) {
-      lcm::LogEvent e{0, t += 10'000, channel, static_cast<int32_t>(bytes.size()), const_cast<uint8_t*>(bytes.data())};
-      log.writeEvent(&e);
-    }
+    for (const auto& [channel, bytes] : events) log.write(channel, t += 10'000, bytes);
   }
   std::ifstream f(tmp, std::ios::binary);
   std::vector<uint8_t> out{std::istreambuf_iterator<char>(f), {}};

@@ -1,0 +1,63 @@
+// The recorder (detour-recorder): records every message on the bus into an LCM log file, as
+// lcm-logger does (the same file format, through the record stream's writer; events stamped with
+// the wall-clock receive time), and in lockstep is one of the components the simulator waits for:
+// it acknowledges SIM_STATUS(T) on LOCKSTEP once it has written everything that arrived before it.
+// The simulator then never runs ahead of the recording, so a loaded machine slows a lockstep run
+// down instead of losing messages from its log (lcm-logger drops what its socket buffer cannot hold
+// while it waits for a core). It reads LCM itself, not through LcmTransport: its subscriptions
+// queue far more (100000 messages) than a component's.
+#pragma once
+
+#include <csignal>
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <string>
+
+namespace lcm {
+class LCM;
+class ReceiveBuffer;
+}  // namespace lcm
+
+namespace detour {
+namespace record {
+class LogWriter;
+}
+
+struct RecorderArgs {
+  std::string out, url;
+  int64_t run_id = 0;
+  std::set<std::string> exclude;
+  bool lockstep = false;
+};
+
+extern const char* const kRecorderUsage;
+// --out FILE [--lcm-url URL] [--run-id N] [--exclude CHANNEL]... [--lockstep]; the URL defaults to
+// kDefaultLcmUrl. Throws std::runtime_error on a bad command line; --help prints the usage, exits 0.
+RecorderArgs parse_recorder_args(int argc, char** argv);
+
+class Recorder {
+ public:
+  // Opens the main bus, the lockstep side bus and the log file; throws std::runtime_error when one
+  // cannot be opened (or multicast is asked for outside a private network namespace).
+  explicit Recorder(RecorderArgs args);
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  // Records until stop turns non-zero, then writes what is already queued and flushes the file.
+  void run(const volatile std::sig_atomic_t& stop);
+  int64_t events() const { return events_; }
+
+  // One received message (LCM's handler); public for lcm::LCM::subscribe.
+  void handleMessage(const lcm::ReceiveBuffer* rb, const std::string& channel);
+
+ private:
+  RecorderArgs a_;
+  std::unique_ptr<lcm::LCM> lcm_, side_;  // side: LOCKSTEP's and SETPOINT's bus; null on one-bus URLs
+  std::unique_ptr<record::LogWriter> log_;
+  int64_t events_ = 0;
+  bool clock_valid_ = false, mission_started_ = false;
+};
+
+}  // namespace detour
