@@ -109,16 +109,20 @@ std::atomic<bool>& Component::stop_requested() {
 
 static void on_stop_signal(int) { Component::stop_requested().store(true); }
 
-constexpr double kHeartbeatPeriodS = 0.2;  // 5 Hz
-
-Component::Component(std::string name, ProcessArgs args, config::Document config)
-    : name_(std::move(name)), args_(std::move(args)), config_(std::move(config)) {
+void install_stop_signals(void (*handler)(int)) {
   struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
+  sa.sa_handler = handler;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
+}
+
+constexpr double kHeartbeatPeriodS = 0.2;  // 5 Hz
+
+Component::Component(std::string name, ProcessArgs args, config::Document config)
+    : name_(std::move(name)), args_(std::move(args)), config_(std::move(config)) {
+  install_stop_signals(on_stop_signal);
   bus_ = std::make_unique<Bus>(args_.lcm_url, args_.run_id);
   heartbeat_ = std::make_unique<HeartbeatThread>(args_.lcm_url, kHeartbeatPeriodS, progress_);
   loop_ = std::make_unique<Loop>(*bus_, clock_);

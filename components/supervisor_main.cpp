@@ -7,13 +7,12 @@
 //   detour-supervisor replay RUN_DIR [--rerun ...]
 // A thin shell: the run is supervisor/run.*, the fault suite supervisor/fault_suite.*, sweeps
 // supervisor/sweep.*, the replay supervisor/replay_player.*.
-#include <signal.h>
-
 #include <atomic>
 #include <iostream>
 #include <string>
 
 #include "components/core/config.hpp"
+#include "components/runtime.hpp"
 #include "supervisor/fault_suite.hpp"
 #include "supervisor/replay_player.hpp"
 #include "supervisor/run.hpp"
@@ -39,12 +38,7 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   using namespace detour::supervisor;
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  signal(SIGPIPE, SIG_IGN);
+  detour::install_stop_signals(on_signal);
   try {
     std::string cmd = argc > 1 ? argv[1] : "";
     if (cmd == "run") return run_main(argc, argv, g_stop, kUsage);

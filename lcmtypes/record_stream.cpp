@@ -22,7 +22,6 @@ namespace {
 constexpr uint32_t kSync = 0xEDA1DA01;
 }  // namespace
 
-
 std::string LogSummary::problem() const {
   if (truncated)
     return "truncated: the last " + std::to_string(file_bytes - good_bytes) +

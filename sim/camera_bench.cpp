@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "sim/camera.hpp"
+#include "sim/camera_testkit.hpp"
 
 namespace {
 
@@ -48,12 +49,7 @@ WorldSpec scene() {
 }
 
 Eigen::Isometry3d pose(double x, double y, double z, double yaw_deg, double pitch_deg = 0) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(x, y, z);
-  t.linear() = (Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(pitch_deg * M_PI / 180, Eigen::Vector3d::UnitY()))
-                   .matrix();
-  return t;
+  return detour::sim::testkit::body_pose(x, y, z, yaw_deg, pitch_deg);
 }
 
 // Views along the missions: fountain, pillars head-on and oblique, the U-wall's corners and
@@ -81,9 +77,7 @@ Errors errors_of(const World& world, const CameraOptions& opts) {
     const Eigen::Matrix3d r = f.orientation.toRotationMatrix();
     for (int v = 0; v < f.height; ++v)
       for (int u = 0; u < f.width; ++u) {
-        Eigen::Vector3d d = r * Eigen::Vector3d((u - f.cx) / f.fx, (v - f.cy) / f.fy, 1.0);
-        double t = world.raycast(f.position, d, f.max_range);
-        double ref = (std::isfinite(t) && t >= f.min_range) ? t : 0.0;
+        double ref = detour::sim::testkit::reference_depth(world, f, r, u, v);
         double got = f.at(u, v);
         ++total;
         if ((ref > 0) != (got > 0)) ++mismatched;

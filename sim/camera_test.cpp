@@ -1,6 +1,7 @@
 // Depth camera: options, intrinsics, mount, the depth of known surfaces, range limits, noise,
 // threads, and agreement of every backend with the exact reference.
 #include "sim/camera.hpp"
+#include "sim/camera_testkit.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,8 @@
 namespace detour::sim {
 namespace {
 
+using testkit::body_pose;
+
 std::string source_dir() {
   const char* env = std::getenv("DETOUR_SOURCE_DIR");
   return env ? env : DETOUR_SOURCE_DIR_FALLBACK;
@@ -20,15 +23,6 @@ std::vector<std::string> backends() {
   std::vector<std::string> b{"exact", "bullet"};
   if (embree_available()) b.push_back("embree");
   return b;
-}
-
-Eigen::Isometry3d body_pose(double x, double y, double z, double yaw_deg = 0, double pitch_deg = 0) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(x, y, z);
-  t.linear() = (Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(pitch_deg * M_PI / 180, Eigen::Vector3d::UnitY()))
-                   .matrix();
-  return t;
 }
 
 WorldSpec world_of(const std::string& yaml) {
@@ -186,9 +180,7 @@ Agreement against_reference(const World& w, const DepthFrame& f) {
   Eigen::Matrix3d r = f.orientation.toRotationMatrix();
   for (int v = 0; v < f.height; ++v)
     for (int u = 0; u < f.width; ++u) {
-      Eigen::Vector3d d = r * Eigen::Vector3d((u - f.cx) / f.fx, (v - f.cy) / f.fy, 1.0);
-      double t = w.raycast(f.position, d, f.max_range);
-      double ref = (std::isfinite(t) && t >= f.min_range) ? t : 0.0;
+      double ref = testkit::reference_depth(w, f, r, u, v);
       double got = f.at(u, v);
       if ((ref > 0) != (got > 0)) {
         ++a.mismatched;

@@ -768,13 +768,44 @@ RunMetrics read_metrics_json(const std::string& path) {
       if (auto v = num(kv.second)) out[kv.first.as<std::string>()] = static_cast<std::decay_t<decltype(out.begin()->second)>>(*v);
   };
   RunMetrics m;
+  // The fields read back under their own names: optional numbers, counts (0 when absent) and
+  // optional counts; the others, with their own rules, below.
+  static const std::pair<const char*, std::optional<double> RunMetrics::*> kNumbers[] = {
+      {"v_max", &RunMetrics::v_max}, {"v_mean_rrt", &RunMetrics::v_mean_rrt}, {"long_leg_m", &RunMetrics::long_leg_m},
+      {"v_max_long_legs", &RunMetrics::v_max_long_legs}, {"rrt_rate_hz", &RunMetrics::rrt_rate_hz},
+      {"safe_path_rate_hz", &RunMetrics::safe_path_rate_hz}, {"plan_failure_pct", &RunMetrics::plan_failure_pct},
+      {"planning_time_s", &RunMetrics::planning_time_s}, {"distance_m", &RunMetrics::distance_m},
+      {"mission_time_s", &RunMetrics::mission_time_s}, {"avoiding_time_s", &RunMetrics::avoiding_time_s},
+      {"min_clearance_m", &RunMetrics::min_clearance_m},
+      {"min_clearance_airframe_m", &RunMetrics::min_clearance_airframe_m},
+      {"time_inside_dsafe_s", &RunMetrics::time_inside_dsafe_s}, {"shortest_safe_m", &RunMetrics::shortest_safe_m},
+      {"dtrv_ratio", &RunMetrics::dtrv_ratio}, {"cruise_speed", &RunMetrics::cruise_speed},
+      {"photo_error_max_m", &RunMetrics::photo_error_max_m}, {"coverage_pct", &RunMetrics::coverage_pct},
+      {"overlap_ok_pct", &RunMetrics::overlap_ok_pct}, {"overlap_vs_plan_pct", &RunMetrics::overlap_vs_plan_pct},
+      {"obstacle_free_overlap_ok_pct", &RunMetrics::obstacle_free_overlap_ok_pct},
+      {"obstacle_free_overlap_ok_plan_pct", &RunMetrics::obstacle_free_overlap_ok_plan_pct},
+      {"obstacle_free_overlap_ok_taken_as_planned_pct", &RunMetrics::obstacle_free_overlap_ok_taken_as_planned_pct},
+      {"largest_gap_m2", &RunMetrics::largest_gap_m2}, {"refly_extra_m", &RunMetrics::refly_extra_m},
+      {"refly_extra_s", &RunMetrics::refly_extra_s}, {"planner_time_p50_ms", &RunMetrics::planner_time_p50_ms},
+      {"planner_time_p95_ms", &RunMetrics::planner_time_p95_ms}, {"sim_duration_s", &RunMetrics::sim_duration_s}};
+  static const std::pair<const char*, int RunMetrics::*> kCounts[] = {
+      {"escalations", &RunMetrics::escalations}, {"segments_skipped", &RunMetrics::segments_skipped},
+      {"photos_skipped", &RunMetrics::photos_skipped}, {"long_legs", &RunMetrics::long_legs},
+      {"photos_taken", &RunMetrics::photos_taken}, {"photos_reflown", &RunMetrics::photos_reflown},
+      {"camera_triggers", &RunMetrics::camera_triggers}, {"photos_within_1m", &RunMetrics::photos_within_1m},
+      {"safe_paths", &RunMetrics::safe_paths}, {"safe_paths_avoiding", &RunMetrics::safe_paths_avoiding},
+      {"safe_paths_planning", &RunMetrics::safe_paths_planning},
+      {"paths_found_planning", &RunMetrics::paths_found_planning}};
+  static const std::pair<const char*, std::optional<int> RunMetrics::*> kOptionalCounts[] = {
+      {"photos_planned", &RunMetrics::photos_planned}, {"photos_missed", &RunMetrics::photos_missed},
+      {"photos_unreachable", &RunMetrics::photos_unreachable}};
+  for (const auto& [key, field] : kNumbers) m.*field = num(j[key]);
+  for (const auto& [key, field] : kCounts) m.*field = integer(j[key]).value_or(0);
+  for (const auto& [key, field] : kOptionalCounts) m.*field = integer(j[key]);
   m.partial = flag(j["partial"]);
   m.completed = flag(j["completed"]);
   m.outcome = text(j["outcome"]).value_or(m.completed ? "completed" : "not_completed");
   m.aborted_reason = text(j["aborted_reason"]).value_or("");
-  m.escalations = integer(j["escalations"]).value_or(0);
-  m.segments_skipped = integer(j["segments_skipped"]).value_or(0);
-  m.photos_skipped = integer(j["photos_skipped"]).value_or(0);
   if (const YAML::Node s = j["skipped_segments"]; s && s.IsSequence())
     for (const auto& e : s)
       if (e.IsScalar()) m.skipped_segments.push_back(e.Scalar());
@@ -782,56 +813,14 @@ RunMetrics read_metrics_json(const std::string& path) {
   m.collision_object = text(j["collision_object"]);
   if (const YAML::Node p = j["collision_point"]; p && p.IsSequence() && p.size() == 3)
     m.collision_point = Eigen::Vector3d(p[0].as<double>(), p[1].as<double>(), p[2].as<double>());
-  m.v_max = num(j["v_max"]);
-  m.v_mean_rrt = num(j["v_mean_rrt"]);
-  m.long_leg_m = num(j["long_leg_m"]);
-  m.long_legs = integer(j["long_legs"]).value_or(0);
-  m.v_max_long_legs = num(j["v_max_long_legs"]);
-  m.rrt_rate_hz = num(j["rrt_rate_hz"]);
-  m.safe_path_rate_hz = num(j["safe_path_rate_hz"]);
-  m.plan_failure_pct = num(j["plan_failure_pct"]);
-  m.planning_time_s = num(j["planning_time_s"]);
-  m.distance_m = num(j["distance_m"]);
-  m.mission_time_s = num(j["mission_time_s"]);
-  m.avoiding_time_s = num(j["avoiding_time_s"]);
-  m.min_clearance_m = num(j["min_clearance_m"]);
-  m.min_clearance_airframe_m = num(j["min_clearance_airframe_m"]);
-  m.time_inside_dsafe_s = num(j["time_inside_dsafe_s"]);
   m.d_safe_m = num(j["d_safe_m"]).value_or(0.0);
-  m.shortest_safe_m = num(j["shortest_safe_m"]);
-  m.dtrv_ratio = num(j["dtrv_ratio"]);
   m.last_reason = text(j["last_reason"]);
-  m.cruise_speed = num(j["cruise_speed"]);
-  m.photos_planned = integer(j["photos_planned"]);
-  m.photos_taken = integer(j["photos_taken"]).value_or(0);
-  m.photos_missed = integer(j["photos_missed"]);
-  m.photos_reflown = integer(j["photos_reflown"]).value_or(0);
-  m.camera_triggers = integer(j["camera_triggers"]).value_or(0);
-  m.photo_error_max_m = num(j["photo_error_max_m"]);
-  m.photos_within_1m = integer(j["photos_within_1m"]).value_or(0);
-  m.photos_unreachable = integer(j["photos_unreachable"]);
-  m.coverage_pct = num(j["coverage_pct"]);
-  m.overlap_ok_pct = num(j["overlap_ok_pct"]);
-  m.overlap_vs_plan_pct = num(j["overlap_vs_plan_pct"]);
-  m.obstacle_free_overlap_ok_pct = num(j["obstacle_free_overlap_ok_pct"]);
-  m.obstacle_free_overlap_ok_plan_pct = num(j["obstacle_free_overlap_ok_plan_pct"]);
-  m.obstacle_free_overlap_ok_taken_as_planned_pct = num(j["obstacle_free_overlap_ok_taken_as_planned_pct"]);
-  m.largest_gap_m2 = num(j["largest_gap_m2"]);
-  m.refly_extra_m = num(j["refly_extra_m"]);
-  m.refly_extra_s = num(j["refly_extra_s"]);
   if (const YAML::Node r = j["reaction_latency_ms"]; r && r.IsMap()) {
     m.reaction_latency.obstacle = text(r["obstacle"]);
     m.reaction_latency.seen_s = num(r["seen_s"]);
     m.reaction_latency.to_path_ms = num(r["to_path"]);
     m.reaction_latency.to_turn_ms = num(r["to_turn"]);
   }
-  m.safe_paths = integer(j["safe_paths"]).value_or(0);
-  m.safe_paths_avoiding = integer(j["safe_paths_avoiding"]).value_or(0);
-  m.safe_paths_planning = integer(j["safe_paths_planning"]).value_or(0);
-  m.paths_found_planning = integer(j["paths_found_planning"]).value_or(0);
-  m.planner_time_p50_ms = num(j["planner_time_p50_ms"]);
-  m.planner_time_p95_ms = num(j["planner_time_p95_ms"]);
-  m.sim_duration_s = num(j["sim_duration_s"]);
   counts(j["cpu_s"], m.cpu_s);
   counts(j["peak_rss_mb"], m.peak_rss_mb);
   m.lockstep = flag(j["lockstep"]);
