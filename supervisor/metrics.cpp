@@ -770,35 +770,26 @@ RunMetrics read_metrics_json(const std::string& path) {
   RunMetrics m;
   // The fields read back under their own names: optional numbers, counts (0 when absent) and
   // optional counts; the others, with their own rules, below.
+#define DETOUR_FIELD(f) {#f, &RunMetrics::f}
   static const std::pair<const char*, std::optional<double> RunMetrics::*> kNumbers[] = {
-      {"v_max", &RunMetrics::v_max}, {"v_mean_rrt", &RunMetrics::v_mean_rrt}, {"long_leg_m", &RunMetrics::long_leg_m},
-      {"v_max_long_legs", &RunMetrics::v_max_long_legs}, {"rrt_rate_hz", &RunMetrics::rrt_rate_hz},
-      {"safe_path_rate_hz", &RunMetrics::safe_path_rate_hz}, {"plan_failure_pct", &RunMetrics::plan_failure_pct},
-      {"planning_time_s", &RunMetrics::planning_time_s}, {"distance_m", &RunMetrics::distance_m},
-      {"mission_time_s", &RunMetrics::mission_time_s}, {"avoiding_time_s", &RunMetrics::avoiding_time_s},
-      {"min_clearance_m", &RunMetrics::min_clearance_m},
-      {"min_clearance_airframe_m", &RunMetrics::min_clearance_airframe_m},
-      {"time_inside_dsafe_s", &RunMetrics::time_inside_dsafe_s}, {"shortest_safe_m", &RunMetrics::shortest_safe_m},
-      {"dtrv_ratio", &RunMetrics::dtrv_ratio}, {"cruise_speed", &RunMetrics::cruise_speed},
-      {"photo_error_max_m", &RunMetrics::photo_error_max_m}, {"coverage_pct", &RunMetrics::coverage_pct},
-      {"overlap_ok_pct", &RunMetrics::overlap_ok_pct}, {"overlap_vs_plan_pct", &RunMetrics::overlap_vs_plan_pct},
-      {"obstacle_free_overlap_ok_pct", &RunMetrics::obstacle_free_overlap_ok_pct},
-      {"obstacle_free_overlap_ok_plan_pct", &RunMetrics::obstacle_free_overlap_ok_plan_pct},
-      {"obstacle_free_overlap_ok_taken_as_planned_pct", &RunMetrics::obstacle_free_overlap_ok_taken_as_planned_pct},
-      {"largest_gap_m2", &RunMetrics::largest_gap_m2}, {"refly_extra_m", &RunMetrics::refly_extra_m},
-      {"refly_extra_s", &RunMetrics::refly_extra_s}, {"planner_time_p50_ms", &RunMetrics::planner_time_p50_ms},
-      {"planner_time_p95_ms", &RunMetrics::planner_time_p95_ms}, {"sim_duration_s", &RunMetrics::sim_duration_s}};
+      DETOUR_FIELD(v_max), DETOUR_FIELD(v_mean_rrt), DETOUR_FIELD(long_leg_m), DETOUR_FIELD(v_max_long_legs),
+      DETOUR_FIELD(rrt_rate_hz), DETOUR_FIELD(safe_path_rate_hz), DETOUR_FIELD(plan_failure_pct),
+      DETOUR_FIELD(planning_time_s), DETOUR_FIELD(distance_m), DETOUR_FIELD(mission_time_s),
+      DETOUR_FIELD(avoiding_time_s), DETOUR_FIELD(min_clearance_m), DETOUR_FIELD(min_clearance_airframe_m),
+      DETOUR_FIELD(time_inside_dsafe_s), DETOUR_FIELD(shortest_safe_m), DETOUR_FIELD(dtrv_ratio),
+      DETOUR_FIELD(cruise_speed), DETOUR_FIELD(photo_error_max_m), DETOUR_FIELD(coverage_pct),
+      DETOUR_FIELD(overlap_ok_pct), DETOUR_FIELD(overlap_vs_plan_pct), DETOUR_FIELD(obstacle_free_overlap_ok_pct),
+      DETOUR_FIELD(obstacle_free_overlap_ok_plan_pct), DETOUR_FIELD(obstacle_free_overlap_ok_taken_as_planned_pct),
+      DETOUR_FIELD(largest_gap_m2), DETOUR_FIELD(refly_extra_m), DETOUR_FIELD(refly_extra_s),
+      DETOUR_FIELD(planner_time_p50_ms), DETOUR_FIELD(planner_time_p95_ms), DETOUR_FIELD(sim_duration_s)};
   static const std::pair<const char*, int RunMetrics::*> kCounts[] = {
-      {"escalations", &RunMetrics::escalations}, {"segments_skipped", &RunMetrics::segments_skipped},
-      {"photos_skipped", &RunMetrics::photos_skipped}, {"long_legs", &RunMetrics::long_legs},
-      {"photos_taken", &RunMetrics::photos_taken}, {"photos_reflown", &RunMetrics::photos_reflown},
-      {"camera_triggers", &RunMetrics::camera_triggers}, {"photos_within_1m", &RunMetrics::photos_within_1m},
-      {"safe_paths", &RunMetrics::safe_paths}, {"safe_paths_avoiding", &RunMetrics::safe_paths_avoiding},
-      {"safe_paths_planning", &RunMetrics::safe_paths_planning},
-      {"paths_found_planning", &RunMetrics::paths_found_planning}};
+      DETOUR_FIELD(escalations), DETOUR_FIELD(segments_skipped), DETOUR_FIELD(photos_skipped),
+      DETOUR_FIELD(long_legs), DETOUR_FIELD(photos_taken), DETOUR_FIELD(photos_reflown),
+      DETOUR_FIELD(camera_triggers), DETOUR_FIELD(photos_within_1m), DETOUR_FIELD(safe_paths),
+      DETOUR_FIELD(safe_paths_avoiding), DETOUR_FIELD(safe_paths_planning), DETOUR_FIELD(paths_found_planning)};
   static const std::pair<const char*, std::optional<int> RunMetrics::*> kOptionalCounts[] = {
-      {"photos_planned", &RunMetrics::photos_planned}, {"photos_missed", &RunMetrics::photos_missed},
-      {"photos_unreachable", &RunMetrics::photos_unreachable}};
+      DETOUR_FIELD(photos_planned), DETOUR_FIELD(photos_missed), DETOUR_FIELD(photos_unreachable)};
+#undef DETOUR_FIELD
   for (const auto& [key, field] : kNumbers) m.*field = num(j[key]);
   for (const auto& [key, field] : kCounts) m.*field = integer(j[key]).value_or(0);
   for (const auto& [key, field] : kOptionalCounts) m.*field = integer(j[key]);
