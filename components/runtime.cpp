@@ -1,5 +1,6 @@
 // The component runtime (see runtime.hpp).
 #include "components/runtime.hpp"
+#include "components/stop_signals.hpp"
 
 #include <signal.h>
 #include <sys/resource.h>

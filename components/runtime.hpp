@@ -45,10 +45,6 @@ uint64_t scenario_seed(const config::Document& doc);
 // sim.lockstep (default false), read without the simulator's options (which check it strictly).
 bool scenario_lockstep(const config::Document& doc);
 
-// SIGINT and SIGTERM call handler (sigaction, so a blocking call returns EINTR); SIGPIPE is ignored
-// (a closed pipe is an error return, not a death). For every process's main and the supervisor.
-void install_stop_signals(void (*handler)(int));
-
 // Publishes HEARTBEAT at 5 Hz (wall) from its own thread and its own LCM transport on the same URL,
 // so that work on the component's loop (a long frame, a backlog) cannot delay it: the supervisor
 // tells a slow process from a dead one by the progress counter the heartbeat carries. What the

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "components/core/config.hpp"
-#include "components/runtime.hpp"
+#include "components/stop_signals.hpp"
 #include "supervisor/fault_suite.hpp"
 #include "supervisor/replay_player.hpp"
 #include "supervisor/run.hpp"
