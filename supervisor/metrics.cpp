@@ -5,7 +5,7 @@
 #include "components/bus.hpp"
 #include "components/core/demand.hpp"
 
-#include <lcm/lcm-cpp.hpp>
+#include "lcmtypes/record_stream.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -81,34 +81,37 @@ class LogReader {
   LogReader(const MetricsOptions& o, RunMetrics& m, LogRecords& r) : opts_(o), m_(m), r_(r) { add_handlers(); }
 
   void read(const std::string& path) {
-    lcm::LogFile log(path, "r");
-    if (!log.good()) throw std::runtime_error("cannot open LCM log '" + path + "'");
-    std::error_code ec;
-    const auto size = static_cast<long>(std::filesystem::file_size(path, ec));
-    long pos = 0;
-    while (const lcm::LogEvent* ev = log.readNextEvent()) {
-      long next = std::ftell(log.getFilePtr());
-      // The reader skips garbage up to the next sync word; a gap means a broken event.
-      if (next - pos != kEventHeaderBytes + static_cast<long>(ev->channel.size()) + ev->datalen) {
+    int64_t pos = 0;
+    record::LogSummary sum;
+    try {
+      sum = record::read_log(path, [&](const record::LogEvent& ev) {
+        // The reader skips garbage up to the next sync word; a gap means a broken event.
+        if (ev.offset != pos) {
+          m_.partial = true;
+          return false;
+        }
+        pos = ev.offset + kEventHeaderBytes + static_cast<int64_t>(ev.channel.size()) + ev.size;
+        ++m_.messages[ev.channel];
+        // Every detour type starts with int64 utime after the 8-byte fingerprint (big endian).
+        if (ev.size >= 16) r_.utimes[ev.channel].push_back(record::be64(ev.data + 8));
+        if (!dispatch_guarded(ev.channel, ev.data, ev.size)) {
+          ++m_.decode_errors[ev.channel];
+          ++m_.decode_errors_total;
+        }
+        return true;
+      });
+    } catch (const record::InputError& e) {
+      // A readable file that does not start with an event: a broken log, with nothing in it (as
+      // lcm::LogFile read it: garbage up to the first sync word is a gap).
+      std::error_code ec;
+      if (std::filesystem::is_regular_file(path, ec) && std::ifstream(path).good()) {
         m_.partial = true;
         return;
       }
-      pos = next;
-      ++m_.messages[ev->channel];
-      // Every detour type starts with int64 utime after the 8-byte fingerprint (big endian).
-      if (ev->datalen >= 16) {
-        const auto* b = static_cast<const uint8_t*>(ev->data) + 8;
-        uint64_t u = 0;
-        for (int i = 0; i < 8; ++i) u = (u << 8) | b[i];
-        r_.utimes[ev->channel].push_back(static_cast<int64_t>(u));
-      }
-      if (!dispatch_guarded(ev->channel, ev->data, ev->datalen)) {
-        ++m_.decode_errors[ev->channel];
-        ++m_.decode_errors_total;
-      }
+      throw std::runtime_error("cannot open LCM log '" + path + "': " + e.what());
     }
     // A clean log ends exactly after its last event; anything else is a truncated event.
-    if (!ec && pos != size) m_.partial = true;
+    if (!m_.partial && pos != sum.file_bytes) m_.partial = true;
   }
 
  private:
@@ -765,13 +768,35 @@ RunMetrics read_metrics_json(const std::string& path) {
       if (auto v = num(kv.second)) out[kv.first.as<std::string>()] = static_cast<std::decay_t<decltype(out.begin()->second)>>(*v);
   };
   RunMetrics m;
+  // The fields read back under their own names: optional numbers, counts (0 when absent) and
+  // optional counts; the others, with their own rules, below.
+#define DETOUR_FIELD(f) {#f, &RunMetrics::f}
+  static const std::pair<const char*, std::optional<double> RunMetrics::*> kNumbers[] = {
+      DETOUR_FIELD(v_max), DETOUR_FIELD(v_mean_rrt), DETOUR_FIELD(long_leg_m), DETOUR_FIELD(v_max_long_legs),
+      DETOUR_FIELD(rrt_rate_hz), DETOUR_FIELD(safe_path_rate_hz), DETOUR_FIELD(plan_failure_pct),
+      DETOUR_FIELD(planning_time_s), DETOUR_FIELD(distance_m), DETOUR_FIELD(mission_time_s),
+      DETOUR_FIELD(avoiding_time_s), DETOUR_FIELD(min_clearance_m), DETOUR_FIELD(min_clearance_airframe_m),
+      DETOUR_FIELD(time_inside_dsafe_s), DETOUR_FIELD(shortest_safe_m), DETOUR_FIELD(dtrv_ratio),
+      DETOUR_FIELD(cruise_speed), DETOUR_FIELD(photo_error_max_m), DETOUR_FIELD(coverage_pct),
+      DETOUR_FIELD(overlap_ok_pct), DETOUR_FIELD(overlap_vs_plan_pct), DETOUR_FIELD(obstacle_free_overlap_ok_pct),
+      DETOUR_FIELD(obstacle_free_overlap_ok_plan_pct), DETOUR_FIELD(obstacle_free_overlap_ok_taken_as_planned_pct),
+      DETOUR_FIELD(largest_gap_m2), DETOUR_FIELD(refly_extra_m), DETOUR_FIELD(refly_extra_s),
+      DETOUR_FIELD(planner_time_p50_ms), DETOUR_FIELD(planner_time_p95_ms), DETOUR_FIELD(sim_duration_s)};
+  static const std::pair<const char*, int RunMetrics::*> kCounts[] = {
+      DETOUR_FIELD(escalations), DETOUR_FIELD(segments_skipped), DETOUR_FIELD(photos_skipped),
+      DETOUR_FIELD(long_legs), DETOUR_FIELD(photos_taken), DETOUR_FIELD(photos_reflown),
+      DETOUR_FIELD(camera_triggers), DETOUR_FIELD(photos_within_1m), DETOUR_FIELD(safe_paths),
+      DETOUR_FIELD(safe_paths_avoiding), DETOUR_FIELD(safe_paths_planning), DETOUR_FIELD(paths_found_planning)};
+  static const std::pair<const char*, std::optional<int> RunMetrics::*> kOptionalCounts[] = {
+      DETOUR_FIELD(photos_planned), DETOUR_FIELD(photos_missed), DETOUR_FIELD(photos_unreachable)};
+#undef DETOUR_FIELD
+  for (const auto& [key, field] : kNumbers) m.*field = num(j[key]);
+  for (const auto& [key, field] : kCounts) m.*field = integer(j[key]).value_or(0);
+  for (const auto& [key, field] : kOptionalCounts) m.*field = integer(j[key]);
   m.partial = flag(j["partial"]);
   m.completed = flag(j["completed"]);
   m.outcome = text(j["outcome"]).value_or(m.completed ? "completed" : "not_completed");
   m.aborted_reason = text(j["aborted_reason"]).value_or("");
-  m.escalations = integer(j["escalations"]).value_or(0);
-  m.segments_skipped = integer(j["segments_skipped"]).value_or(0);
-  m.photos_skipped = integer(j["photos_skipped"]).value_or(0);
   if (const YAML::Node s = j["skipped_segments"]; s && s.IsSequence())
     for (const auto& e : s)
       if (e.IsScalar()) m.skipped_segments.push_back(e.Scalar());
@@ -779,56 +804,14 @@ RunMetrics read_metrics_json(const std::string& path) {
   m.collision_object = text(j["collision_object"]);
   if (const YAML::Node p = j["collision_point"]; p && p.IsSequence() && p.size() == 3)
     m.collision_point = Eigen::Vector3d(p[0].as<double>(), p[1].as<double>(), p[2].as<double>());
-  m.v_max = num(j["v_max"]);
-  m.v_mean_rrt = num(j["v_mean_rrt"]);
-  m.long_leg_m = num(j["long_leg_m"]);
-  m.long_legs = integer(j["long_legs"]).value_or(0);
-  m.v_max_long_legs = num(j["v_max_long_legs"]);
-  m.rrt_rate_hz = num(j["rrt_rate_hz"]);
-  m.safe_path_rate_hz = num(j["safe_path_rate_hz"]);
-  m.plan_failure_pct = num(j["plan_failure_pct"]);
-  m.planning_time_s = num(j["planning_time_s"]);
-  m.distance_m = num(j["distance_m"]);
-  m.mission_time_s = num(j["mission_time_s"]);
-  m.avoiding_time_s = num(j["avoiding_time_s"]);
-  m.min_clearance_m = num(j["min_clearance_m"]);
-  m.min_clearance_airframe_m = num(j["min_clearance_airframe_m"]);
-  m.time_inside_dsafe_s = num(j["time_inside_dsafe_s"]);
   m.d_safe_m = num(j["d_safe_m"]).value_or(0.0);
-  m.shortest_safe_m = num(j["shortest_safe_m"]);
-  m.dtrv_ratio = num(j["dtrv_ratio"]);
   m.last_reason = text(j["last_reason"]);
-  m.cruise_speed = num(j["cruise_speed"]);
-  m.photos_planned = integer(j["photos_planned"]);
-  m.photos_taken = integer(j["photos_taken"]).value_or(0);
-  m.photos_missed = integer(j["photos_missed"]);
-  m.photos_reflown = integer(j["photos_reflown"]).value_or(0);
-  m.camera_triggers = integer(j["camera_triggers"]).value_or(0);
-  m.photo_error_max_m = num(j["photo_error_max_m"]);
-  m.photos_within_1m = integer(j["photos_within_1m"]).value_or(0);
-  m.photos_unreachable = integer(j["photos_unreachable"]);
-  m.coverage_pct = num(j["coverage_pct"]);
-  m.overlap_ok_pct = num(j["overlap_ok_pct"]);
-  m.overlap_vs_plan_pct = num(j["overlap_vs_plan_pct"]);
-  m.obstacle_free_overlap_ok_pct = num(j["obstacle_free_overlap_ok_pct"]);
-  m.obstacle_free_overlap_ok_plan_pct = num(j["obstacle_free_overlap_ok_plan_pct"]);
-  m.obstacle_free_overlap_ok_taken_as_planned_pct = num(j["obstacle_free_overlap_ok_taken_as_planned_pct"]);
-  m.largest_gap_m2 = num(j["largest_gap_m2"]);
-  m.refly_extra_m = num(j["refly_extra_m"]);
-  m.refly_extra_s = num(j["refly_extra_s"]);
   if (const YAML::Node r = j["reaction_latency_ms"]; r && r.IsMap()) {
     m.reaction_latency.obstacle = text(r["obstacle"]);
     m.reaction_latency.seen_s = num(r["seen_s"]);
     m.reaction_latency.to_path_ms = num(r["to_path"]);
     m.reaction_latency.to_turn_ms = num(r["to_turn"]);
   }
-  m.safe_paths = integer(j["safe_paths"]).value_or(0);
-  m.safe_paths_avoiding = integer(j["safe_paths_avoiding"]).value_or(0);
-  m.safe_paths_planning = integer(j["safe_paths_planning"]).value_or(0);
-  m.paths_found_planning = integer(j["paths_found_planning"]).value_or(0);
-  m.planner_time_p50_ms = num(j["planner_time_p50_ms"]);
-  m.planner_time_p95_ms = num(j["planner_time_p95_ms"]);
-  m.sim_duration_s = num(j["sim_duration_s"]);
   counts(j["cpu_s"], m.cpu_s);
   counts(j["peak_rss_mb"], m.peak_rss_mb);
   m.lockstep = flag(j["lockstep"]);
