@@ -5,11 +5,30 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
+#include <variant>
 
+#include "components/core/demand.hpp"
 #include "planner/master/refly.hpp"
 
 namespace detour {
 namespace {
+
+namespace ms = master_state;
+using Resumable = std::variant<ms::Mission, ms::Detour, ms::Refly>;
+
+// The state a hold resumes (only these are ever held), and back.
+Resumable to_resume(MasterState&& s) {
+  if (auto* m = std::get_if<ms::Mission>(&s)) return Resumable(std::in_place_type<ms::Mission>, std::move(*m));
+  if (auto* r = std::get_if<ms::Refly>(&s)) return Resumable(std::in_place_type<ms::Refly>, std::move(*r));
+  auto* d = std::get_if<ms::Detour>(&s);
+  DETOUR_DEMAND(d != nullptr);  // Idle, Done, Aborted and Holding itself are never held
+  return Resumable(std::in_place_type<ms::Detour>, std::move(*d));
+}
+MasterState from_resume(Resumable&& r) {
+  return std::visit([](auto&& x) { return MasterState(std::in_place_type<std::decay_t<decltype(x)>>, std::move(x)); },
+                    std::move(r));
+}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMinYawDistance = 0.5;  // [m] below this the flight direction is too noisy to face
@@ -36,6 +55,19 @@ double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a
 }
 
 }  // namespace
+
+const char* state_name(StateKind k) {
+  switch (k) {
+    case StateKind::kIdle: return "idle";
+    case StateKind::kMission: return "mission";
+    case StateKind::kDetour: return "detour";
+    case StateKind::kRefly: return "refly";
+    case StateKind::kHolding: return "holding";
+    case StateKind::kDone: return "done";
+    case StateKind::kAborted: return "aborted";
+  }
+  return "?";
+}
 
 const char* escalation_name(Escalation e) {
   switch (e) {
@@ -99,16 +131,13 @@ void Master::assign_arc_lengths(const std::vector<Eigen::Vector3d>& w) {
 }
 
 void Master::start(double t) {
-  if (started_) return;
-  started_ = true;
-  set_mode(t, Mode::kMission, "mission started");
+  if (state() != StateKind::kIdle) return;
+  go(t, ms::Mission{}, "mission started");
 }
 
 void Master::resume(double t) {
-  if (started_) return;
-  started_ = true;
-  resume_ = true;
-  set_mode(t, Mode::kMission, "mission resumed (restarted master)");
+  if (state() != StateKind::kIdle) return;
+  go(t, ms::Mission{true}, "mission resumed (restarted master)");
 }
 
 void Master::skip_behind() {
@@ -142,22 +171,90 @@ void Master::on_local_map(const Grid2D& g, double t, double published_t) {
 
 void Master::on_path(const PathMsg& p) {
   last_path_t_ = last_step_t_;
-  if (!request_active_ || p.request_id != request_id_ || p.plan_id <= last_plan_id_) {
+  Detour* d = detour();
+  if (!d || !d->request || p.request_id != d->request->id || p.plan_id <= d->request->last_plan_id) {
     ++paths_ignored_;
     return;
   }
-  last_plan_id_ = p.plan_id;
-  incoming_ = p;
+  d->request->last_plan_id = p.plan_id;
+  d->incoming = p;
 }
 
 std::vector<Eigen::Vector2d> Master::current_path() const {
-  if (!path_) return {};
-  return std::vector<Eigen::Vector2d>(path_->nodes.begin() + static_cast<long>(path_->cur), path_->nodes.end());
+  const Detour* d = detour();
+  if (!d || !d->path) return {};
+  return std::vector<Eigen::Vector2d>(d->path->nodes.begin() + static_cast<long>(d->path->cur), d->path->nodes.end());
+}
+
+int64_t Master::active_request_id() const {
+  const Detour* d = detour();
+  return d && d->request ? d->request->id : 0;
+}
+
+Escalation Master::escalation() const {
+  const Detour* d = detour();
+  return d ? d->escalation : Escalation::kNone;
+}
+
+// ---- the states and their transitions (master_state.hpp) ---------------------------------------
+
+Mode Master::mode() const {
+  switch (state()) {
+    case StateKind::kIdle: return Mode::kIdle;
+    case StateKind::kMission: return Mode::kMission;
+    case StateKind::kDetour: return std::get<ms::Detour>(state_).mode;
+    case StateKind::kRefly: return std::get<ms::Refly>(state_).mode;
+    case StateKind::kHolding: return Mode::kHolding;
+    case StateKind::kDone: return Mode::kDone;
+    case StateKind::kAborted: return Mode::kAborted;
+  }
+  return Mode::kIdle;
+}
+
+const Master::Detour* Master::detour() const {
+  if (const auto* d = std::get_if<ms::Detour>(&state_)) return d;
+  if (const auto* r = std::get_if<ms::Refly>(&state_)) return r;
+  if (const auto* h = std::get_if<ms::Holding>(&state_)) {
+    if (const auto* d = std::get_if<ms::Detour>(&h->resume)) return d;
+    if (const auto* r = std::get_if<ms::Refly>(&h->resume)) return r;
+  }
+  return nullptr;
+}
+
+Master::Detour* Master::detour() { return const_cast<Detour*>(std::as_const(*this).detour()); }
+
+bool Master::in_detour() const { return state() == StateKind::kDetour || state() == StateKind::kRefly; }
+
+Master::Detour& Master::active_detour() {
+  DETOUR_DEMAND(in_detour());
+  if (auto* r = std::get_if<ms::Refly>(&state_)) return *r;
+  return std::get<ms::Detour>(state_);
+}
+
+void Master::go(double t, MasterState next, const std::optional<std::string>& reason, bool force) {
+  const StateKind from = state(), to = state_kind(next);
+  DETOUR_DEMAND(state_transition_allowed(from, to));
+  const Mode was = mode();
+  state_ = std::move(next);
+  state_changes_.push_back({t, from, to});
+  if (reason) record_mode(t, was, *reason, force);
 }
 
 void Master::set_mode(double t, Mode m, const std::string& reason, bool force) {
-  if (m == mode_ && !force && !(m == Mode::kHolding && reason != reason_)) return;
-  mode_ = m;
+  const Mode was = mode();
+  if (auto* h = std::get_if<ms::Holding>(&state_)) {
+    DETOUR_DEMAND(m == Mode::kHolding);
+    h->reason = reason;
+  } else {
+    DETOUR_DEMAND(m == Mode::kAvoiding || m == Mode::kReturning);  // a detour's; other modes are states (go)
+    active_detour().mode = m;
+  }
+  record_mode(t, was, reason, force);
+}
+
+void Master::record_mode(double t, Mode from, const std::string& reason, bool force) {
+  const Mode m = mode();
+  if (m == from && !force && !(m == Mode::kHolding && reason != reason_)) return;
   reason_ = reason;
   history_.push_back({t, m, reason});
 }
@@ -174,20 +271,22 @@ std::string Master::stale_reason(double t) const {
     return "local map is " + fmt(t - map_t_) + " s old (limit " + fmt(opts_.stale_s) + " s)";
   // Only while it depends on the planner: avoiding, with a request out (a new target's request
   // does not restart the clock; any SAFE_PATH, even for an older request, shows the planner alive).
-  if (request_active_ && (mode_ == Mode::kAvoiding || (mode_ == Mode::kHolding && resume_mode_ == Mode::kAvoiding))) {
+  if (const Detour* d = detour(); d && d->request && d->mode == Mode::kAvoiding) {
     const double silent = t - std::max(last_path_t_, request_begin_t_);
     if (silent > opts_.planner_silent_s)
-      return "planner silent: no SAFE_PATH for plan request " + std::to_string(request_id_) + " for over " +
+      return "planner silent: no SAFE_PATH for plan request " + std::to_string(d->request->id) + " for over " +
              fmt(opts_.planner_silent_s) + " s";
   }
   return "";
 }
 
 void Master::build(const Eigen::Vector3d& start) {
-  built_ = true;
+  const auto* mission = std::get_if<ms::Mission>(&state_);
+  DETOUR_DEMAND(mission != nullptr && inc_.empty());  // once, at the mission's first fresh step
+  const bool taking_over = mission->taking_over;
   const auto& w = mission_.waypoints;
   std::vector<Eigen::Vector3d> line;
-  const bool lead_in = !resume_ && (start - w.front()).norm() > opts_.acceptance_m;
+  const bool lead_in = !taking_over && (start - w.front()).norm() > opts_.acceptance_m;
   if (lead_in) line.push_back(start);
   line.insert(line.end(), w.begin(), w.end());
   // The forward camera sees only the band around the altitude flown: a leg that changes altitude
@@ -233,7 +332,7 @@ void Master::build(const Eigen::Vector3d& start) {
     if (std::isnan(it->yaw) || it == inc_.rend() - 1) it->yaw = next_yaw;
     next_yaw = it->yaw;
   }
-  if (resume_) skip_behind();
+  if (taking_over) skip_behind();
 }
 
 Master::Output Master::step(double t) {
@@ -245,40 +344,39 @@ Master::Output Master::step(double t) {
   bool followed = false;
   activity_.clear();
 
-  if (!started_) {
+  if (state() == StateKind::kIdle) {
     activity_ = "waiting for start";
-  } else if (mode_ == Mode::kDone) {
+  } else if (state() == StateKind::kDone) {
     sp = setpoint_at(inc_.empty() ? mission_.waypoints.back() : inc_.back().position);
     sp->yaw = last_yaw_;
     activity_ = "hovering at the last waypoint";
-  } else if (mode_ == Mode::kAborted) {
-    sp = setpoint_at(hold_position_);
+  } else if (const auto* aborted = std::get_if<ms::Aborted>(&state_)) {
+    sp = setpoint_at(aborted->position);
     sp->yaw = last_yaw_;
     activity_ = "mission aborted: holding";
   } else if (const std::string stale = stale_reason(t); !stale.empty()) {
     // Keep asking, so that a restarted planner learns of the request.
-    if (request_active_ && opts_.request_resend_s > 0.0 && t - request_sent_t_ >= opts_.request_resend_s)
+    if (const Detour* d = detour();
+        d && d->request && opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s)
       send_request(t, false);
-    if (mode_ != Mode::kHolding) {
-      resume_mode_ = mode_;
-      if (vehicle_) {
-        hold_position_ = vehicle_->position;
-        have_hold_ = true;
-      }
+    if (state() == StateKind::kHolding) {
+      set_mode(t, Mode::kHolding, stale);
+    } else {
+      std::optional<Eigen::Vector3d> at;
+      if (vehicle_) at = vehicle_->position;
+      go(t, ms::Holding{stale, at, to_resume(std::move(state_))}, stale);
     }
-    set_mode(t, Mode::kHolding, stale);
     activity_ = "holding: " + stale;
-    if (have_hold_) {
-      sp = setpoint_at(hold_position_);
+    if (const auto& hold = std::get<ms::Holding>(state_); hold.position) {
+      sp = setpoint_at(*hold.position);
       sp->yaw = last_yaw_;
     }
   } else {
-    if (mode_ == Mode::kHolding) set_mode(t, resume_mode_, "inputs fresh again");
-    have_hold_ = false;
-    if (!built_) build(pos());
-    if (mode_ == Mode::kMission || mode_ == Mode::kReturning) update_photos(dt);
+    if (auto* hold = std::get_if<ms::Holding>(&state_)) go(t, from_resume(std::move(hold->resume)), "inputs fresh again");
+    if (inc_.empty()) build(pos());
+    if (mode() == Mode::kMission || mode() == Mode::kReturning) update_photos(dt);
     way_.clear();
-    sp = detour_ ? detour_step(t) : mission_step(t);
+    sp = in_detour() ? detour_step(t) : mission_step(t);
     sp->yaw = yaw_for(sp->position);
     followed = opts_.speed_profile && !way_.empty() && follow(dt, &*sp);
     if (!followed) look_before_turning(&*sp);
@@ -291,22 +389,25 @@ Master::Output Master::step(double t) {
   out.plan_requests = requests_out_;
   out.triggers = triggers_out_;
   MasterStatusOut& st = out.status;
-  st.mode = mode_;
+  const Detour* d = detour();
+  // A step ends with a detour avoiding or returning (its first step decided), never showing another mode.
+  DETOUR_DEMAND(!d || d->mode == Mode::kAvoiding || d->mode == Mode::kReturning);
+  st.mode = mode();
   st.num_waypoints = static_cast<int>(inc_.size());
   st.waypoint_index = inc_.empty() ? 0 : std::min<int>(k_, static_cast<int>(inc_.size()) - 1);
-  st.target = detour_ ? target_.position : (inc_.empty() ? mission_.waypoints.front() : inc_[st.waypoint_index].position);
-  st.deviation = vehicle_ && built_ ? deviation() : 0.0;
+  st.target = d ? d->target.position : (inc_.empty() ? mission_.waypoints.front() : inc_[st.waypoint_index].position);
+  st.deviation = vehicle_ && !inc_.empty() ? deviation() : 0.0;
   st.path_cost = path_cost_;
   st.request_id = active_request_id();
   st.reason = reason_;
   st.activity = activity_;
-  st.escalation = detour_ ? escalation_ : Escalation::kNone;
+  st.escalation = d ? d->escalation : Escalation::kNone;
   st.segments_skipped = static_cast<int>(skipped_.size());
   st.photos_skipped = photos_given_up_;
   st.photos_unreachable = photos_unreachable();
-  out.status_changed = first_status_ || mode_ != last_status_mode_ || reason_ != last_status_reason_;
+  out.status_changed = first_status_ || st.mode != last_status_mode_ || reason_ != last_status_reason_;
   first_status_ = false;
-  last_status_mode_ = mode_;
+  last_status_mode_ = st.mode;
   last_status_reason_ = reason_;
   return out;
 }
@@ -334,7 +435,7 @@ SetpointOut Master::mission_step(double t) {
       why += queue_refly(true);
       if (!refly_.empty()) return next_leg(t, why);
     }
-    set_mode(t, Mode::kDone, why);
+    go(t, ms::Done{}, why);
     activity_ = "done";
     path_cost_ = 0.0;
     return setpoint_at(inc_.back().position);
@@ -419,7 +520,8 @@ Master::Projection Master::project() const {
   if (n == 0) return out;
   const int kk = std::min(k_, n - 1);
   const int lo = std::max(0, kk - 1);
-  const int hi = detour_ && target_.inc >= 0 ? std::max(target_.inc, kk) : kk;
+  const Detour* d = detour();
+  const int hi = d && d->target.inc >= 0 ? std::max(d->target.inc, kk) : kk;
   const double s_max = inc_[hi].s + lookahead();
   out.distance = (inc_[kk].position.head<2>() - pos2()).norm();
   out.s = inc_[kk].s;
@@ -468,18 +570,18 @@ SegmentScan Master::escape_scan(const Eigen::Vector2d& a, const Eigen::Vector2d&
 // ---- detours: a target off the straight path, reached directly or along planner paths ---------
 
 void Master::begin_detour(double t, const Target& target, const std::string& cause, bool request_now) {
-  detour_ = true;
-  target_ = target;
-  detour_start_t_ = t;
-  cause_ = cause;
-  path_.reset();
-  incoming_.reset();
   if (target.inc >= 0) missed_mark_ = missed_order_.size();
-  deactivate_request();
-  escalation_ = Escalation::kNone;
-  no_path_since_ = t;
-  progress_t_ = t;
-  best_distance_ = (target.position - pos()).norm();
+  deactivate_request(target.position);  // a request still out (the ladder's skip) is withdrawn naming the new target
+  Detour d;
+  d.mode = mode();  // until its first step decides: the published mode is recorded there
+  d.target = target;
+  d.start_t = t;
+  d.cause = cause;
+  d.no_path_since = t;
+  d.progress_t = t;
+  d.best_distance = (target.position - pos()).norm();
+  if (target.photo >= 0 && !target.via) go(t, MasterState(std::in_place_type<ms::Refly>, ms::Refly{std::move(d)}), std::nullopt);
+  else go(t, MasterState(std::in_place_type<ms::Detour>, std::move(d)), std::nullopt);
   if (request_now) send_request(t, true);
 }
 
@@ -499,8 +601,9 @@ void Master::bend_through_photos(FollowedPath* P) const {
   P->photo.assign(P->nodes.size(), -1);
   P->vias = 0;
   P->via_extra_m = 0.0;
-  if (!opts_.refly_missed || opts_.photo_weight_m <= 0.0 || target_.inc < 0) return;
-  const double s_from = project().s - opts_.photo_tolerance_m, s_to = inc_[target_.inc].s + 1e-6;
+  const Target& target = detour()->target;
+  if (!opts_.refly_missed || opts_.photo_weight_m <= 0.0 || target.inc < 0) return;
+  const double s_from = project().s - opts_.photo_tolerance_m, s_to = inc_[target.inc].s + 1e-6;
   const double limit = refly_shift_limit_m();
   for (std::size_t i = 0; i < photos_.size(); ++i) {
     const PhotoRecord& r = photos_[i];
@@ -538,8 +641,9 @@ double Master::photo_cost(const PathCost& c, const FollowedPath& P) const {
 }
 
 std::optional<Master::Target> Master::via_photo() const {
-  if (!opts_.refly_missed || opts_.photo_weight_m <= 0.0 || target_.inc < 0) return std::nullopt;
-  FollowedPath straight{{target_.position.head<2>()}, 0, 0};
+  const Target& target = detour()->target;
+  if (!opts_.refly_missed || opts_.photo_weight_m <= 0.0 || target.inc < 0) return std::nullopt;
+  FollowedPath straight{{target.position.head<2>()}, 0, 0};
   bend_through_photos(&straight);
   for (std::size_t k = 0; k < straight.photo.size(); ++k)
     if (straight.photo[k] >= 0) {
@@ -564,12 +668,13 @@ void Master::take_photo_on_the_way(double t, FollowedPath& P, std::size_t k) {
 }
 
 void Master::note_progress(double t, bool have_path) {
-  if (have_path) no_path_since_ = -1.0;
-  else if (no_path_since_ < 0.0) no_path_since_ = t;
-  const double d = (target_.position - pos()).norm();
-  if (d < best_distance_ - opts_.progress_m) {
-    best_distance_ = d;
-    progress_t_ = t;
+  Detour& dt = active_detour();
+  if (have_path) dt.no_path_since = -1.0;
+  else if (dt.no_path_since < 0.0) dt.no_path_since = t;
+  const double d = (dt.target.position - pos()).norm();
+  if (d < dt.best_distance - opts_.progress_m) {
+    dt.best_distance = d;
+    dt.progress_t = t;
   }
 }
 
@@ -582,14 +687,9 @@ int Master::first_free_inc(int from) const {
 }
 
 void Master::abort_mission(double t, const std::string& why) {
-  detour_ = false;
   deactivate_request();
-  path_.reset();
-  incoming_.reset();
-  hold_position_ = pos();
-  have_hold_ = true;
   path_cost_ = 0.0;
-  set_mode(t, Mode::kAborted, why);
+  go(t, ms::Aborted{pos()}, why);
 }
 
 // The no-path ladder. A detour that has had no valid path for escalate_after_s, or has not come
@@ -599,23 +699,25 @@ void Master::abort_mission(double t, const std::string& why) {
 // blocked segment (the next leg, e.g. the next stripe; the last waypoint of a line), or abort when
 // nothing of the mission is left to fly.
 bool Master::escalate_if_stuck(double t) {
-  if (target_.inc < 0) return false;  // a re-fly has its own timeout
-  const bool no_path = no_path_since_ >= 0.0 && t - no_path_since_ >= opts_.escalate_after_s;
-  const bool stuck = t - progress_t_ >= opts_.stuck_s;
+  Detour& d = active_detour();  // (not used after a skip begins a new detour)
+  if (d.target.inc < 0) return false;  // a re-fly has its own timeout
+  const bool no_path = d.no_path_since >= 0.0 && t - d.no_path_since >= opts_.escalate_after_s;
+  const bool stuck = t - d.progress_t >= opts_.stuck_s;
   if (!no_path && !stuck) return false;
-  const std::string why = no_path ? "no valid path for " + fmt(t - no_path_since_, 1) + " s"
-                                  : "no progress toward the target for " + fmt(t - progress_t_, 1) + " s";
+  const std::string why = no_path ? "no valid path for " + fmt(t - d.no_path_since, 1) + " s"
+                                  : "no progress toward the target for " + fmt(t - d.progress_t, 1) + " s";
   auto step_to = [&](Escalation e, const std::string& what) {
-    escalation_ = e;
-    no_path_since_ = no_path ? t : no_path_since_;
-    progress_t_ = t;
-    best_distance_ = (target_.position - pos()).norm();
+    d.escalation = e;
+    d.no_path_since = no_path ? t : d.no_path_since;
+    d.progress_t = t;
+    d.best_distance = (d.target.position - pos()).norm();
     set_mode(t, Mode::kAvoiding,
              "escalation " + std::to_string(static_cast<int>(e)) + " (" + escalation_name(e) + "): " + why + "; " + what,
              true);
   };
   const int n = static_cast<int>(inc_.size());
-  switch (escalation_) {
+  const Target target = d.target;
+  switch (d.escalation) {
     case Escalation::kNone:
       step_to(Escalation::kGrowMap, "local map grown to its largest");
       send_request(t, false);
@@ -625,13 +727,13 @@ bool Master::escalate_if_stuck(double t) {
       send_request(t, false);
       return true;
     case Escalation::kCrossRim: {
-      int from = target_.inc + 1;
-      while (from < n && inc_[from].s < inc_[target_.inc].s + opts_.retarget_ahead_m) ++from;
+      int from = target.inc + 1;
+      while (from < n && inc_[from].s < inc_[target.inc].s + opts_.retarget_ahead_m) ++from;
       const int j = first_free_inc(from);
-      if (j >= 0 && j != target_.inc) {
-        target_ = Target{inc_[j].position, j, -1};
-        path_.reset();
-        incoming_.reset();
+      if (j >= 0 && j != target.inc) {
+        d.target = Target{inc_[j].position, j, -1};
+        d.path.reset();
+        d.incoming.reset();
         deactivate_request();
         step_to(Escalation::kRetarget, "target moved on to incremental waypoint " + std::to_string(j));
         send_request(t, true);
@@ -647,12 +749,12 @@ bool Master::escalate_if_stuck(double t) {
     case Escalation::kSkip: {
       // The next leg after the target's (the next stripe); on the last leg, the last waypoint.
       int j = -1;
-      for (int q = target_.inc + 1; q < n; ++q)
-        if (inc_[q].leg != inc_[target_.inc].leg) {
+      for (int q = target.inc + 1; q < n; ++q)
+        if (inc_[q].leg != inc_[target.inc].leg) {
           j = first_free_inc(q);
           break;
         }
-      if (j < 0 && target_.inc != n - 1 && first_free_inc(n - 1) == n - 1) j = n - 1;
+      if (j < 0 && target.inc != n - 1 && first_free_inc(n - 1) == n - 1) j = n - 1;
       if (j < 0) {
         abort_mission(t, "escalation 5 (skip segment): " + why + " at the last leg; nothing of the mission is left to fly");
         return true;
@@ -684,7 +786,7 @@ bool Master::escalate_if_stuck(double t) {
       missed_mark_ = missed_order_.size();
       begin_detour(t, Target{inc_[j].position, j, -1}, sk.reason, true);
       set_mode(t, Mode::kAvoiding, sk.reason, true);
-      cause_.clear();
+      active_detour().cause.clear();
       return true;
     }
   }
@@ -692,106 +794,106 @@ bool Master::escalate_if_stuck(double t) {
 }
 
 SetpointOut Master::detour_step(double t) {
+  Detour* d = &active_detour();
   // A rounded corner at the target passes up to corner_cut_m inside it.
-  const double tol = target_.photo >= 0 ? opts_.photo_tolerance_m
+  const double tol = d->target.photo >= 0 ? opts_.photo_tolerance_m
                                         : opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
-  if (reached(target_.position, tol)) return finish_detour(t);
-  if (target_.photo >= 0) {
-    const int i = target_.photo;
+  if (reached(d->target.position, tol)) return finish_detour(t);
+  if (d->target.photo >= 0) {
+    const int i = d->target.photo;
     PhotoRecord& r = photos_[i];
     std::string why;
-    const Eigen::Vector3d& p = target_.position;
+    const Eigen::Vector3d& p = d->target.position;
     if (map_->value_at(p.x(), p.y(), cell::kUnknown) >= rules_.rim_value) {
       // More of the obstacle was seen and covers the re-fly position: the closest free one again.
       const double limit = refly_shift_limit_m();
       if (const auto q = reachable_photo_position(*map_, rules_.rim_value, r.planned.head<2>(), limit)) {
         r.refly_position = Eigen::Vector3d(q->x(), q->y(), r.planned.z());
         r.refly_shift_m = (*q - r.planned.head<2>()).norm();
-        target_.position = *r.refly_position;
-        path_.reset();
-        incoming_.reset();
+        d->target.position = *r.refly_position;
+        d->path.reset();
+        d->incoming.reset();
         deactivate_request();
       } else {
         why = "its position is no longer free and no free cell lies within " + fmt(limit, 1) + " m of it";
       }
     }
-    if (target_.via) {
+    if (d->target.via) {
       // A photo on the way is worth only a short detour: dropped when the ladder would take its first step.
-      if (why.empty() && no_path_since_ >= 0.0 && t - no_path_since_ >= opts_.escalate_after_s)
-        why = "no valid path for " + fmt(t - no_path_since_, 1) + " s";
-      if (why.empty() && t - progress_t_ >= opts_.stuck_s)
-        why = "no progress toward it for " + fmt(t - progress_t_, 1) + " s";
+      if (why.empty() && d->no_path_since >= 0.0 && t - d->no_path_since >= opts_.escalate_after_s)
+        why = "no valid path for " + fmt(t - d->no_path_since, 1) + " s";
+      if (why.empty() && t - d->progress_t >= opts_.stuck_s)
+        why = "no progress toward it for " + fmt(t - d->progress_t, 1) + " s";
       if (!why.empty()) {
         via_dropped_.push_back(i);
-        detour_ = false;
         deactivate_request();
         return next_leg(t, "photo " + std::to_string(i) + " no longer taken on the way: " + why);
       }
-    } else if (why.empty() && t - detour_start_t_ > opts_.refly_timeout_s) {
+    } else if (why.empty() && t - d->start_t > opts_.refly_timeout_s) {
       why = "re-fly timed out after " + fmt(opts_.refly_timeout_s, 0) + " s";
     }
     if (!why.empty()) {
       refly_.pop_front();
-      detour_ = false;
       deactivate_request();
       return next_leg(t, give_up_photo(i, why));
     }
   }
-  if (target_.inc >= 0) {
+  if (d->target.inc >= 0) {
     // More of the obstacle was seen and covers the target: move on to the next free waypoint.
-    const Eigen::Vector3d& p = target_.position;
+    const Eigen::Vector3d& p = d->target.position;
     if (map_->value_at(p.x(), p.y(), cell::kUnknown) >= rules_.rim_value) {
-      const int j = next_free_inc(target_.inc + 1);
-      cause_ = "target incremental waypoint " + std::to_string(target_.inc) +
-               " is no longer free; detour to incremental waypoint " + std::to_string(j);
-      target_ = Target{inc_[j].position, j, -1};
-      path_.reset();
-      incoming_.reset();
+      const int j = next_free_inc(d->target.inc + 1);
+      d->cause = "target incremental waypoint " + std::to_string(d->target.inc) +
+                 " is no longer free; detour to incremental waypoint " + std::to_string(j);
+      d->target = Target{inc_[j].position, j, -1};
+      d->path.reset();
+      d->incoming.reset();
       deactivate_request();
       send_request(t, true);
-      set_mode(t, Mode::kAvoiding, cause_, true);  // a new target is worth a status even in the same mode
-      cause_.clear();
+      set_mode(t, Mode::kAvoiding, d->cause, true);  // a new target is worth a status even in the same mode
+      d->cause.clear();
     }
   }
-  if (escalate_if_stuck(t) && mode_ == Mode::kAborted) {
+  if (escalate_if_stuck(t) && state() == StateKind::kAborted) {
     activity_ = "mission aborted: holding";
-    return setpoint_at(hold_position_);
+    return setpoint_at(std::get<ms::Aborted>(state_).position);
   }
-  // A new detour or target (cause_ set) is recorded even in the same mode (one re-fly after another).
-  auto reason = [&](const std::string& what) { return cause_.empty() ? what : cause_ + "; " + what; };
-  const Eigen::Vector2d p2 = pos2(), t2 = target_.position.head<2>();
+  d = &active_detour();  // the ladder's skip begins a new detour
+  // A new detour or target (cause set) is recorded even in the same mode (one re-fly after another).
+  auto reason = [&](const std::string& what) { return d->cause.empty() ? what : d->cause + "; " + what; };
+  const Eigen::Vector2d p2 = pos2(), t2 = d->target.position.head<2>();
   consume_incoming();
 
   const SegmentScan direct = escape_scan(p2, t2);
   // (Not while off course: a gust's way back to the line is its own business.)
-  if (!direct.blocked && target_.inc >= 0 && project().distance <= opts_.off_course_m) {
+  if (!direct.blocked && d->target.inc >= 0 && project().distance <= opts_.off_course_m) {
     if (const auto via = via_photo()) {
       // A photo just beside the free way to the target: through it first (the mission goes on from there).
-      const std::string why = (cause_.empty() ? "" : cause_ + "; ") + "through photo " + std::to_string(via->photo) +
-                              " on the way to incremental waypoint " + std::to_string(target_.inc);
+      const std::string why = (d->cause.empty() ? "" : d->cause + "; ") + "through photo " + std::to_string(via->photo) +
+                              " on the way to incremental waypoint " + std::to_string(d->target.inc);
       deactivate_request();
       begin_detour(t, *via, why, false);
       return detour_step(t);
     }
   }
   if (!direct.blocked) {
-    set_mode(t, Mode::kReturning, reason("direct way to the target is free"), !cause_.empty());
-    cause_.clear();
+    set_mode(t, Mode::kReturning, reason("direct way to the target is free"), !d->cause.empty());
+    d->cause.clear();
     activity_ = "flying directly to the target";
     path_cost_ = (t2 - p2).norm();
     note_progress(t, true);
-    if (request_active_ && opts_.request_resend_s > 0.0 && t - request_sent_t_ >= opts_.request_resend_s)
+    if (d->request && opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s)
       send_request(t, false);
-    std::vector<Eigen::Vector3d> way{target_.position};
-    append_continuation(target_.inc, &way);
-    set_way("direct " + std::to_string(target_.inc) + " " + std::to_string(target_.photo), way);
-    return setpoint_at(target_.position);
+    std::vector<Eigen::Vector3d> way{d->target.position};
+    append_continuation(d->target.inc, &way);
+    set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo), way);
+    return setpoint_at(d->target.position);
   }
-  if (!request_active_) send_request(t, true);
-  else if (opts_.request_resend_s > 0.0 && t - request_sent_t_ >= opts_.request_resend_s) send_request(t, false);
+  if (!d->request) send_request(t, true);
+  else if (opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s) send_request(t, false);
 
-  if (path_) {
-    FollowedPath& P = *path_;
+  if (d->path) {
+    FollowedPath& P = *d->path;
     for (;;) {
       const double d = (P.nodes[P.cur] - p2).norm();
       if (P.photo[P.cur] >= 0 && d <= opts_.photo_tolerance_m) take_photo_on_the_way(t, P, P.cur);
@@ -805,23 +907,23 @@ SetpointOut Master::detour_step(double t) {
     P.cur = skip_nodes(P.nodes, P.cur, &P.photo);
     const PathCost c = path_cost(*map_, p2, P.nodes, P.cur, rules_);
     if (c.valid) {
-      set_mode(t, Mode::kAvoiding, reason("following planner path " + std::to_string(P.plan_id)), !cause_.empty());
-      cause_.clear();
+      set_mode(t, Mode::kAvoiding, reason("following planner path " + std::to_string(P.plan_id)), !d->cause.empty());
+      d->cause.clear();
       activity_ = "following path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur) + "/" +
                   std::to_string(P.nodes.size() - 1);
       path_cost_ = c.cost;
       note_progress(t, true);
       std::vector<Eigen::Vector3d> way;
       for (std::size_t k = P.cur; k < P.nodes.size(); ++k)
-        way.emplace_back(P.nodes[k].x(), P.nodes[k].y(), target_.position.z());
-      append_continuation(target_.inc, &way);
+        way.emplace_back(P.nodes[k].x(), P.nodes[k].y(), d->target.position.z());
+      append_continuation(d->target.inc, &way);
       set_way("path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur), way);
-      return setpoint_at(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), target_.position.z()));
+      return setpoint_at(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), d->target.position.z()));
     }
-    path_.reset();
+    d->path.reset();
   }
-  set_mode(t, Mode::kAvoiding, reason("waiting for a path"), !cause_.empty());
-  cause_.clear();
+  set_mode(t, Mode::kAvoiding, reason("waiting for a path"), !d->cause.empty());
+  d->cause.clear();
   path_cost_ = -1.0;  // none
   note_progress(t, false);
   // No valid path: stop if the braking distance ahead is blocked, else creep up to the block and wait.
@@ -836,30 +938,31 @@ SetpointOut Master::detour_step(double t) {
   const double go = std::max(0.0, direct.blocked_at - 1.5 * opts_.brake_margin_m);
   activity_ = "waiting for a path, holding " + fmt(go, 1) + " m short of the block";
   const Eigen::Vector2d stop = p2 + (t2 - p2).normalized() * go;
-  return setpoint_at(Eigen::Vector3d(stop.x(), stop.y(), target_.position.z()));
+  return setpoint_at(Eigen::Vector3d(stop.x(), stop.y(), d->target.position.z()));
 }
 
 void Master::consume_incoming() {
-  if (!incoming_) return;
-  PathMsg msg = std::move(*incoming_);
-  incoming_.reset();
+  Detour& d = active_detour();
+  if (!d.incoming) return;
+  PathMsg msg = std::move(*d.incoming);
+  d.incoming.reset();
   if (msg.status != 0 || msg.points.empty()) {
     ++paths_rejected_;
     return;
   }
   std::vector<Eigen::Vector2d> nodes = msg.points;
-  const Eigen::Vector2d t2 = target_.position.head<2>();
+  const Eigen::Vector2d t2 = d.target.position.head<2>();
   if ((nodes.back() - t2).norm() > 1e-6) nodes.push_back(t2);
   PathCost incoming = smoothed_path_cost(*map_, pos2(), nodes, 0, rules_);
-  PathCost current = path_ ? smoothed_path_cost(*map_, pos2(), path_->nodes, path_->cur, rules_) : PathCost{};
+  PathCost current = d.path ? smoothed_path_cost(*map_, pos2(), d.path->nodes, d.path->cur, rules_) : PathCost{};
   FollowedPath in{std::move(nodes), 0, msg.plan_id};
   bend_through_photos(&in);
   // Photos against metres: each photo a path takes on its way is worth photo_weight_m.
   if (incoming.valid) incoming.cost = photo_cost(incoming, in);
-  if (current.valid) current.cost = photo_cost(current, *path_);
+  if (current.valid) current.cost = photo_cost(current, *d.path);
   if (should_replace(current, incoming, opts_.hysteresis_m)) {
     in.cur = skip_nodes(in.nodes, 0, &in.photo);
-    path_ = std::move(in);
+    d.path = std::move(in);
     ++paths_accepted_;
   } else {
     ++paths_rejected_;
@@ -867,11 +970,12 @@ void Master::consume_incoming() {
 }
 
 SetpointOut Master::finish_detour(double t) {
-  detour_ = false;
+  // The detour stays the state until next_leg replaces it (by a re-fly, or the mission).
   deactivate_request();
-  path_.reset();
-  incoming_.reset();
-  const Target done = target_;
+  Detour& d = active_detour();
+  d.path.reset();
+  d.incoming.reset();
+  const Target done = d.target;
   if (done.inc >= 0) {
     for (int j = k_; j <= done.inc; ++j) pass_inc(j);
     k_ = std::max(k_, done.inc + 1);
@@ -903,27 +1007,26 @@ SetpointOut Master::next_leg(double t, const std::string& why) {
                  why + "; re-flying missed photo " + std::to_string(i) + shifted, false);
     return detour_step(t);
   }
-  set_mode(t, Mode::kMission, why + "; back on the mission line");
+  go(t, ms::Mission{}, why + "; back on the mission line");
   return mission_step(t);
 }
 
 void Master::send_request(double t, bool new_id) {
-  if (new_id || !request_active_) {
-    request_id_ = next_request_id_++;
-    last_plan_id_ = -1;
-  }
+  Detour* d = detour();  // the state's, or the one a hold resumes
+  DETOUR_DEMAND(d != nullptr);  // only a detour asks the planner
   // A new demand on the planner, unless a request was withdrawn in this very step (a new target).
-  if (!request_active_ && deactivated_t_ != last_step_t_) request_begin_t_ = t;
-  request_active_ = true;
-  request_sent_t_ = t;
-  requests_out_.push_back({request_id_, true, escalation_, pos(), target_.position});
+  if (!d->request && deactivated_t_ != last_step_t_) request_begin_t_ = t;
+  if (new_id || !d->request) d->request = master_state::Request{next_request_id_++, t, -1};
+  d->request->sent_t = t;
+  requests_out_.push_back({d->request->id, true, d->escalation, pos(), d->target.position});
 }
 
-void Master::deactivate_request() {
-  if (!request_active_) return;
-  request_active_ = false;
+void Master::deactivate_request(const std::optional<Eigen::Vector3d>& named) {
+  Detour* d = detour();
+  if (!d || !d->request) return;
   deactivated_t_ = last_step_t_;
-  requests_out_.push_back({request_id_, false, escalation_, pos(), target_.position});
+  requests_out_.push_back({d->request->id, false, d->escalation, pos(), named.value_or(d->target.position)});
+  d->request.reset();
 }
 
 // ---- photos ---------------------------------------------------------------------------------
@@ -951,7 +1054,8 @@ void Master::pass_inc(int j) {
 
 void Master::update_photos(double dt) {
   const int n = static_cast<int>(inc_.size());
-  const int goal = detour_ && target_.inc >= 0 ? target_.inc : std::min(k_, n - 1);
+  const Detour* d = detour();
+  const int goal = d && d->target.inc >= 0 ? d->target.inc : std::min(k_, n - 1);
   const double s_limit = inc_[goal].s + opts_.photo_tolerance_m;
   const Eigen::Vector3d v = vehicle_->velocity;
   const double speed = v.norm();
@@ -1025,12 +1129,13 @@ double Master::refly_shift_limit_m() const {
 
 double Master::mission_yaw() const {
   const int n = static_cast<int>(inc_.size());
-  if (detour_ && target_.photo >= 0) {
-    const double s = photos_[target_.photo].s;
+  const Detour* d = detour();
+  if (d && d->target.photo >= 0) {
+    const double s = photos_[d->target.photo].s;
     for (int j = 0; j < n; ++j)
       if (inc_[j].s >= s - 1e-6 && inc_[j].leg >= 0) return inc_[j].yaw;
   }
-  const int j = detour_ && target_.inc >= 0 ? target_.inc : std::min(k_, n - 1);
+  const int j = d && d->target.inc >= 0 ? d->target.inc : std::min(k_, n - 1);
   return inc_[j].yaw;
 }
 

@@ -11,17 +11,18 @@
 #include <deque>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "components/core/grid2d.hpp"
 #include "components/core/mission.hpp"
+#include "planner/master/master_state.hpp"
 #include "planner/master/path_smoothing.hpp"
 #include "planner/master/speed_profile.hpp"
 
 namespace detour {
 
-// master_status_t.MODE_* (generated from lcmtypes/master_status_t.lcm).
-using Mode = msg::master_status::Mode;
+// Mode: master_status_t.MODE_* (master_state.hpp).
 inline const char* mode_name(Mode m) { return msg::master_status::to_string(m).data(); }  // "idle", ...
 
 struct MasterOptions {
@@ -132,21 +133,14 @@ struct MasterOptions {
 
 // Inputs and outputs, mirroring path_t, vehicle_state_t, plan_request_t, setpoint_t, camera_trigger_t
 // and master_status_t. Times are sim seconds.
-struct PathMsg {
-  int64_t request_id = 0;
-  int64_t plan_id = 0;
-  std::vector<Eigen::Vector2d> points;  // start ... target
-  double length = 0.0;
-  int status = 0;  // 0 exact; anything else is rejected
-};
+// (PathMsg, like the states, in master_state.hpp.)
 struct VehicleIn {
   double t = 0.0;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   double yaw = 0.0;
 };
-// Steps of the no-path ladder; values match plan_request_t.ESCALATION_* (kSkip is the master's own).
-enum class Escalation : int8_t { kNone = 0, kGrowMap = 1, kCrossRim = 2, kRetarget = 3, kWholeMap = 4, kSkip = 5 };
+// Escalation: the steps of the no-path ladder (master_state.hpp).
 const char* escalation_name(Escalation e);
 
 struct PlanRequestOut {
@@ -257,19 +251,21 @@ class Master {
   Output step(double t);
 
   // Queries for tests and the process.
-  Mode mode() const { return mode_; }
+  Mode mode() const;  // read off the state
+  StateKind state() const { return state_kind(state_); }
+  const std::vector<StateChange>& state_changes() const { return state_changes_; }
   const std::string& reason() const { return reason_; }
   const std::vector<ModeChange>& history() const { return history_; }
   const std::vector<IncrementalWaypoint>& incremental_waypoints() const { return inc_; }
   const std::vector<PhotoRecord>& photos() const { return photos_; }
   // Remaining nodes of the followed planner path (empty when none).
   std::vector<Eigen::Vector2d> current_path() const;
-  int64_t active_request_id() const { return request_active_ ? request_id_ : 0; }
+  int64_t active_request_id() const;
   int paths_accepted() const { return paths_accepted_; }
   int paths_rejected() const { return paths_rejected_; }
   int paths_ignored() const { return paths_ignored_; }
   const MapRules& map_rules() const { return rules_; }
-  Escalation escalation() const { return escalation_; }
+  Escalation escalation() const;
   const std::vector<SkippedSegment>& skipped() const { return skipped_; }
   int photos_given_up() const { return photos_given_up_; }
   int photos_unreachable() const;
@@ -277,20 +273,9 @@ class Master {
   double refly_shift_limit_m() const;
 
  private:
-  struct Target {
-    Eigen::Vector3d position = Eigen::Vector3d::Zero();
-    int inc = -1;    // incremental waypoint index (a detour back to the line)
-    int photo = -1;  // photo index (a re-fly, or a photo a detour takes on its way)
-    bool via = false;  // a pending photo a detour passes through (photo_weight_m), not a re-fly
-  };
-  struct FollowedPath {
-    std::vector<Eigen::Vector2d> nodes;
-    std::size_t cur = 0;
-    int64_t plan_id = 0;
-    std::vector<int> photo;   // per node: the pending photo the path was bent through there, else -1
-    double via_extra_m = 0.0; // metres the bends add (each below photo_weight_m)
-    int vias = 0;             // photos still to take on the way
-  };
+  using Target = master_state::Target;
+  using FollowedPath = master_state::FollowedPath;
+  using Detour = master_state::Detour;
   struct Block {
     bool blocked = false;
     int end_inc = 0;  // the incremental waypoint ending the blocked segment
@@ -344,7 +329,8 @@ class Master {
   Projection project() const;
   double lookahead() const;
   void send_request(double t, bool new_id);
-  void deactivate_request();
+  // Withdraws the request out, if any; the withdrawal names `named` as its target (default: the detour's).
+  void deactivate_request(const std::optional<Eigen::Vector3d>& named = std::nullopt);
   void pass_inc(int j);
   void update_photos(double dt);
   void take_photo(int i, bool reflown);
@@ -370,8 +356,20 @@ class Master {
   double mission_yaw() const;
   double yaw_for(const Eigen::Vector3d& setpoint) const;
   SetpointOut setpoint_at(const Eigen::Vector3d& p) const;
-  // Records a mode change with its reason; in the same mode only when forced (or a new hold reason).
+  // The one place the state changes: `next` replaces it (a transition kStateTransitions must list) and
+  // the published mode's change is recorded with `reason`, as set_mode does; no reason: none recorded (a
+  // detour just begun records its mode at its first step).
+  void go(double t, MasterState next, const std::optional<std::string>& reason, bool force = false);
+  // A change of the published mode within the state (a detour's avoiding / returning, a new hold
+  // reason), recorded with its reason; in the same mode only when forced (or a new hold reason).
   void set_mode(double t, Mode m, const std::string& reason, bool force = false);
+  // Records the change from mode `from` to the mode now, as set_mode describes.
+  void record_mode(double t, Mode from, const std::string& reason, bool force);
+  // The current detour (or re-fly), also while holding with it to resume; none otherwise.
+  Detour* detour();
+  const Detour* detour() const;
+  Detour& active_detour();  // the state itself is a Detour or a Refly (demanded)
+  bool in_detour() const;   // the state itself is a Detour or a Refly
   bool reached(const Eigen::Vector3d& p, double tol) const;
   Eigen::Vector3d pos() const { return vehicle_->position; }
   Eigen::Vector2d pos2() const { return vehicle_->position.head<2>(); }
@@ -380,8 +378,7 @@ class Master {
   MasterOptions opts_;
   Mission mission_;
   MapRules rules_;
-  std::vector<IncrementalWaypoint> inc_;
-  bool built_ = false;
+  std::vector<IncrementalWaypoint> inc_;  // empty until the route is built (the first fresh step)
   std::vector<PhotoRecord> photos_;
   std::vector<int> missed_order_;  // photo indices in the order they were missed
   std::size_t missed_mark_ = 0;    // missed_order_ size when the current mission detour began
@@ -390,36 +387,20 @@ class Master {
   std::optional<Grid2D> map_;
   double map_t_ = 0.0;
   std::optional<double> map_recovery_after_;  // a respawned mapper's first map not here yet
-  bool started_ = false;
-  bool resume_ = false;
-  Mode mode_ = Mode::kIdle;
-  Mode resume_mode_ = Mode::kMission;
-  std::string reason_ = "waiting for start";
+  MasterState state_;  // Idle first
+  std::vector<StateChange> state_changes_;
+  std::string reason_ = "waiting for start";  // of the last recorded mode change
   std::string activity_;
-  std::string cause_;  // why the current detour began, used as the reason of its first mode change
   std::vector<ModeChange> history_;
   int k_ = 0;  // next incremental waypoint of the mission
 
-  bool detour_ = false;
-  Target target_;
-  double detour_start_t_ = 0.0;
-  int64_t request_id_ = 0;
   int64_t next_request_id_ = 1;
-  bool request_active_ = false;
-  double request_sent_t_ = 0.0;
   double request_begin_t_ = 0.0;  // requests have been out since (without a pause)
   double last_path_t_ = -1.0;     // a SAFE_PATH (of any request) last arrived (step time)
   double deactivated_t_ = -1.0;   // step time a request was last withdrawn
-  std::optional<FollowedPath> path_;
-  std::optional<PathMsg> incoming_;
-  int64_t last_plan_id_ = -1;
   std::deque<int> refly_;
   std::vector<int> via_dropped_;  // photos whose via was given up (no path soon): not tried as a via again
   int paths_accepted_ = 0, paths_rejected_ = 0, paths_ignored_ = 0;
-  Escalation escalation_ = Escalation::kNone;
-  double no_path_since_ = -1.0;   // step time the detour last lost (or began without) a valid path
-  double progress_t_ = 0.0;       // step time of the last progress toward the target
-  double best_distance_ = 0.0;    // closest the drone has come to the detour target
   std::vector<SkippedSegment> skipped_;
   int photos_given_up_ = 0;
 
@@ -428,8 +409,6 @@ class Master {
   std::optional<SpeedProfile> profile_;
   std::string profile_key_;
 
-  Eigen::Vector3d hold_position_ = Eigen::Vector3d::Zero();
-  bool have_hold_ = false;
   double last_yaw_ = 0.0;
   double last_step_t_ = -1.0;
   double path_cost_ = 0.0;
