@@ -108,10 +108,15 @@ target_compile_definitions(detour-worlds PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOU
 add_library(detour_child_process child_process.cpp)
 target_include_directories(detour_child_process PUBLIC ${DETOUR_SOURCE_DIR})
 
+# ---- the phases of a run and of its child processes (no processes, no bus: tested in-process) ----
+add_library(detour_run_phases run_phases.cpp)
+target_include_directories(detour_run_phases PUBLIC ${DETOUR_SOURCE_DIR})
+detour_test(run_phases_test SOURCES run_phases_test.cpp LIBS detour_run_phases)
+
 # ---- one supervised run, the fault suite, the replay player (detour_supervisor) ----
 # (components/supervisor_main.cpp, detour-supervisor, is the thin shell over them.)
 add_library(detour_supervisor run.cpp run_manifest.cpp fault_suite.cpp replay_player.cpp)
 target_include_directories(detour_supervisor PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_supervisor PUBLIC detour_runtime detour_child_process detour_sweep detour_inspect detour_replay
+target_link_libraries(detour_supervisor PUBLIC detour_run_phases detour_runtime detour_child_process detour_sweep detour_inspect detour_replay
   detour_mcap detour_metrics detour_faults detour_sim detour_mapper detour_planner detour_master)
 target_compile_definitions(detour_supervisor PRIVATE DETOUR_SOURCE_DIR="${DETOUR_SOURCE_DIR}")

@@ -37,6 +37,7 @@
 #include "supervisor/mcap_export.hpp"
 #include "supervisor/report.hpp"
 #include "supervisor/run_manifest.hpp"
+#include "supervisor/run_phases.hpp"
 #include "supervisor/run_route.hpp"
 #include "supervisor/supervisor_options.hpp"
 #include "supervisor/sweep.hpp"
@@ -110,8 +111,7 @@ struct Child {
   int respawns = 0;
   LivenessWatch watch;              // this incarnation: silent, or no progress while its inputs arrive
   double busy_sampled = -1;         // when its CPU + run-queue time was last read (run seconds)
-  bool ready = false;
-  std::optional<double> respawn_at;  // pending respawn (run seconds)
+  ChildState state;                 // starting, ready, or awaiting its respawn (run_phases.hpp)
   double backoff_s = 0.5;
   pid_t frozen_pid = -1;             // SIGSTOPped by a fault, not yet continued
 };
@@ -177,24 +177,25 @@ class Run {
     subscribe();
     if (opts_.record) start_recorder();
     for (const auto& name : opts_.components) spawn(name);
+    phases_.spawned();
     say("run " + std::to_string(run_id_) + " in " + dir_.string());
     bool all_ready = wait_ready();
     if (all_ready && !finished()) start_mission();
     if (all_ready) monitor();
     finish();
-    return outcome_ == "completed" ? 0 : (outcome_ == "interrupted" ? 130 : 3);
+    const std::string& outcome = phases_.outcome();
+    return outcome == "completed" ? 0 : (outcome == "interrupted" ? 130 : 3);
   }
 
  private:
   const std::atomic<bool>& stop_;  // SIGINT / SIGTERM
   double now_s() const { return seconds_since(t0_); }
   void say(const std::string& s) { std::cout << "[" << std::fixed << std::setprecision(1) << now_s() << " s] " << s << std::endl; }
-  bool finished() const { return !outcome_.empty(); }
+  bool finished() const { return phases_.finished(); }
+  bool mission_started() const { return phases_.mission() != nullptr; }
+  // The run's outcome: the first one stands (RunPhases::end).
   void end(const std::string& outcome, const std::string& detail) {
-    DETOUR_DEMAND(!outcome.empty());  // an empty outcome would read as "still running"
-    if (finished()) return;
-    outcome_ = outcome;
-    detail_ = detail;
+    if (!phases_.end(outcome, detail)) return;
     say("outcome: " + outcome + (detail.empty() ? "" : " (" + detail + ")"));
   }
 
@@ -212,10 +213,7 @@ class Run {
       std::optional<double> progress;
       if (auto p = counters.find("progress"); p != counters.end()) progress = p->second;
       c.watch.heartbeat(now_s(), progress);
-      if (h.state == heartbeat_t::STATE_READY && !c.ready) {
-        c.ready = true;
-        say(h.component + " ready");
-      }
+      if (h.state == heartbeat_t::STATE_READY && c.state.became_ready()) say(h.component + " ready");
       if (h.state == heartbeat_t::STATE_ERROR) end("fault", h.component + ": " + h.detail);
     }));
     // The last map the mapper published: what a respawned mapper starts from (mapper.restore_map).
@@ -231,19 +229,19 @@ class Run {
       sim_holding_ = s.holding;
       sim_paused_ = s.paused;
       if (++clock_samples_ % 10 == 0) clock_latency_ms_.push_back((ri.recv_utime - s.wall_utime) * 1e-3);
-      if (s.collided && mission_started_)
+      if (s.collided && mission_started())
         end("collided", s.collision_object + " at t = " + std::to_string(s.collision_utime * 1e-6) + " s");
     }));
     bus_->subscribe<master_status_t>(channel::kMasterStatus, std::function<void(const master_status_t&)>(
                                                           [this](const master_status_t& m) {
                                                             master_mode_ = m.mode;
-                                                            if (mission_started_) schedule_->on_master_mode(m.mode, clock_.now_s());
-                                                            if (m.mode == master_status_t::MODE_DONE && mission_started_)
+                                                            if (mission_started()) schedule_->on_master_mode(m.mode, clock_.now_s());
+                                                            if (m.mode == master_status_t::MODE_DONE && mission_started())
                                                               end(m.segments_skipped > 0 ? "completed_with_skips" : "completed",
                                                                   m.segments_skipped > 0 ? std::to_string(m.segments_skipped) +
                                                                                                " segment(s) skipped: " + m.reason
                                                                                          : "");
-                                                            if (m.mode == master_status_t::MODE_ABORTED && mission_started_)
+                                                            if (m.mode == master_status_t::MODE_ABORTED && mission_started())
                                                               end("aborted", m.reason);
                                                           }));
   }
@@ -284,14 +282,12 @@ class Run {
                                   "last PROJECTED_MAP handed over (" + file.filename().string() + ")"});
     }
     c.proc = ChildProcess::spawn(argv, so);
-    c.ready = false;
     LivenessOptions lo;
     lo.heartbeat_timeout_s = opts_.heartbeat_timeout_s;
     lo.progress_timeout_s = opts_.progress_timeout_s;
     c.watch = LivenessWatch(lo);
     c.watch.start(now_s());  // grace until the first heartbeat
     c.busy_sampled = -1;
-    c.respawn_at.reset();
   }
 
   // Feeds every watch the count of its inputs published so far (the publishers' heartbeat counters).
@@ -318,12 +314,12 @@ class Run {
       bus_->handle(20);
       check_children(false);
       bool all = true;
-      for (auto& [n, c] : children_) all = all && c.ready;
+      for (auto& [n, c] : children_) all = all && c.state.ready();
       if (all) return true;
       if (now_s() > opts_.ready_timeout_s) {
         std::string missing;
         for (auto& [n, c] : children_)
-          if (!c.ready) missing += (missing.empty() ? "" : ", ") + n;
+          if (!c.state.ready()) missing += (missing.empty() ? "" : ", ") + n;
         end("fault", "not ready within " + std::to_string(static_cast<int>(opts_.ready_timeout_s)) + " s: " + missing);
         return false;
       }
@@ -333,11 +329,9 @@ class Run {
   }
 
   void start_mission() {
-    DETOUR_DEMAND(!mission_started_ && !finished());  // one start, and never after the outcome
-    mission_started_ = true;
-    mission_start_sim_s_ = clock_.now_s();
+    phases_.start_mission(clock_.now_s(), now_s());  // one start, and never after the outcome (demanded)
     publish_event(run_event_t::EVENT_START_MISSION, "", "");
-    last_start_sent_ = now_s();
+    phases_.mission()->start_sent_s = now_s();
     say("mission started");
   }
 
@@ -353,12 +347,13 @@ class Run {
   // Dead or silent children: respawn per policy, or end the run.
   void check_children(bool running) {
     for (auto& [name, c] : children_) {
-      if (c.respawn_at) {
-        if (now_s() >= *c.respawn_at) {
+      if (const std::optional<double> at = c.state.respawn_at()) {
+        if (now_s() >= *at) {
           ++c.respawns;
           // Before the successor exists, so that nothing it publishes can come before the news of it
           // (the master holds for a respawned mapper's recovered map).
           publish_event(run_event_t::EVENT_FAULT, name, "respawned");
+          c.state.respawned();
           spawn(name);
           say("respawned " + name + " (" + std::to_string(c.respawns) + "/" + std::to_string(opts_.max_respawns) + ")");
           manifest_.events.push_back({wall_utime() * 1e-6, now_s(), "respawn", name, ""});
@@ -389,7 +384,7 @@ class Run {
       c.proc.wait(1.0);
       c.frozen_pid = -1;
       c.backoff_s = opts_.respawn_backoff_s * (1 << std::min(c.respawns, 10));
-      c.respawn_at = now_s() + c.backoff_s;
+      c.state.killed(now_s() + c.backoff_s);
     }
   }
 
@@ -402,12 +397,14 @@ class Run {
       bus_->handle(10);
       check_children(true);
       run_faults();
+      run_phase::Flying* mission = phases_.mission();  // (monitor runs only once the mission started)
+      DETOUR_DEMAND(mission != nullptr);
       // The start event may be lost (or the master respawned): repeat it while the master idles.
-      if (master_mode_ == master_status_t::MODE_IDLE && now_s() - last_start_sent_ > 0.5) {
+      if (master_mode_ == master_status_t::MODE_IDLE && now_s() - mission->start_sent_s > 0.5) {
         publish_event(run_event_t::EVENT_START_MISSION, "", "resume");
-        last_start_sent_ = now_s();
+        mission->start_sent_s = now_s();
       }
-      if (clock_.valid() && clock_.now_s() - mission_start_sim_s_ > opts_.timeout_s)
+      if (clock_.valid() && clock_.now_s() - mission->start_sim_s > opts_.timeout_s)
         end("timed_out", "mission not done after " + std::to_string(static_cast<int>(opts_.timeout_s)) + " s sim time");
       check_lockstep_stall();
     }
@@ -428,6 +425,7 @@ class Run {
   }
 
   void finish() {
+    const std::string outcome = phases_.outcome(), detail = phases_.detail();  // ending (ended() demands it)
     if (bus_ && lockstep_) {
       // Lockstep runs as fast as it can: stop the clock rather than fly on through the grace time.
       sim_command_t cmd{};
@@ -437,12 +435,12 @@ class Run {
       bus_->publish(channel::kSimCommand, cmd);
     }
     if (bus_) {
-      int8_t ev = outcome_ == "completed" || outcome_ == "completed_with_skips" ? run_event_t::EVENT_COMPLETED
-                  : outcome_ == "collided"  ? run_event_t::EVENT_COLLIDED
-                  : outcome_ == "timed_out" ? run_event_t::EVENT_TIMED_OUT
-                  : outcome_ == "fault"     ? run_event_t::EVENT_FAULT
+      int8_t ev = outcome == "completed" || outcome == "completed_with_skips" ? run_event_t::EVENT_COMPLETED
+                  : outcome == "collided"  ? run_event_t::EVENT_COLLIDED
+                  : outcome == "timed_out" ? run_event_t::EVENT_TIMED_OUT
+                  : outcome == "fault"     ? run_event_t::EVENT_FAULT
                                             : run_event_t::EVENT_STOPPED;
-      publish_event(ev, "supervisor", detail_);
+      publish_event(ev, "supervisor", detail);
       // Lockstep: once the simulator reports the pause it steps no more, so nothing new happens;
       // the mission's messages came before its outcome, and the recorder is stopped last and
       // writes what it has queued. The grace time ends there rather than after end_grace_s.
@@ -473,15 +471,15 @@ class Run {
     manifest_.faults_json = faults_json();
     manifest_.latency_json = latency_json();
     manifest_.messages_json = messages_json({});
-    manifest_.outcome = outcome_;
-    manifest_.detail = detail_;
+    manifest_.outcome = outcome;
+    manifest_.detail = detail;
     manifest_.wall_s = now_s();
     manifest_.write(dir_);  // still partial until the report is written
     if (opts_.record && fs::exists(dir_ / kLogFile)) {
       try {
         sim::World world(config::load<sim::WorldSpec>(doc_, "world"));
         RunInfo info;
-        info.title = fs::path(scenario_).stem().string() + ", seed " + std::to_string(seed_) + ", outcome " + outcome_;
+        info.title = fs::path(scenario_).stem().string() + ", seed " + std::to_string(seed_) + ", outcome " + outcome;
         info.shortest_safe = shortest_safe_length(world, config::load<mapper::MapperOptions>(doc_, "mapper").d_safe_m);
         info.mission = build_mission(load_mission(doc_));
         auto analysis = write_run_report(dir_.string(), world, load_metrics_options(doc_), info);
@@ -498,9 +496,10 @@ class Run {
         manifest_.detail += (manifest_.detail.empty() ? "" : "; ") + std::string("report failed: ") + e.what();
       }
     }
-    manifest_.partial = outcome_ == "interrupted";
+    manifest_.partial = outcome == "interrupted";
     manifest_.write(dir_);
     std::cout << "report: " << (dir_ / kSummaryFile).string() << std::endl;
+    phases_.ended();
   }
 
   // ---- fault injection -------------------------------------------------------------------
@@ -518,7 +517,7 @@ class Run {
       inject(f.component, d.str());
     }
     bool degraded = master_mode_ == master_status_t::MODE_HOLDING || sim_holding_;
-    for (auto& [n, c] : children_) degraded = degraded || !c.ready || c.respawn_at.has_value();
+    for (auto& [n, c] : children_) degraded = degraded || !c.state.ready();  // starting, or awaiting its respawn
     stats_.sample(now_s(), sim, degraded, master_mode_ == master_status_t::MODE_HOLDING || sim_holding_);
   }
 
@@ -532,7 +531,7 @@ class Run {
     using K = faults::FaultAction::Kind;
     auto it = children_.find(a.component);
     Child* c = it == children_.end() ? nullptr : &it->second;
-    const bool alive = c && c->proc.running() && !c->respawn_at;
+    const bool alive = c && c->proc.running() && !c->state.respawn_at();
     std::ostringstream d;
     switch (a.kind) {
       case K::kKill:
@@ -666,7 +665,7 @@ class Run {
     };
     std::cout << "\n| outcome | V_max (m/s) | V̄ RRT* (m/s) | RRT* rate (Hz) | D_trv (m) | time (s) | min clearance (m) |\n"
               << "|---|---|---|---|---|---|---|\n"
-              << "| " << outcome_ << " | " << f(m.v_max) << " | " << f(m.v_mean_rrt) << " | " << f(m.rrt_rate_hz, 1)
+              << "| " << phases_.outcome() << " | " << f(m.v_max) << " | " << f(m.v_mean_rrt) << " | " << f(m.rrt_rate_hz, 1)
               << " | " << f(m.distance_m, 1) << " | " << f(m.mission_time_s, 1) << " | " << f(m.min_clearance_m) << " |\n\n";
   }
 
@@ -683,13 +682,11 @@ class Run {
   std::map<std::string, Child> children_;
   std::vector<uint8_t> last_projected_;  // the last PROJECTED_MAP (encoded), for a respawned mapper
   Clock::time_point t0_;
-  bool mission_started_ = false;
-  double mission_start_sim_s_ = 0, last_start_sent_ = 0;
+  RunPhases phases_;  // spawning, awaiting ready, flying, ending, ended (run_phases.hpp)
   bool lockstep_ = false;
   int64_t stall_utime_ = -1;
   double stall_since_ = 0;
   int master_mode_ = master_status_t::MODE_IDLE;
-  std::string outcome_, detail_;
   faults::FaultOptions fault_opts_;
   std::unique_ptr<faults::FaultSchedule> schedule_;
   faults::FaultStats stats_;

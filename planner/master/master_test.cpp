@@ -596,14 +596,20 @@ TEST(MasterLadderTest, ATargetInAnInflatedZoneIsNeverKept) {
   EXPECT_THAT(out.status.reason, HasSubstr("no longer free"));
 }
 
+// A wall across the whole map (into *g), the drone 20 m along the line, 10 m before it.
+Master before_a_wall(Grid2D* g) {
+  *g = free_grid();
+  testkit::paint_box(*g, {30, 31, -25, 25}, 3.0, 0.6);
+  MasterOptions o = no_via();
+  o.look_before_turn_deg = 0.0;
+  return flying_at(o, line_mission(), *g, {20, 0, 5});
+}
+
 // Every step of the ladder in turn while no path ever comes (a wall across the whole map): each
 // step is named, the plan request carries it, and the run ends as aborted, never hovering on.
 TEST(MasterLadderTest, StepsUpWhileNoPathComesAndAbortsWhenNothingIsLeft) {
-  Grid2D g = free_grid();
-  testkit::paint_box(g, {30, 31, -25, 25}, 3.0, 0.6);
-  MasterOptions o = no_via();
-  o.look_before_turn_deg = 0.0;
-  Master m = flying_at(o, line_mission(), g, {20, 0, 5});
+  Grid2D g;
+  Master m = before_a_wall(&g);
   std::vector<Escalation> seen;
   std::vector<int64_t> ids;
   double aborted_t = -1;
@@ -805,6 +811,175 @@ TEST(MasterLoopTest, PapersWorldsWithAForwardCamera) {
       }
     }
   }
+}
+
+
+// ---- the states and their transitions (master_state.hpp): one test per transition ---------------
+
+bool changed(const Master& m, StateKind from, StateKind to) {
+  return std::any_of(m.state_changes().begin(), m.state_changes().end(),
+                     [&](const StateChange& c) { return c.from == from && c.to == to; });
+}
+
+// One step at `at`, the map fresh: the master's output.
+Master::Output step_at(Master& m, const Grid2D& g, double t, const Eigen::Vector3d& at) {
+  m.on_vehicle({t, at, {0, 0, 0}, 0.0});
+  m.on_local_map(g, t);
+  return m.step(t);
+}
+
+// Now in `to`, having come from `from`.
+void expect_came(const Master& m, StateKind from, StateKind to) {
+  EXPECT_EQ(m.state(), to) << state_name(m.state());
+  EXPECT_TRUE(changed(m, from, to)) << state_name(from) << " -> " << state_name(to);
+}
+
+const Grid2D& box_grid() {
+  static const Grid2D g = grid_with_box({18, 20, -1, 1});
+  return g;
+}
+
+// 10 m along the line, 5.6 m before the box's safety zone: a detour to incremental waypoint 8 (x = 24).
+Master in_detour(const MasterOptions& o = no_via()) {
+  Master m = flying_at(o, line_mission(), box_grid(), {10, 0, 5});
+  m.step(0.05);
+  return m;
+}
+
+TEST(MasterStateTest, TheTableListsEachTransitionOnceAndNothingLeavesDoneOrAborted) {
+  for (std::size_t i = 0; i < std::size(kStateTransitions); ++i)
+    for (std::size_t j = i + 1; j < std::size(kStateTransitions); ++j)
+      EXPECT_FALSE(kStateTransitions[i].from == kStateTransitions[j].from &&
+                   kStateTransitions[i].to == kStateTransitions[j].to)
+          << i << " " << j;
+  for (const auto& tr : kStateTransitions) {
+    EXPECT_NE(tr.from, StateKind::kDone);
+    EXPECT_NE(tr.from, StateKind::kAborted);
+    EXPECT_NE(tr.to, StateKind::kIdle);
+  }
+  EXPECT_FALSE(state_transition_allowed(StateKind::kHolding, StateKind::kHolding));  // a new reason, same state
+  EXPECT_FALSE(state_transition_allowed(StateKind::kIdle, StateKind::kHolding));
+  EXPECT_STREQ(state_name(StateKind::kRefly), "refly");
+}
+
+TEST(MasterStateTest, IdleToMissionOnStartOrResume) {
+  Master m(paper_master(), line_mission());
+  EXPECT_EQ(m.state(), StateKind::kIdle);
+  m.start(1.0);
+  EXPECT_EQ(m.state(), StateKind::kMission);
+  m.start(2.0);  // once
+  ASSERT_EQ(m.state_changes().size(), 1u);
+  EXPECT_EQ(m.state_changes()[0].t, 1.0);
+  EXPECT_TRUE(changed(m, StateKind::kIdle, StateKind::kMission));
+  Master r(paper_master(), line_mission());
+  r.resume(1.0);
+  EXPECT_EQ(r.state(), StateKind::kMission);
+  EXPECT_THAT(r.reason(), HasSubstr("resumed"));
+}
+
+TEST(MasterStateTest, MissionToHoldingAndBack) {
+  Master m(paper_master(), line_mission());
+  m.start(0.0);
+  m.on_vehicle({0.0, {0, 0, 5}, {0, 0, 0}, 0.0});
+  m.step(0.0);  // no map yet
+  expect_came(m, StateKind::kMission, StateKind::kHolding);
+  step_at(m, free_grid(), 0.05, {0, 0, 5});
+  expect_came(m, StateKind::kHolding, StateKind::kMission);
+}
+
+TEST(MasterStateTest, MissionToDetourWhenBlocked) {
+  const Master m = in_detour();
+  expect_came(m, StateKind::kMission, StateKind::kDetour);
+  EXPECT_EQ(m.mode(), Mode::kAvoiding);
+  EXPECT_EQ(m.active_request_id(), 1);
+}
+
+TEST(MasterStateTest, DetourToHoldingAndBackKeepsTheDetour) {
+  Master m = in_detour();
+  m.on_vehicle({0.7, {10, 0, 5}, {0, 0, 0}, 0.0});
+  auto out = m.step(0.7);  // the map 0.65 s old
+  expect_came(m, StateKind::kDetour, StateKind::kHolding);
+  EXPECT_EQ(out.status.request_id, 1) << "the held detour's request stays out";
+  EXPECT_NEAR(out.status.target.x(), 24.0, 1e-9);
+  out = step_at(m, box_grid(), 0.75, {10, 0, 5});
+  expect_came(m, StateKind::kHolding, StateKind::kDetour);
+  EXPECT_EQ(out.status.mode, Mode::kAvoiding);
+  EXPECT_EQ(out.status.request_id, 1);
+}
+
+TEST(MasterStateTest, DetourToMissionAtItsTarget) {
+  MasterOptions o = no_via();
+  o.refly_missed = false;
+  Master m = in_detour(o);
+  const auto out = step_at(m, box_grid(), 0.1, {24, 0, 5});
+  expect_came(m, StateKind::kDetour, StateKind::kMission);
+  EXPECT_EQ(out.status.request_id, 0);
+}
+
+// The detour missed the photos at x = 10, 15 (outer rim: re-flown from beside it) and 20 (in the box: unreachable).
+TEST(MasterStateTest, DetourToReflyAndReflyToMission) {
+  Master m = in_detour();
+  auto out = step_at(m, box_grid(), 0.1, {24, 0, 5});
+  expect_came(m, StateKind::kDetour, StateKind::kRefly);
+  EXPECT_THAT(m.reason(), HasSubstr("re-flying missed photo"));
+  double t = 0.15;
+  for (int i = 0; i < 5 && m.state() == StateKind::kRefly; ++i, t += 0.05) out = step_at(m, box_grid(), t, out.status.target);
+  // Back on the mission line, from x = 10 or 15: the box ahead again, a detour.
+  EXPECT_TRUE(changed(m, StateKind::kRefly, StateKind::kMission));
+  EXPECT_EQ(m.photos()[2].state, PhotoRecord::State::kReflown);  // x = 10: missed while the detour began
+  EXPECT_EQ(m.photos()[3].state, PhotoRecord::State::kReflown);  // x = 15: from beside the outer rim
+}
+
+// Flown 1.2 m beside the line (off course from 1.5 m), every photo but the last is missed: at the
+// end, one re-fly after another, then back on the mission (its end) and done.
+TEST(MasterStateTest, MissionToReflyReflyToReflyAndMissionToDone) {
+  const Grid2D g = free_grid();
+  MasterOptions o = paper_master();
+  o.refly_when = "end_of_mission";
+  Master m = flying_at(o, line_mission(), g, {0, 0, 5});
+  m.step(0.05);
+  double t = 0.1;
+  Master::Output out;
+  for (const auto& w : std::vector<IncrementalWaypoint>(m.incremental_waypoints())) {
+    if (m.state() != StateKind::kMission) break;
+    const bool last = w.position.x() > 49.0;
+    out = step_at(m, g, t, w.position + (last ? Eigen::Vector3d(0, 0.5, 0) : Eigen::Vector3d(0.1, 1.2, 0)));
+    t += 0.05;
+  }
+  expect_came(m, StateKind::kMission, StateKind::kRefly);
+  EXPECT_FALSE(changed(m, StateKind::kMission, StateKind::kDone));
+  for (int i = 0; i < 40 && m.state() == StateKind::kRefly; ++i, t += 0.05) out = step_at(m, g, t, out.status.target);
+  EXPECT_TRUE(changed(m, StateKind::kRefly, StateKind::kRefly));
+  EXPECT_TRUE(changed(m, StateKind::kRefly, StateKind::kMission));
+  expect_came(m, StateKind::kMission, StateKind::kDone);
+  EXPECT_EQ(out.status.mode, Mode::kDone);
+  for (const auto& r : m.photos()) EXPECT_NE(r.state, PhotoRecord::State::kMissed);
+}
+
+TEST(MasterStateTest, ReflyToHoldingAndBack) {
+  Master m = in_detour();
+  step_at(m, box_grid(), 0.1, {24, 0, 5});
+  ASSERT_EQ(m.state(), StateKind::kRefly);
+  m.on_vehicle({0.8, {24, 0, 5}, {0, 0, 0}, 0.0});
+  m.step(0.8);
+  expect_came(m, StateKind::kRefly, StateKind::kHolding);
+  step_at(m, box_grid(), 0.85, {24, 0, 5});
+  expect_came(m, StateKind::kHolding, StateKind::kRefly);
+}
+
+// A wall across the whole map: the ladder's skip begins a new detour (to the last waypoint), whose
+// own ladder finds nothing of the mission left: aborted.
+TEST(MasterStateTest, DetourToDetourOnTheSkipAndDetourToAborted) {
+  Grid2D g;
+  Master m = before_a_wall(&g);
+  for (double t = 0.05; t < 60.0 && m.state() != StateKind::kAborted; t += 0.05) {
+    // The planner answers, without a path (else the master holds for a silent planner).
+    if (m.active_request_id() > 0) m.on_path({m.active_request_id(), static_cast<int64_t>(t * 100), {}, 0.0, 1});
+    step_at(m, g, t, {20, 0, 5});
+  }
+  EXPECT_TRUE(changed(m, StateKind::kDetour, StateKind::kDetour));
+  expect_came(m, StateKind::kDetour, StateKind::kAborted);
+  EXPECT_EQ(m.active_request_id(), 0);
 }
 
 }  // namespace
