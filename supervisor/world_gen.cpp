@@ -93,13 +93,21 @@ MissionSpec make_mission(const WorldGenOptions& o) {
   return m;
 }
 
+// The mission the obstacles are placed on and the route is checked through: a survey's stripes as they
+// cross the polygon (cover_edges off), so that extending the flown stripes past the field leaves every
+// generated world as it was.
+MissionSpec placement_mission(MissionSpec m) {
+  m.cover_edges = false;
+  return m;
+}
+
 // One generation attempt: the obstacle area (the line's corridor or the survey field), the mission's stripes
 // to put obstacles on, and the points that must stay clear.
 class Builder {
  public:
   Builder(const WorldGenOptions& o, const MissionSpec& mission, int attempt)
       : o_(o), rng_(o.kind, o.seed, attempt), alt_(o.altitude_m) {
-    const Mission m = build_mission(mission);
+    const Mission m = build_mission(placement_mission(mission));
     if (mission.type == "waypoints") {
       x0_ = 0.0, x1_ = o.length_m, yc_ = 0.0, spread_ = o.spread_m;
       for (std::size_t i = 1; i < m.waypoints.size(); ++i) legs_.push_back({m.waypoints[i - 1].head<2>(), m.waypoints[i].head<2>()});
@@ -381,7 +389,7 @@ GeneratedWorld generate_world(const WorldGenOptions& in) {
   g.options = o;
   g.name = options_name(o);
   g.mission = make_mission(o);
-  const std::vector<Eigen::Vector3d> wps = build_mission(g.mission).waypoints;
+  const std::vector<Eigen::Vector3d> wps = build_mission(placement_mission(g.mission)).waypoints;
   std::string last;
   for (int attempt = 0; attempt < o.max_attempts; ++attempt) {
     Builder b(o, g.mission, attempt);

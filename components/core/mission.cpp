@@ -222,6 +222,72 @@ void build_plan(const MissionSpec& spec, Mission& m) {
   }
 }
 
+
+// The pieces of the line n.p = offset inside the polygon, as [from, to] along u, ascending. Crossings of
+// the edges are half-open so that a vertex counts once.
+std::vector<std::pair<double, double>> crossings(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& u,
+                                                 const Eigen::Vector2d& n, double offset) {
+  std::vector<double> along;
+  for (std::size_t k = 0; k < poly.size(); ++k) {
+    const Eigen::Vector2d& a = poly[k];
+    const Eigen::Vector2d& b = poly[(k + 1) % poly.size()];
+    const double da = n.dot(a) - offset, db = n.dot(b) - offset;
+    if ((da < 0.0) == (db < 0.0)) continue;
+    along.push_back(u.dot(a + (b - a) * (da / (da - db))));
+  }
+  std::sort(along.begin(), along.end());
+  std::vector<std::pair<double, double>> pieces;
+  for (std::size_t k = 0; k + 1 < along.size(); k += 2)
+    if (along[k + 1] - along[k] > 1e-6) pieces.emplace_back(along[k], along[k + 1]);
+  return pieces;
+}
+
+// Sorted intervals with the overlapping (or touching) ones joined.
+std::vector<std::pair<double, double>> merged(std::vector<std::pair<double, double>> v) {
+  std::sort(v.begin(), v.end());
+  std::vector<std::pair<double, double>> out;
+  for (const auto& iv : v) {
+    if (!out.empty() && iv.first <= out.back().second + 1e-9) out.back().second = std::max(out.back().second, iv.second);
+    else out.push_back(iv);
+  }
+  return out;
+}
+
+// The polygon's extent along u within the band lo <= n.p <= hi, as disjoint intervals: between two
+// consecutive vertex offsets the edges crossing the band keep their order and move linearly, so each
+// piece there spans the least and the most of its two bounding edges at the slab's two sides.
+std::vector<std::pair<double, double>> band_extent(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& u,
+                                                   const Eigen::Vector2d& n, double lo, double hi) {
+  std::vector<double> cuts{lo, hi};
+  for (const auto& p : poly)
+    if (n.dot(p) > lo && n.dot(p) < hi) cuts.push_back(n.dot(p));
+  std::sort(cuts.begin(), cuts.end());
+  std::vector<std::pair<double, double>> pieces;
+  for (std::size_t c = 0; c + 1 < cuts.size(); ++c) {
+    const double c0 = cuts[c], c1 = cuts[c + 1], mid = 0.5 * (c0 + c1);
+    if (c1 - c0 < 1e-9) continue;
+    struct Crossing {
+      double at_mid, at0, at1;
+    };
+    std::vector<Crossing> xs;
+    for (std::size_t k = 0; k < poly.size(); ++k) {
+      const Eigen::Vector2d& a = poly[k];
+      const Eigen::Vector2d& b = poly[(k + 1) % poly.size()];
+      const double na = n.dot(a), nb = n.dot(b);
+      if ((na < mid) == (nb < mid)) continue;
+      auto along_at = [&](double o) { return u.dot(a + (b - a) * std::clamp((o - na) / (nb - na), 0.0, 1.0)); };
+      xs.push_back({along_at(mid), along_at(c0), along_at(c1)});
+    }
+    std::sort(xs.begin(), xs.end(), [](const Crossing& x, const Crossing& y) { return x.at_mid < y.at_mid; });
+    for (std::size_t k = 0; k + 1 < xs.size(); k += 2)
+      pieces.emplace_back(std::min(xs[k].at0, xs[k].at1), std::max(xs[k + 1].at0, xs[k + 1].at1));
+  }
+  // The band's edges on the polygon's lines themselves (a band thinner than nothing is not asked for).
+  for (double o : {lo, hi})
+    for (const auto& pc : crossings(poly, u, n, o)) pieces.push_back(pc);
+  return merged(std::move(pieces));
+}
+
 }  // namespace
 
 std::string MissionSpec::check() const {
@@ -265,13 +331,15 @@ std::string MissionSpec::check() const {
     across_lo = std::min(across_lo, n.dot(p)), across_hi = std::max(across_hi, n.dot(p));
     along_lo = std::min(along_lo, u.dot(p)), along_hi = std::max(along_hi, u.dot(p));
   }
-  const double stripes = std::ceil((across_hi - across_lo) / g.stripe_spacing_m);
+  // With cover_edges the stripes reach up to half a footprint past the polygon on every side.
+  const double grow_side = cover_edges ? g.footprint_side_m : 0.0, grow_front = cover_edges ? g.footprint_front_m : 0.0;
+  const double stripes = std::ceil((across_hi - across_lo + grow_side) / g.stripe_spacing_m) + 1.0;
   if (!(stripes <= kMaxStripes))
     return "side_overlap_pct/altitude: stripes " + fmt(g.stripe_spacing_m) + " m apart across " +
            fmt(across_hi - across_lo) + " m are more than " + fmt(kMaxStripes);
   // Each stripe has at most one piece per two polygon edges, each piece a photo at either end.
   const double pieces = (stripes + 1.0) * std::ceil(0.5 * static_cast<double>(polygon.size()));
-  if (!((stripes + 1.0) * (along_hi - along_lo) / g.trigger_distance_m + 2.0 * pieces <= kMaxPoints))
+  if (!((stripes + 1.0) * (along_hi - along_lo + grow_front) / g.trigger_distance_m + 2.0 * pieces <= kMaxPoints))
     return "front_overlap_pct/altitude: photos every " + fmt(g.trigger_distance_m) + " m over this polygon are more than " +
            fmt(kMaxPoints);
   return "";
@@ -350,6 +418,13 @@ SurveyGeometry survey_geometry(const MissionSpec& spec) {
   return g;
 }
 
+double edge_reach_m(double footprint_m, double spacing_m, double margin_m) {
+  const double views = std::max(1.0, std::floor(footprint_m / spacing_m + 1e-9));
+  const double least = (views - 1.0) * spacing_m - 0.5 * footprint_m;
+  const double slack = 0.5 * footprint_m - least;  // the reach may grow to half the footprint
+  return least + std::min(0.5 * slack, margin_m);
+}
+
 std::vector<Eigen::Vector3d> photos_along(const std::vector<Eigen::Vector3d>& line, double spacing) {
   std::vector<Eigen::Vector3d> out;
   if (line.empty() || !(spacing > 0.0)) return out;
@@ -400,7 +475,12 @@ Mission build_mission(const MissionSpec& spec) {
     bmax = std::max(bmax, n.dot(p));
   }
   const double width = bmax - bmin;
-  const int stripes = std::max(1, static_cast<int>(std::ceil(width / geo.stripe_spacing_m - 1e-9)));
+  const double side_reach = spec.cover_edges ? edge_reach_m(geo.footprint_side_m, geo.stripe_spacing_m) : 0.0;
+  const double front_reach = spec.cover_edges ? edge_reach_m(geo.footprint_front_m, geo.trigger_distance_m) : 0.0;
+  const int stripes =
+      spec.cover_edges
+          ? (width + 2.0 * side_reach <= 0.0 ? 1 : static_cast<int>(std::ceil((width + 2.0 * side_reach) / geo.stripe_spacing_m - 1e-9)) + 1)
+          : std::max(1, static_cast<int>(std::ceil(width / geo.stripe_spacing_m - 1e-9)));
   const auto& poly = spec.polygon;
   struct Stripe {
     double offset;
@@ -409,18 +489,13 @@ Mission build_mission(const MissionSpec& spec) {
   std::vector<Stripe> rows;
   for (int i = 0; i < stripes; ++i) {
     Stripe row{0.5 * (bmin + bmax) + (i - 0.5 * (stripes - 1)) * geo.stripe_spacing_m, {}};
-    // Crossings of the line n.p = offset with the edges; half-open so a vertex counts once.
-    std::vector<double> along;
-    for (std::size_t k = 0; k < poly.size(); ++k) {
-      const Eigen::Vector2d& a = poly[k];
-      const Eigen::Vector2d& b = poly[(k + 1) % poly.size()];
-      const double da = n.dot(a) - row.offset, db = n.dot(b) - row.offset;
-      if ((da < 0.0) == (db < 0.0)) continue;
-      along.push_back(u.dot(a + (b - a) * (da / (da - db))));
+    if (spec.cover_edges) {
+      row.pieces = band_extent(poly, u, n, row.offset - 0.5 * geo.footprint_side_m, row.offset + 0.5 * geo.footprint_side_m);
+      for (auto& pc : row.pieces) pc.first -= front_reach, pc.second += front_reach;
+      row.pieces = merged(std::move(row.pieces));
+    } else {
+      row.pieces = crossings(poly, u, n, row.offset);
     }
-    std::sort(along.begin(), along.end());
-    for (std::size_t k = 0; k + 1 < along.size(); k += 2)
-      if (along[k + 1] - along[k] > 1e-6) row.pieces.emplace_back(along[k], along[k + 1]);
     if (!row.pieces.empty()) rows.push_back(std::move(row));
   }
   if (rows.empty()) return m;

@@ -48,6 +48,10 @@ struct MissionSpec {
   double side_overlap_pct = 60.0;   // between stripes, < 100
   std::string stripe_direction = "longest_edge";  // longest_edge | angle
   double stripe_angle_deg = 0.0;                   // stripe direction from +x, counter-clockwise
+  // Stripes and photos reach past the polygon as far as the footprint needs for every point of it to get
+  // the planned overlap (false: stripes and photos end at the polygon's edge, as before; the world
+  // generator places its obstacles on those).
+  bool cover_edges = true;
   // type: qgc_plan
   std::string file;  // QGroundControl .plan; relative to the file that sets the key (load_mission resolves it)
   std::shared_ptr<const QgcPlan> plan;  // read by load_mission
@@ -71,6 +75,8 @@ struct MissionSpec {
              "survey: stripes along the polygon's longest edge or at stripe_angle_deg");
     v.param("stripe_angle_deg", stripe_angle_deg, -360.0, 360.0, "deg",
             "survey: stripe direction from +x, counter-clockwise (stripe_direction: angle)");
+    v.param("cover_edges", cover_edges,
+            "survey: extend stripes and photos past the polygon so that all of it gets the planned overlap");
   }
   // Cross-field and geometric rules (point lists included); "" when the mission is valid. Also bounds
   // the work: coordinates within ±1e6 m, at most 10000 stripes and 100000 photos.
@@ -114,12 +120,22 @@ YAML::Node dump_mission(const MissionSpec& spec);
 
 SurveyGeometry survey_geometry(const MissionSpec& spec);
 
-// Builds waypoints and photos. Survey: lawnmower stripes clipped to the polygon, spaced
-// stripe_spacing_m and centred on the polygon's extent across them, flown alternately from the stripe
-// end nearest the polygon's first vertex (a concave polygon may cut a stripe in pieces); photos every
-// trigger_distance_m from each stripe's entry, plus one at its exit when the last one falls short.
+// Builds waypoints and photos. Survey: lawnmower stripes spaced stripe_spacing_m and centred on the
+// polygon's extent across them, flown alternately from the stripe end nearest the polygon's first vertex
+// (a concave polygon may cut a stripe in pieces); photos every trigger_distance_m from each stripe's
+// entry, plus one at its exit when the last one falls short. With cover_edges (the default) there are as
+// many stripes as the side overlap needs at the polygon's sides (edge_reach_m), and each stripe spans the
+// polygon's extent within its footprint's width, extended by edge_reach_m of the front overlap at both
+// ends; without it, stripes are the polygon's crossings of their centre lines.
 // Throws config::Error when spec.check() fails.
 Mission build_mission(const MissionSpec& spec);
+
+// How far past an area's edge the first photo (or stripe) of a grid with `spacing` must lie, along an axis
+// on which a photo sees `footprint_m`, so that the points up to the edge get the grid's full views,
+// floor(footprint / spacing) (supervisor/coverage's required_views per axis): the least reach,
+// (views − 1) · spacing − footprint / 2, plus a margin of half the slack up to margin_m (photos a little
+// off their place keep the views). Negative: the grid may stop short of the edge.
+double edge_reach_m(double footprint_m, double spacing_m, double margin_m = 1.0);
 
 // Positions every `spacing` along a polyline from its start, plus its end when the last one falls short.
 std::vector<Eigen::Vector3d> photos_along(const std::vector<Eigen::Vector3d>& line, double spacing);

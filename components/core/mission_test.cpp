@@ -30,9 +30,10 @@ std::string error_of(const std::string& yaml) {
   return "";
 }
 
-// Round numbers: GSD = 50 * 10 / (1000 * 10) = 0.05 m/px, footprint 50 m x 25 m,
+// Round numbers (stripes as they cross the polygon; the CoverEdges tests use the default): GSD = 50 * 10 / (1000 * 10) = 0.05 m/px, footprint 50 m x 25 m,
 // 60 % side overlap -> 20 m stripes, 60 % front overlap -> 10 m trigger distance.
 const char* kRoundCamera = R"(
+  cover_edges: false
   altitude: 50
   camera: {sensor_width_mm: 10, sensor_height_mm: 5, focal_length_mm: 10, image_width_px: 1000, image_height_px: 500}
   front_overlap_pct: 60
@@ -75,7 +76,8 @@ TEST(MissionTest, LoadsThePapersLineFile) {
 
 TEST(MissionTest, SurveyFieldFileMatchesHandComputation) {
   const auto doc = config::Document::load_file(source_dir() + "/config/missions/survey_field.yaml");
-  const MissionSpec spec = load_mission(doc);
+  MissionSpec spec = load_mission(doc);
+  spec.cover_edges = false;  // the stripes as they cross the polygon (CoverEdges* below: the default)
   const SurveyGeometry g = survey_geometry(spec);
   EXPECT_NEAR(g.footprint_side_m, 20.0 * 13.2 / 8.8, 1e-9);  // 30 m
   EXPECT_NEAR(g.stripe_spacing_m, 12.0, 1e-9);
@@ -146,6 +148,82 @@ TEST(MissionTest, ConcavePolygonSplitsStripesAndStaysInside) {
   for (const auto& p : m.photos) EXPECT_TRUE(inside_polygon(p.head<2>(), spec.polygon, 1e-6)) << p.transpose();
   // Per piece: 100 m -> 11 photos, 30 m -> 4 photos.
   EXPECT_EQ(m.photos.size(), 11u + 4u * 4u);
+}
+
+// Views of point p from photos taken along stripes parallel to u (each footprint front x side, centred on it).
+int views_at(const Mission& m, const Eigen::Vector2d& p, const Eigen::Vector2d& u, double front, double side) {
+  const Eigen::Vector2d n(-u.y(), u.x());
+  int v = 0;
+  for (const auto& q : m.photos) {
+    const Eigen::Vector2d d = p - q.head<2>();
+    v += std::abs(u.dot(d)) <= 0.5 * front && std::abs(n.dot(d)) <= 0.5 * side;
+  }
+  return v;
+}
+
+TEST(MissionTest, EdgeReachIsTheLeastPlusAMargin) {
+  // 75 % front: footprint 4 trigger distances, 4 views; the least reach (4 − 1) · t − 2 t = t, slack
+  // 2 t − t = t, margin min(t / 2, 1 m).
+  EXPECT_NEAR(edge_reach_m(20.0, 5.0), 5.0 + 1.0, 1e-9);
+  EXPECT_NEAR(edge_reach_m(10.0, 2.5), 2.5 + 1.0, 1e-9);
+  EXPECT_NEAR(edge_reach_m(4.0, 1.0), 1.0 + 0.5, 1e-9);
+  // 60 % side: footprint 2.5 spacings, 2 views; least 12 − 15 = −3 m (stripes may stop inside), slack 18 m.
+  EXPECT_NEAR(edge_reach_m(30.0, 12.0), -3.0 + 1.0, 1e-9);
+  // No overlap: one view, the photo's centre may lie half a footprint inside less the margin.
+  EXPECT_NEAR(edge_reach_m(5.0, 5.0), -2.5 + 1.0, 1e-9);
+}
+
+TEST(MissionTest, CoverEdgesGivesEveryPointOfThePolygonThePlannedViews) {
+  // The survey_field polygon at 10, 20 and 40 m, and a triangle and a U at 20 m: each point of the polygon
+  // (a 0.5 m grid) is inside at least 4 x 2 = 8 footprints of the planned photos (75 % / 60 %).
+  const std::vector<std::string> polygons = {"[[10,-20],[70,-20],[70,20],[10,20]]", "[[0,0],[40,0],[0,30]]",
+                                             "[[0,0],[100,0],[100,60],[70,60],[70,20],[30,20],[30,60],[0,60]]"};
+  for (const std::string& poly : polygons)
+    for (double alt : {10.0, 20.0, 40.0}) {
+      SCOPED_TRACE(poly + " at " + std::to_string(alt) + " m");
+      const MissionSpec spec = from_yaml("mission:\n  type: survey\n  altitude: " + std::to_string(alt) +
+                                         "\n  polygon: " + poly + "\n");
+      const Mission m = build_mission(spec);
+      const SurveyGeometry g = survey_geometry(spec);
+      const Eigen::Vector2d u(std::cos(g.stripe_angle_rad), std::sin(g.stripe_angle_rad));
+      Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+      for (const auto& p : spec.polygon) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+      // Grid points off the round numbers: on the photo grid's own lines, a point sees the photos 2
+      // trigger distances away exactly at their footprint's edge (a boundary that rounding decides).
+      int points = 0, short_of_views = 0;
+      for (double x = lo.x() + 0.137; x < hi.x(); x += 0.5)
+        for (double y = lo.y() + 0.137; y < hi.y(); y += 0.5) {
+          if (!inside_polygon({x, y}, spec.polygon, 0.0)) continue;
+          ++points;
+          short_of_views += views_at(m, {x, y}, u, g.footprint_front_m, g.footprint_side_m) < 8;
+        }
+      EXPECT_GT(points, 100);
+      EXPECT_EQ(short_of_views, 0);
+      // Without it the edges fall short (what the generalization sweep's plans reached: 44-80 %).
+      MissionSpec clipped = spec;
+      clipped.cover_edges = false;
+      const Mission c = build_mission(clipped);
+      int clipped_short = 0;
+      for (double x = lo.x() + 0.137; x < hi.x(); x += 0.5)
+        for (double y = lo.y() + 0.137; y < hi.y(); y += 0.5)
+          if (inside_polygon({x, y}, spec.polygon, 0.0))
+            clipped_short += views_at(c, {x, y}, u, g.footprint_front_m, g.footprint_side_m) < 8;
+      EXPECT_GT(clipped_short, 0);
+    }
+}
+
+TEST(MissionTest, CoverEdgesReachesPastTheFieldByTheFootprintsNeeds) {
+  // survey_field (60 x 40 m at 20 m; footprint 20 m along, 30 m across; 5 m trigger, 12 m stripes): the
+  // stripes reach 5 + 1 m past both ends; 40 m across needs 40 − 2 · 2 = 36 m of stripes: 4 at 12 m
+  // spacing span 36 m, exactly: y = −18, −6, 6, 18 (the same 4 as without, here by the rule).
+  const auto doc = config::Document::load_file(source_dir() + "/config/missions/survey_field.yaml");
+  const Mission m = build_mission(load_mission(doc));
+  ASSERT_EQ(m.waypoints.size(), 8u);
+  EXPECT_NEAR(m.waypoints[0].x(), 10.0 - 6.0, 1e-9);
+  EXPECT_NEAR(m.waypoints[1].x(), 70.0 + 6.0, 1e-9);
+  EXPECT_NEAR(m.waypoints[0].y(), -18.0, 1e-9);
+  EXPECT_NEAR(m.waypoints[7].y(), 18.0, 1e-9);
+  EXPECT_EQ(m.photos.size(), 4u * 16u);  // 72 m at 5 m: 16 photos a stripe (0, 5, ..., 70, and the end at 72)
 }
 
 TEST(MissionTest, BadMissionsSayWhatIsWrong) {

@@ -702,17 +702,29 @@ SetpointOut Master::detour_step(double t) {
     std::string why;
     const Eigen::Vector3d& p = target_.position;
     if (map_->value_at(p.x(), p.y(), cell::kUnknown) >= rules_.rim_value) {
-      // More of the obstacle was seen and covers the re-fly position: the closest free one again.
+      // More of the obstacle was seen and covers the re-fly position: the closest free one (or pair) again.
       const double limit = refly_shift_limit_m();
-      if (const auto q = reachable_photo_position(*map_, rules_.rim_value, r.planned.head<2>(), limit)) {
-        r.refly_position = Eigen::Vector3d(q->x(), q->y(), r.planned.z());
-        r.refly_shift_m = (*q - r.planned.head<2>()).norm();
-        target_.position = *r.refly_position;
+      std::optional<Eigen::Vector3d> to;
+      if (target_.via) {
+        if (const auto q = reachable_photo_position(*map_, rules_.rim_value, r.planned.head<2>(), limit))
+          to = Eigen::Vector3d(q->x(), q->y(), r.planned.z());
+      } else if (const auto q = replacement_for(i)) {
+        // With the first of a pair taken, the new position completes it; else it starts afresh.
+        r.refly_second = r.first_of_pair_taken ? q->second.value_or(q->first) : q->second;
+        to = r.first_of_pair_taken ? *r.refly_second : q->first;
+      }
+      if (to) {
+        if (!r.first_of_pair_taken) {
+          r.refly_position = *to;
+          r.refly_shift_m = (to->head<2>() - r.planned.head<2>()).norm();
+        }
+        target_.position = *to;
         path_.reset();
         incoming_.reset();
         deactivate_request();
       } else {
-        why = "its position is no longer free and no free cell lies within " + fmt(limit, 1) + " m of it";
+        why = "its position is no longer free and " + (target_.via ? "no free cell lies within " + fmt(limit, 1) + " m of it"
+                                                                   : no_replacement_reason(i));
       }
     }
     if (target_.via) {
@@ -888,9 +900,22 @@ SetpointOut Master::finish_detour(double t) {
     }
     return next_leg(t, "photo " + std::to_string(done.photo) + " taken on the detour's way");
   }
-  if (photos_[done.photo].state == PhotoRecord::State::kMissed) take_photo(done.photo, true);
+  PhotoRecord& r = photos_[done.photo];
+  const std::string n = std::to_string(done.photo);
+  if (r.refly_second && !r.first_of_pair_taken && r.state == PhotoRecord::State::kMissed) {
+    // The first of a pair: the same re-fly goes on to the second position.
+    take_photo(done.photo, true);
+    r.first_of_pair_taken = true;
+    begin_detour(t, Target{*r.refly_second, -1, done.photo},
+                 "re-flown photo " + n + ", first of two; re-flying missed photo " + n + ", second of two (" +
+                     fmt_xy(r.refly_second->head<2>()) + ")",
+                 false);
+    return detour_step(t);
+  }
+  if (r.first_of_pair_taken) triggers_out_.push_back({done.photo, r.planned, pos(), true});
+  else if (r.state == PhotoRecord::State::kMissed) take_photo(done.photo, true);
   refly_.pop_front();
-  return next_leg(t, "re-flown photo " + std::to_string(done.photo));
+  return next_leg(t, "re-flown photo " + n);
 }
 
 SetpointOut Master::next_leg(double t, const std::string& why) {
@@ -977,23 +1002,27 @@ std::string Master::queue_refly(bool all) {
   }
   missed_mark_ = missed_order_.size();
   std::string notes;
-  const double limit = refly_shift_limit_m();
   std::vector<int> queue;
   std::vector<Eigen::Vector2d> points{pos2()};
   for (int i : candidates) {
     PhotoRecord& r = photos_[i];
     const Eigen::Vector2d planned = r.planned.head<2>();
-    const auto q = reachable_photo_position(*map_, rules_.rim_value, planned, limit);
+    auto q = replacement_for(i);
+    // A pair is flown nearer side first.
+    if (q && q->second && (q->second->head<2>() - pos2()).norm() < (q->first.head<2>() - pos2()).norm())
+      std::swap(q->first, *q->second);
     if (!q) {
       notes += "; " + give_up_photo(i, "its position " + fmt_xy(planned) + " is in an inflated zone (cell " +
                                            std::to_string(map_->value_at(planned.x(), planned.y(), cell::kUnknown)) +
-                                           ") and no free cell lies within " + fmt(limit, 1) + " m of it");
+                                           ") and " + no_replacement_reason(i));
       continue;
     }
-    r.refly_position = Eigen::Vector3d(q->x(), q->y(), r.planned.z());
-    r.refly_shift_m = (*q - planned).norm();
+    r.refly_position = q->first;
+    r.refly_second = q->second;
+    r.first_of_pair_taken = false;
+    r.refly_shift_m = (q->first.head<2>() - planned).norm();
     queue.push_back(i);
-    points.push_back(*q);
+    points.push_back(q->first.head<2>());
   }
   if (queue.empty()) return notes;
   // After a detour the tour ends where the mission resumes; at the end of the mission it is open.
@@ -1014,6 +1043,29 @@ std::string Master::give_up_photo(int i, const std::string& why) {
 int Master::photos_unreachable() const {
   return static_cast<int>(
       std::count_if(photos_.begin(), photos_.end(), [](const PhotoRecord& r) { return r.refly_failed; }));
+}
+
+std::optional<Master::Replacement> Master::replacement_for(int i) const {
+  const PhotoRecord& r = photos_[i];
+  const Eigen::Vector2d planned = r.planned.head<2>();
+  auto at = [&](const Eigen::Vector2d& q) { return Eigen::Vector3d(q.x(), q.y(), r.planned.z()); };
+  if (const auto q = reachable_photo_position(*map_, rules_.rim_value, planned, refly_shift_limit_m()))
+    return Replacement{at(*q), std::nullopt};
+  // The stripe's direction: that of the incremental waypoint nearest the photo along the mission.
+  double yaw = 0.0, best = std::numeric_limits<double>::infinity();
+  for (const auto& w : inc_)
+    if (w.leg >= 0 && std::abs(w.s - r.s) < best) best = std::abs(w.s - r.s), yaw = w.yaw;
+  const double sum = mission_.footprint_front_per_m * r.planned.z() - 2.0 * opts_.photo_tolerance_m;
+  if (const auto pr = replacement_pair(*map_, rules_.rim_value, planned, {std::cos(yaw), std::sin(yaw)}, sum))
+    return Replacement{at(pr->first), at(pr->second)};
+  return std::nullopt;
+}
+
+std::string Master::no_replacement_reason(int i) const {
+  const double sum = mission_.footprint_front_per_m * photos_[i].planned.z() - 2.0 * opts_.photo_tolerance_m;
+  return "no free cell lies within " + fmt(refly_shift_limit_m(), 1) +
+         " m of it, nor a free pair either side along its stripe within " + fmt(std::max(0.0, sum), 1) +
+         " m of each other (the footprint less the trigger tolerance at both)";
 }
 
 double Master::refly_shift_limit_m() const {

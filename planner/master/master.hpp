@@ -215,6 +215,11 @@ struct PhotoRecord {
   // closest free one that still sees its ground when the planned one lies in an inflated zone (refly_shift_m away).
   std::optional<Eigen::Vector3d> refly_position;
   double refly_shift_m = 0.0;
+  // A photo in a zone that no single free position within the shift limit replaces: two, one each side of
+  // it along its stripe (replacement_pair), whose footprints together see its ground. refly_position is
+  // the first, this the second, flown to right after it; both triggers carry the photo's index.
+  std::optional<Eigen::Vector3d> refly_second;
+  bool first_of_pair_taken = false;
 };
 
 struct ModeChange {
@@ -352,6 +357,15 @@ class Master {
   // never tried (end of mission), else the current detour's. Returns "; photo N unreachable: ..."
   // for each one that cannot be reached.
   std::string queue_refly(bool all);
+  // Where missed photo i can be re-flown from: the planned position when free, else the closest free one
+  // within the shift limit, else a pair either side along its stripe (second set); none when neither.
+  struct Replacement {
+    Eigen::Vector3d first;
+    std::optional<Eigen::Vector3d> second;
+  };
+  std::optional<Replacement> replacement_for(int i) const;
+  // Why replacement_for(i) found none, for the unreachable report.
+  std::string no_replacement_reason(int i) const;
   // Marks photo i unreachable and returns "photo i unreachable: why".
   std::string give_up_photo(int i, const std::string& why);
   // The speed profile: mission_step / detour_step name the way ahead (set_way); step() then streams the

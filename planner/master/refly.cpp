@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace detour {
 
@@ -96,6 +97,27 @@ std::optional<Eigen::Vector2d> reachable_photo_position(const Grid2D& g, int rim
       }
     }
   return best;
+}
+
+std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> replacement_pair(const Grid2D& g, int rim_value,
+                                                                            const Eigen::Vector2d& planned,
+                                                                            const Eigen::Vector2d& along, double max_sum_m) {
+  if (!(max_sum_m > 0.0)) return std::nullopt;
+  // Steps of a quarter cell, so that no cell along the way is stepped over.
+  const double step = 0.25 * g.resolution;
+  auto first_free = [&](double sign) -> std::optional<double> {
+    for (double d = step; d <= max_sum_m + 1e-9; d += step) {
+      const Eigen::Vector2d q = planned + sign * d * along;
+      if (!g.inside(g.cell_x(q.x()), g.cell_y(q.y()))) return std::nullopt;
+      if (g.value_at(q.x(), q.y(), cell::kUnknown) < rim_value) return d;
+    }
+    return std::nullopt;
+  };
+  const auto a = first_free(-1.0);
+  if (!a) return std::nullopt;
+  const auto b = first_free(1.0);
+  if (!b || *a + *b > max_sum_m + 1e-9) return std::nullopt;
+  return std::make_pair(Eigen::Vector2d(planned - *a * along), Eigen::Vector2d(planned + *b * along));
 }
 
 double refly_shift_limit(double footprint_m, double overlap_min, double cap_m, double line_m) {

@@ -45,6 +45,15 @@ std::vector<int> refly_order(const LegMatrix& d, int n, bool has_end);
 std::optional<Eigen::Vector2d> reachable_photo_position(const Grid2D& g, int rim_value, const Eigen::Vector2d& planned,
                                                         double max_shift_m);
 
+// Two positions that together see what a photo at `planned` would see, when no single one near enough is
+// free: one each side of it along `along` (the stripe's direction, a unit vector), the first free cells
+// (below rim_value) at distances a behind and b ahead. Two footprints `front_m` long along the stripe,
+// a + b apart, see the planned one whole when a + b <= front_m; the pair is returned when a + b <= max_sum_m
+// (front_m less the trigger tolerance at both photos), behind first. None otherwise.
+std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> replacement_pair(const Grid2D& g, int rim_value,
+                                                                            const Eigen::Vector2d& planned,
+                                                                            const Eigen::Vector2d& along, double max_sum_m);
+
 // How far a photo may move and still see the planned ground: a survey's footprint (footprint_m > 0,
 // its shorter side) shifted by d still overlaps the planned one by (footprint - d) / footprint, so
 // d <= footprint * (1 - overlap_min), at most cap_m; a line mission (no footprint) allows line_m.

@@ -122,6 +122,31 @@ TEST(ReflyShiftTest, APhotoInAZoneMovesToTheClosestFreeCellWithinTheLimit) {
   EXPECT_EQ(*reachable_photo_position(g, rules.rim_value, {10, 0}, 1.5), Eigen::Vector2d(10, 0));
 }
 
+TEST(ReflyShiftTest, APhotoDeepInAZoneIsReplacedByAPairEitherSideAlongItsStripe) {
+  Grid2D g = free_grid();
+  testkit::paint_box(g, {24, 26, -1, 1}, 3.0, 0.6);  // zone x 21..29 on the line y = 0
+  MapRules rules;
+  ASSERT_FALSE(reachable_photo_position(g, rules.rim_value, {25, 0}, 2.0));
+  const Eigen::Vector2d along(1, 0);
+  const auto pr = replacement_pair(g, rules.rim_value, {25, 0}, along, 18.0);  // 20 m footprint less 2 x 1 m
+  ASSERT_TRUE(pr);
+  EXPECT_LT(g.value_at(pr->first.x(), pr->first.y()), rules.rim_value);
+  EXPECT_LT(g.value_at(pr->second.x(), pr->second.y()), rules.rim_value);
+  EXPECT_NEAR(pr->first.y(), 0.0, 1e-9);  // along the stripe, behind then ahead
+  EXPECT_NEAR(pr->second.y(), 0.0, 1e-9);
+  EXPECT_NEAR(pr->first.x(), 21.0, 0.25);
+  EXPECT_NEAR(pr->second.x(), 29.0, 0.25);
+  // Two footprints 20 m long, 8 m apart, see all of the planned one: [15, 35] within [11, 31] u [19, 39].
+  EXPECT_LE(pr->first.x() - 10.0, 15.0);
+  EXPECT_GE(pr->second.x() + 10.0, 35.0);
+  // A footprint too short for the zone (a 5 m one, less the tolerance: 3 m): no pair, the photo is unreachable.
+  EXPECT_FALSE(replacement_pair(g, rules.rim_value, {25, 0}, along, 3.0));
+  // The zone reaching past the map's edge on one side: no pair.
+  Grid2D edge = free_grid();
+  testkit::paint_box(edge, {-12, -8, -1, 1}, 3.0, 0.6);  // covers the map's edge at x = -10
+  EXPECT_FALSE(replacement_pair(edge, rules.rim_value, {-9, 0}, along, 18.0));
+}
+
 TEST(ReflyShiftTest, TheLimitComesFromTheFootprint) {
   EXPECT_DOUBLE_EQ(refly_shift_limit(0.0, 0.9, 5.0, 1.5), 1.5);   // a line: no footprint
   EXPECT_NEAR(refly_shift_limit(20.0, 0.9, 5.0, 1.5), 2.0, 1e-9);  // 20 m altitude, 1" camera
@@ -240,6 +265,43 @@ TEST(ReflyLoopTest, ADetourTakesAPhotoOnItsWayInsteadOfFlyingBack) {
   EXPECT_LT(via.distance, back.distance) << "flying through the photo is shorter than flying back to it";
   std::printf("box beside the line: D_trv %.1f m taking photo 5 on the way, %.1f m flying back to it\n", via.distance,
               back.distance);
+}
+
+TEST(ReflyLoopTest, APhotoDeepInAZoneIsTakenFromBothSidesWhenItsFootprintIsLongEnough) {
+  // Photo 5 at (25, 0) inside the box: no free cell within 1.5 m, so on the 5 m line it is unreachable
+  // (BoxWorldTakesEveryReachablePhotoWithRefly). With a camera that sees 20 m along (4 m per metre of
+  // height), two photos either side of the zone (x 21 and 29) see its ground: both are taken, with index 5.
+  for (const std::string when : {"after_detour", "end_of_mission"}) {
+    SCOPED_TRACE(when);
+    testkit::LoopConfig c;
+    c.opts.refly_missed = true;
+    c.opts.refly_when = when;
+    c.mission = line_mission();
+    c.mission.footprint_front_per_m = 4.0;
+    c.boxes = {{24, 26, -1, 1}};
+    const auto r = testkit::run_loop(c);
+    ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+    EXPECT_EQ(r.steps_occupied, 0);
+    EXPECT_EQ(r.steps_safety, 0);
+    const PhotoRecord& p = r.photos[5];
+    EXPECT_EQ(p.state, PhotoRecord::State::kReflown);
+    EXPECT_FALSE(p.refly_failed);
+    ASSERT_TRUE(p.refly_position);
+    ASSERT_TRUE(p.refly_second);
+    std::vector<Eigen::Vector3d> shots;
+    for (const auto& t : r.triggers)
+      if (t.index == 5) shots.push_back(t.actual);
+    ASSERT_EQ(shots.size(), 2u);
+    const double lo = std::min(shots[0].x(), shots[1].x()), hi = std::max(shots[0].x(), shots[1].x());
+    EXPECT_LT(lo, 21.5);
+    EXPECT_GT(hi, 28.5);
+    // Together their 20 m footprints see the planned one, [15, 35].
+    EXPECT_LE(lo - 10.0, 15.0);
+    EXPECT_GE(hi + 10.0, 35.0);
+    EXPECT_LE(hi - lo, 20.0);
+    EXPECT_TRUE(history_has(r, "second of two"));
+    expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+  }
 }
 
 TEST(ReflyLoopTest, WithoutARoomToShiftThePhotoIsReportedUnreachable) {
