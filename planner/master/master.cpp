@@ -545,7 +545,7 @@ std::optional<Master::Target> Master::via_photo() const {
     if (straight.photo[k] >= 0) {
       const PhotoRecord& r = photos_[straight.photo[k]];
       return Target{Eigen::Vector3d(straight.nodes[k].x(), straight.nodes[k].y(), r.planned.z()), -1, straight.photo[k],
-                    true};
+                    true, target_.inc};
     }
   return std::nullopt;
 }
@@ -737,7 +737,7 @@ SetpointOut Master::detour_step(double t) {
         via_dropped_.push_back(i);
         detour_ = false;
         deactivate_request();
-        return next_leg(t, "photo " + std::to_string(i) + " no longer taken on the way: " + why);
+        return after_via(t, target_, "photo " + std::to_string(i) + " no longer taken on the way: " + why);
       }
     } else if (why.empty() && t - detour_start_t_ > opts_.refly_timeout_s) {
       why = "re-fly timed out after " + fmt(opts_.refly_timeout_s, 0) + " s";
@@ -898,7 +898,7 @@ SetpointOut Master::finish_detour(double t) {
       r.refly_shift_m = (done.position - r.planned).head<2>().norm();
       take_photo(done.photo, false);
     }
-    return next_leg(t, "photo " + std::to_string(done.photo) + " taken on the detour's way");
+    return after_via(t, done, "photo " + std::to_string(done.photo) + " taken on the detour's way");
   }
   PhotoRecord& r = photos_[done.photo];
   const std::string n = std::to_string(done.photo);
@@ -916,6 +916,18 @@ SetpointOut Master::finish_detour(double t) {
   else if (r.state == PhotoRecord::State::kMissed) take_photo(done.photo, true);
   refly_.pop_front();
   return next_leg(t, "re-flown photo " + n);
+}
+
+SetpointOut Master::after_via(double t, Target via, const std::string& why) {
+  // On to the detour's own target: the mission goes on from there. (Back on the mission line at once, the
+  // master took the mission up at the waypoint the detour had begun at, behind the drone: where an obstacle
+  // blocked the way back there, a new detour went back to it and the old detour was flown again.)
+  if (via.then_inc >= k_ && via.then_inc < static_cast<int>(inc_.size())) {
+    begin_detour(t, Target{inc_[via.then_inc].position, via.then_inc, -1},
+                 why + "; on to incremental waypoint " + std::to_string(via.then_inc), false);
+    return detour_step(t);
+  }
+  return next_leg(t, why);
 }
 
 SetpointOut Master::next_leg(double t, const std::string& why) {
