@@ -338,6 +338,37 @@ std::vector<World> comparison_worlds() {
   };
 }
 
+TEST(ReflyLoopTest, AfterAPhotoOnTheWayTheDetourGoesOnToItsTargetNeverBack) {
+  // A photo beside the free way to a detour's target is flown through first ("through photo N on the way to
+  // incremental waypoint J"); once it is taken the detour goes on to J. (It went back to the mission at the
+  // waypoint the detour had begun at, behind the drone, and where the way back there was blocked a new detour
+  // went backwards: the 10 m surveys of world seeds 12 and 13 flew a detour twice and timed out.) So the
+  // detours' targets never go back along the mission.
+  int vias = 0;
+  for (const World& w : comparison_worlds()) {
+    SCOPED_TRACE(w.name);
+    testkit::LoopConfig c;
+    c.opts.refly_missed = true;
+    c.mission = w.mission;
+    c.boxes = w.boxes;
+    c.fov_deg = 87.0;
+    const auto r = testkit::run_loop(c);
+    ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+    int last = -1;
+    for (const ModeChange& m : r.history) {
+      const std::string& s = m.reason;
+      vias += s.find("taken on the detour's way; on to incremental waypoint") != std::string::npos;
+      for (const std::string key : {"detour to incremental waypoint ", "on to incremental waypoint "})
+        for (auto at = s.find(key); at != std::string::npos; at = s.find(key, at + 1)) {
+          const int j = std::stoi(s.substr(at + key.size()));
+          EXPECT_GE(j, last) << s;
+          last = std::max(last, j);
+        }
+    }
+  }
+  EXPECT_GT(vias, 0) << "no world took a photo on a free way to a detour's target";
+}
+
 TEST(ReflyLoopTest, ReflyModesCompared) {
   // D_trv runs until the master is done; with end_of_mission that is at the last re-flown photo, so
   // "to the end" adds the straight line back to the mission's last waypoint for a like-for-like total.
