@@ -333,13 +333,14 @@ std::string MissionSpec::check() const {
   }
   // With cover_edges the stripes reach up to half a footprint past the polygon on every side.
   const double grow_side = cover_edges ? g.footprint_side_m : 0.0, grow_front = cover_edges ? g.footprint_front_m : 0.0;
-  const double stripes = std::ceil((across_hi - across_lo + grow_side) / g.stripe_spacing_m) + 1.0;
+  const double shrink = cover_edges ? 0.5 : 1.0;  // robust_spacing_m: at most halves a spacing
+  const double stripes = std::ceil((across_hi - across_lo + grow_side) / (shrink * g.stripe_spacing_m)) + 1.0;
   if (!(stripes <= kMaxStripes))
     return "side_overlap_pct/altitude: stripes " + fmt(g.stripe_spacing_m) + " m apart across " +
            fmt(across_hi - across_lo) + " m are more than " + fmt(kMaxStripes);
   // Each stripe has at most one piece per two polygon edges, each piece a photo at either end.
   const double pieces = (stripes + 1.0) * std::ceil(0.5 * static_cast<double>(polygon.size()));
-  if (!((stripes + 1.0) * (along_hi - along_lo + grow_front) / g.trigger_distance_m + 2.0 * pieces <= kMaxPoints))
+  if (!((stripes + 1.0) * (along_hi - along_lo + grow_front) / (shrink * g.trigger_distance_m) + 2.0 * pieces <= kMaxPoints))
     return "front_overlap_pct/altitude: photos every " + fmt(g.trigger_distance_m) + " m over this polygon are more than " +
            fmt(kMaxPoints);
   return "";
@@ -418,8 +419,15 @@ SurveyGeometry survey_geometry(const MissionSpec& spec) {
   return g;
 }
 
-double edge_reach_m(double footprint_m, double spacing_m, double margin_m) {
+double robust_spacing_m(double footprint_m, double spacing_m, double margin_m) {
   const double views = std::max(1.0, std::floor(footprint_m / spacing_m + 1e-9));
+  const double robust = (footprint_m - 2.0 * margin_m) / views;
+  return robust >= 0.5 * spacing_m ? std::min(spacing_m, robust) : spacing_m;
+}
+
+double edge_reach_m(double footprint_m, double spacing_m, double margin_m, int views_wanted) {
+  const double views =
+      views_wanted > 0 ? views_wanted : std::max(1.0, std::floor(footprint_m / spacing_m + 1e-9));
   const double least = (views - 1.0) * spacing_m - 0.5 * footprint_m;
   const double slack = 0.5 * footprint_m - least;  // the reach may grow to half the footprint
   return least + std::min(0.5 * slack, margin_m);
@@ -475,12 +483,19 @@ Mission build_mission(const MissionSpec& spec) {
     bmax = std::max(bmax, n.dot(p));
   }
   const double width = bmax - bmin;
-  const double side_reach = spec.cover_edges ? edge_reach_m(geo.footprint_side_m, geo.stripe_spacing_m) : 0.0;
-  const double front_reach = spec.cover_edges ? edge_reach_m(geo.footprint_front_m, geo.trigger_distance_m) : 0.0;
+  // With cover_edges: spacings that keep the views for photos overlap_margin_m off, and the reach past the edges.
+  auto views = [](double footprint, double spacing) { return static_cast<int>(std::max(1.0, std::floor(footprint / spacing + 1e-9))); };
+  const double e = spec.overlap_margin_m;
+  const double spacing = spec.cover_edges ? robust_spacing_m(geo.footprint_side_m, geo.stripe_spacing_m, e) : geo.stripe_spacing_m;
+  const double trigger = spec.cover_edges ? robust_spacing_m(geo.footprint_front_m, geo.trigger_distance_m, e) : geo.trigger_distance_m;
+  const double side_reach =
+      spec.cover_edges ? edge_reach_m(geo.footprint_side_m, spacing, e, views(geo.footprint_side_m, geo.stripe_spacing_m)) : 0.0;
+  const double front_reach =
+      spec.cover_edges ? edge_reach_m(geo.footprint_front_m, trigger, e, views(geo.footprint_front_m, geo.trigger_distance_m)) : 0.0;
   const int stripes =
       spec.cover_edges
-          ? (width + 2.0 * side_reach <= 0.0 ? 1 : static_cast<int>(std::ceil((width + 2.0 * side_reach) / geo.stripe_spacing_m - 1e-9)) + 1)
-          : std::max(1, static_cast<int>(std::ceil(width / geo.stripe_spacing_m - 1e-9)));
+          ? (width + 2.0 * side_reach <= 0.0 ? 1 : static_cast<int>(std::ceil((width + 2.0 * side_reach) / spacing - 1e-9)) + 1)
+          : std::max(1, static_cast<int>(std::ceil(width / spacing - 1e-9)));
   const auto& poly = spec.polygon;
   struct Stripe {
     double offset;
@@ -488,7 +503,7 @@ Mission build_mission(const MissionSpec& spec) {
   };
   std::vector<Stripe> rows;
   for (int i = 0; i < stripes; ++i) {
-    Stripe row{0.5 * (bmin + bmax) + (i - 0.5 * (stripes - 1)) * geo.stripe_spacing_m, {}};
+    Stripe row{0.5 * (bmin + bmax) + (i - 0.5 * (stripes - 1)) * spacing, {}};
     if (spec.cover_edges) {
       row.pieces = band_extent(poly, u, n, row.offset - 0.5 * geo.footprint_side_m, row.offset + 0.5 * geo.footprint_side_m);
       for (auto& pc : row.pieces) pc.first -= front_reach, pc.second += front_reach;
@@ -518,7 +533,7 @@ Mission build_mission(const MissionSpec& spec) {
     for (const auto& [s0, s1] : row.pieces) {
       const std::vector<Eigen::Vector3d> piece = {at(s0, row.offset), at(s1, row.offset)};
       m.waypoints.insert(m.waypoints.end(), piece.begin(), piece.end());
-      const auto shots = photos_along(piece, geo.trigger_distance_m);
+      const auto shots = photos_along(piece, trigger);
       m.photos.insert(m.photos.end(), shots.begin(), shots.end());
     }
     backwards = !backwards;

@@ -52,6 +52,10 @@ struct MissionSpec {
   // the planned overlap (false: stripes and photos end at the polygon's edge, as before; the world
   // generator places its obstacles on those).
   bool cover_edges = true;
+  // With cover_edges: photos may be this far off their place and the plan still gives every point its views
+  // (the master's trigger tolerance): the trigger distance and stripe spacing shrink to (footprint − 2 ·
+  // margin) / views where that is shorter (never below half of them), and the edges get this much reach more.
+  double overlap_margin_m = 1.0;
   // type: qgc_plan
   std::string file;  // QGroundControl .plan; relative to the file that sets the key (load_mission resolves it)
   std::shared_ptr<const QgcPlan> plan;  // read by load_mission
@@ -77,6 +81,8 @@ struct MissionSpec {
             "survey: stripe direction from +x, counter-clockwise (stripe_direction: angle)");
     v.param("cover_edges", cover_edges,
             "survey: extend stripes and photos past the polygon so that all of it gets the planned overlap");
+    v.param("overlap_margin_m", overlap_margin_m, 0.0, 100.0, "m",
+            "survey with cover_edges: the planned overlap holds for photos up to this far off their place");
   }
   // Cross-field and geometric rules (point lists included); "" when the mission is valid. Also bounds
   // the work: coordinates within ±1e6 m, at most 10000 stripes and 100000 photos.
@@ -126,7 +132,8 @@ SurveyGeometry survey_geometry(const MissionSpec& spec);
 // entry, plus one at its exit when the last one falls short. With cover_edges (the default) there are as
 // many stripes as the side overlap needs at the polygon's sides (edge_reach_m), and each stripe spans the
 // polygon's extent within its footprint's width, extended by edge_reach_m of the front overlap at both
-// ends; without it, stripes are the polygon's crossings of their centre lines.
+// ends; the trigger distance and the stripe spacing are robust_spacing_m of QGC's (overlap_margin_m);
+// without it, stripes are the polygon's crossings of their centre lines.
 // Throws config::Error when spec.check() fails.
 Mission build_mission(const MissionSpec& spec);
 
@@ -135,7 +142,13 @@ Mission build_mission(const MissionSpec& spec);
 // floor(footprint / spacing) (supervisor/coverage's required_views per axis): the least reach,
 // (views − 1) · spacing − footprint / 2, plus a margin of half the slack up to margin_m (photos a little
 // off their place keep the views). Negative: the grid may stop short of the edge.
-double edge_reach_m(double footprint_m, double spacing_m, double margin_m = 1.0);
+double edge_reach_m(double footprint_m, double spacing_m, double margin_m = 1.0, int views = 0);
+// views: the views wanted (0: floor(footprint / spacing)).
+
+// The spacing of a photo grid (along a stripe, or between stripes) that still gives every point
+// floor(footprint / spacing) views when each photo is up to margin_m off its place: (footprint − 2 · margin)
+// / views when that is shorter than `spacing` and at least half of it, else `spacing`.
+double robust_spacing_m(double footprint_m, double spacing_m, double margin_m);
 
 // Positions every `spacing` along a polyline from its start, plus its end when the last one falls short.
 std::vector<Eigen::Vector3d> photos_along(const std::vector<Eigen::Vector3d>& line, double spacing);

@@ -171,6 +171,17 @@ TEST(MissionTest, EdgeReachIsTheLeastPlusAMargin) {
   EXPECT_NEAR(edge_reach_m(30.0, 12.0), -3.0 + 1.0, 1e-9);
   // No overlap: one view, the photo's centre may lie half a footprint inside less the margin.
   EXPECT_NEAR(edge_reach_m(5.0, 5.0), -2.5 + 1.0, 1e-9);
+  // 4 views wanted of a 4.5 m grid under a 20 m footprint: least 3 · 4.5 − 10 = 3.5 m, slack 6.5 m.
+  EXPECT_NEAR(edge_reach_m(20.0, 4.5, 1.0, 4), 3.5 + 1.0, 1e-9);
+}
+
+TEST(MissionTest, RobustSpacingKeepsTheViewsForPhotosOffTheirPlace) {
+  EXPECT_NEAR(robust_spacing_m(20.0, 5.0, 1.0), 4.5, 1e-9);   // 75 %: (20 − 2) / 4
+  EXPECT_NEAR(robust_spacing_m(10.0, 2.5, 1.0), 2.0, 1e-9);   // (10 − 2) / 4
+  EXPECT_NEAR(robust_spacing_m(30.0, 12.0, 1.0), 12.0, 1e-9);  // 60 %: 2 views, (30 − 2) / 2 = 14 > 12 already
+  EXPECT_NEAR(robust_spacing_m(20.0, 5.0, 0.0), 5.0, 1e-9);
+  EXPECT_NEAR(robust_spacing_m(4.0, 1.0, 1.0), 0.5, 1e-9);    // (4 − 2) / 4: twice the photos, the most taken
+  EXPECT_NEAR(robust_spacing_m(3.0, 0.75, 1.0), 0.75, 1e-9);  // (3 − 2) / 4 = 0.25: three times, not taken
 }
 
 TEST(MissionTest, CoverEdgesGivesEveryPointOfThePolygonThePlannedViews) {
@@ -195,11 +206,13 @@ TEST(MissionTest, CoverEdgesGivesEveryPointOfThePolygonThePlannedViews) {
         for (double y = lo.y() + 0.137; y < hi.y(); y += 0.5) {
           if (!inside_polygon({x, y}, spec.polygon, 0.0)) continue;
           ++points;
-          short_of_views += views_at(m, {x, y}, u, g.footprint_front_m, g.footprint_side_m) < 8;
+          // Footprints less 1 m on every side: the views of photos up to 1 m off their place (overlap_margin_m).
+          short_of_views += views_at(m, {x, y}, u, g.footprint_front_m - 2.0, g.footprint_side_m - 2.0) < 8;
         }
       EXPECT_GT(points, 100);
       EXPECT_EQ(short_of_views, 0);
-      // Without it the edges fall short (what the generalization sweep's plans reached: 44-80 %).
+      // Without it the edges fall short (what the generalization sweep's plans reached: 44-80 %), even with
+      // the photos exactly in place.
       MissionSpec clipped = spec;
       clipped.cover_edges = false;
       const Mission c = build_mission(clipped);
@@ -213,17 +226,18 @@ TEST(MissionTest, CoverEdgesGivesEveryPointOfThePolygonThePlannedViews) {
 }
 
 TEST(MissionTest, CoverEdgesReachesPastTheFieldByTheFootprintsNeeds) {
-  // survey_field (60 x 40 m at 20 m; footprint 20 m along, 30 m across; 5 m trigger, 12 m stripes): the
-  // stripes reach 5 + 1 m past both ends; 40 m across needs 40 − 2 · 2 = 36 m of stripes: 4 at 12 m
-  // spacing span 36 m, exactly: y = −18, −6, 6, 18 (the same 4 as without, here by the rule).
+  // survey_field (60 x 40 m at 20 m; footprint 20 m along, 30 m across; QGC's 5 m trigger and 12 m stripes):
+  // photos every (20 − 2 · 1) / 4 = 4.5 m, and the stripes reach 3 · 4.5 − 10 + 1 = 4.5 m past both ends;
+  // 40 m across needs 40 − 2 · 2 = 36 m of stripes (12 m spacing kept: 2 views need only 2 · 12 = 24 of the
+  // 30 − 2 m): 4 span 36 m, exactly: y = −18, −6, 6, 18 (the same 4 as without, here by the rule).
   const auto doc = config::Document::load_file(source_dir() + "/config/missions/survey_field.yaml");
   const Mission m = build_mission(load_mission(doc));
   ASSERT_EQ(m.waypoints.size(), 8u);
-  EXPECT_NEAR(m.waypoints[0].x(), 10.0 - 6.0, 1e-9);
-  EXPECT_NEAR(m.waypoints[1].x(), 70.0 + 6.0, 1e-9);
+  EXPECT_NEAR(m.waypoints[0].x(), 10.0 - 4.5, 1e-9);
+  EXPECT_NEAR(m.waypoints[1].x(), 70.0 + 4.5, 1e-9);
   EXPECT_NEAR(m.waypoints[0].y(), -18.0, 1e-9);
   EXPECT_NEAR(m.waypoints[7].y(), 18.0, 1e-9);
-  EXPECT_EQ(m.photos.size(), 4u * 16u);  // 72 m at 5 m: 16 photos a stripe (0, 5, ..., 70, and the end at 72)
+  EXPECT_EQ(m.photos.size(), 4u * 17u);  // 69 m at 4.5 m: 17 photos a stripe (0, 4.5, ..., 67.5, and the end at 69)
 }
 
 TEST(MissionTest, BadMissionsSayWhatIsWrong) {
