@@ -919,15 +919,20 @@ SetpointOut Master::finish_detour(double t) {
 }
 
 SetpointOut Master::after_via(double t, Target via, const std::string& why) {
-  // On to the detour's own target: the mission goes on from there. (Back on the mission line at once, the
-  // master took the mission up at the waypoint the detour had begun at, behind the drone: where an obstacle
-  // blocked the way back there, a new detour went back to it and the old detour was flown again.)
-  if (via.then_inc >= k_ && via.then_inc < static_cast<int>(inc_.size())) {
-    begin_detour(t, Target{inc_[via.then_inc].position, via.then_inc, -1},
-                 why + "; on to incremental waypoint " + std::to_string(via.then_inc), false);
-    return detour_step(t);
+  // The mission goes on from abreast of the photo: the incremental waypoints up to it (not beyond the
+  // detour's target) are passed. (Taken up at the waypoint the detour had begun at, behind the drone, the
+  // mission went back there, and where an obstacle blocked that way a new detour went backwards and the
+  // old detour was flown again: the 240 s time-outs of the 10 m surveys of world seeds 12 and 13.)
+  const int n = static_cast<int>(inc_.size());
+  const double s_photo = photos_[via.photo].s;
+  const int first = k_;
+  while (k_ < std::min(via.then_inc, n) && inc_[k_].s <= s_photo + 1e-6) pass_inc(k_++);
+  std::string w = why;
+  if (k_ > first) {
+    w += "; on from incremental waypoint " + std::to_string(k_);
+    if (opts_.refly_missed && opts_.refly_when == "after_detour") w += queue_refly(false);
   }
-  return next_leg(t, why);
+  return next_leg(t, w);
 }
 
 SetpointOut Master::next_leg(double t, const std::string& why) {

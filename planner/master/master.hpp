@@ -287,7 +287,7 @@ class Master {
     int inc = -1;    // incremental waypoint index (a detour back to the line)
     int photo = -1;  // photo index (a re-fly, or a photo a detour takes on its way)
     bool via = false;  // a pending photo a detour passes through (photo_weight_m), not a re-fly
-    int then_inc = -1; // via: the detour's incremental waypoint, flown to once the photo is taken
+    int then_inc = -1; // via: the detour's target incremental waypoint
   };
   struct FollowedPath {
     std::vector<Eigen::Vector2d> nodes;
@@ -319,7 +319,8 @@ class Master {
   SetpointOut detour_step(double t);
   SetpointOut finish_detour(double t);
   SetpointOut next_leg(double t, const std::string& why);
-  // After a photo taken (or given up) on a detour's way: on to that detour's target (via.then_inc).
+  // After a photo taken (or given up) on a detour's way: the mission from abreast of it (never beyond the
+  // detour's target, via.then_inc), not from where the detour began.
   SetpointOut after_via(double t, Target via, const std::string& why);
   void begin_detour(double t, const Target& target, const std::string& cause, bool request_now);
   // The path choice weighs photos against metres: the photos this detour would miss (pending, up to its

@@ -340,10 +340,10 @@ std::vector<World> comparison_worlds() {
 
 TEST(ReflyLoopTest, AfterAPhotoOnTheWayTheDetourGoesOnToItsTargetNeverBack) {
   // A photo beside the free way to a detour's target is flown through first ("through photo N on the way to
-  // incremental waypoint J"); once it is taken the detour goes on to J. (It went back to the mission at the
-  // waypoint the detour had begun at, behind the drone, and where the way back there was blocked a new detour
-  // went backwards: the 10 m surveys of world seeds 12 and 13 flew a detour twice and timed out.) So the
-  // detours' targets never go back along the mission.
+  // incremental waypoint J"); once it is taken the mission goes on from abreast of it. (It went back to the
+  // mission at the waypoint the detour had begun at, behind the drone, and where the way back there was
+  // blocked a new detour went backwards: the 10 m surveys of world seeds 12 and 13 flew a detour twice and
+  // timed out.) So the detours' targets never go back along the mission.
   int vias = 0;
   for (const World& w : comparison_worlds()) {
     SCOPED_TRACE(w.name);
@@ -357,8 +357,8 @@ TEST(ReflyLoopTest, AfterAPhotoOnTheWayTheDetourGoesOnToItsTargetNeverBack) {
     int last = -1;
     for (const ModeChange& m : r.history) {
       const std::string& s = m.reason;
-      vias += s.find("taken on the detour's way; on to incremental waypoint") != std::string::npos;
-      for (const std::string key : {"detour to incremental waypoint ", "on to incremental waypoint "})
+      vias += s.find("taken on the detour's way; on from incremental waypoint") != std::string::npos;
+      for (const std::string key : {"detour to incremental waypoint ", "on from incremental waypoint "})
         for (auto at = s.find(key); at != std::string::npos; at = s.find(key, at + 1)) {
           const int j = std::stoi(s.substr(at + key.size()));
           EXPECT_GE(j, last) << s;
