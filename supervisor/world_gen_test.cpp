@@ -70,8 +70,11 @@ TEST(WorldGenKinds, EveryKindHasASafeRouteForSeeds1To5) {
         const double top = s.type == "box" ? s.size[2] : s.height;
         EXPECT_TRUE(top > alt + 3.0 || top < alt - 2.0) << s.name << " top " << top;
       }
-      // The safe route is longer than the mission: the obstacles are in the way.
-      const Mission m = build_mission(g.mission);
+      // The safe route is longer than the mission: the obstacles are in the way. A survey's route is checked
+      // through the stripes the obstacles were placed on, as they cross the field (cover_edges off).
+      MissionSpec placed = g.mission;
+      placed.cover_edges = false;
+      const Mission m = build_mission(placed);
       EXPECT_GT(g.route.length_m, 0.0);
       EXPECT_EQ(g.route.path.front(), m.waypoints.front().head<2>());
     }
@@ -94,9 +97,11 @@ TEST_F(WorldGen, WrittenScenarioLoadsThroughTheScenarioLoader) {
     // The included defaults came along, with the route check's d_safe.
     EXPECT_DOUBLE_EQ(doc.section("mapper").node()["d_safe_m"].as<double>(), 3.0);
     EXPECT_TRUE(doc.section("vehicle").has("MPC_JERK_AUTO"));
-    // What was loaded has the same route as what was checked.
+    // What was loaded has the same route as what was checked (through the stripes as they cross the field).
     const sim::World world(w);
-    const SafeRoute r = shortest_safe_route(world, build_mission(m).waypoints, 3.0);
+    MissionSpec placed = m;
+    placed.cover_edges = false;
+    const SafeRoute r = shortest_safe_route(world, build_mission(placed).waypoints, 3.0);
     EXPECT_TRUE(r.found);
     EXPECT_NEAR(r.length_m, g.route.length_m, 1e-6);
   }

@@ -14,6 +14,10 @@ mission:
   side_overlap_pct: 60.0    # [%] between stripes
   stripe_direction: longest_edge  # or: angle (then stripe_angle_deg)
   stripe_angle_deg: 0.0
+  cover_edges: true         # stripes and photos reach past the polygon as far as the footprint needs for all of
+                            # it to get the planned overlap (false: stripes end at the polygon, QGC-like)
+  overlap_margin_m: 1.0     # [m] with cover_edges: the overlap holds for photos this far off their place
+                            # (trigger distance / stripe spacing shrink to (footprint - 2 margin) / views)
   # geo_origin: [47.397742, 8.545594, 488.0]  # [lat deg, lon deg, alt m AMSL] of ENU (0, 0, 0) for the
   #                                            # geotags (photos.csv, geo.txt); a .plan's home wins
 # Or a QGroundControl plan (README "Photogrammetry outcome"):
