@@ -316,6 +316,12 @@ void check_mission_output(const MissionSpec& spec, const Mission& m) {
       hi.head<2>() = hi.head<2>().cwiseMax(p);
     }
     lo.z() = hi.z() = spec.altitude;
+    if (spec.cover_edges) {  // stripes and photos reach past the polygon, less than half a footprint each way
+      const SurveyGeometry g = survey_geometry(spec);
+      const double grow = g.footprint_front_m + g.footprint_side_m;
+      lo.head<2>().array() -= grow;
+      hi.head<2>().array() += grow;
+    }
   } else {
     for (const auto& p : spec.waypoints) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   }
@@ -324,7 +330,7 @@ void check_mission_output(const MissionSpec& spec, const Mission& m) {
     for (const auto& p : *list) {
       if (!p.allFinite()) throw Violation("mission: a point is not finite");
       if ((p.array() < lo.array() - tol).any() || (p.array() > hi.array() + tol).any())
-        throw Violation("mission: a point lies outside the polygon's (or waypoints') bounding box");
+        throw Violation("mission: a point lies outside the polygon's (or waypoints') bounding box (a survey's grown by its footprint)");
     }
 }
 
