@@ -13,7 +13,7 @@ sweep:
       altitudes: [10, 20, 40]
       world_seeds: [11, 12, 13, 14]
       speeds: [4]
-      set: [supervisor.timeout_s=240]
+      set: [supervisor.timeout_s=360]   # surveys cover the polygon (mission.cover_edges): 10 m ones take ~265 s
   speeds: [4, 6]
   seeds: 1
   set:
