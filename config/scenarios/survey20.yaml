@@ -10,5 +10,6 @@ name: survey20
 mission:
   polygon: [[10, -12], [50, -12], [50, 12], [10, 12]]
   altitude: 20.0
+  cover_edges: false   # the two stripes the pillars stand on (covering the polygon, 3 stripes pass between them)
 supervisor:
   timeout_s: 150
