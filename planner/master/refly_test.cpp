@@ -338,7 +338,7 @@ std::vector<World> comparison_worlds() {
   };
 }
 
-TEST(ReflyLoopTest, AfterAPhotoOnTheWayTheDetourGoesOnToItsTargetNeverBack) {
+TEST(ReflyLoopTest, AfterAPhotoOnTheWayTheMissionGoesOnFromAbreastOfItNeverBack) {
   // A photo beside the free way to a detour's target is flown through first ("through photo N on the way to
   // incremental waypoint J"); once it is taken the mission goes on from abreast of it. (It went back to the
   // mission at the waypoint the detour had begun at, behind the drone, and where the way back there was
