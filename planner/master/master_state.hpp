@@ -38,6 +38,7 @@ struct Target {
   int inc = -1;      // incremental waypoint index (a detour back to the line)
   int photo = -1;    // photo index (a re-fly, or a photo a detour takes on its way)
   bool via = false;  // a pending photo a detour passes through (photo_weight_m), not a re-fly
+  int then_inc = -1; // via: the detour's target incremental waypoint
 };
 
 // The planner path being followed.
@@ -129,7 +130,7 @@ inline constexpr StateTransition kStateTransitions[] = {
     {StateKind::kDetour, StateKind::kMission, "target reached, or a photo on the way given up"},
     {StateKind::kDetour, StateKind::kHolding, "inputs stale"},
     {StateKind::kDetour, StateKind::kAborted, "the no-path ladder found nothing of the mission left to fly"},
-    {StateKind::kRefly, StateKind::kRefly, "photo re-flown or given up; the next in the queue"},
+    {StateKind::kRefly, StateKind::kRefly, "photo re-flown or given up; the next in the queue, or the second of a pair"},
     {StateKind::kRefly, StateKind::kMission, "photo re-flown or given up; the queue is empty"},
     {StateKind::kRefly, StateKind::kHolding, "inputs stale"},
     {StateKind::kHolding, StateKind::kMission, "inputs fresh again"},
