@@ -56,9 +56,16 @@ bool VisibilityPlanner::find_corners(const GridChecker& check, int max_corners, 
           const bool b00 = check.value_blocked(lo[i - 1]), b10 = check.value_blocked(lo[i]);
           const bool b01 = check.value_blocked(hi[i - 1]), b11 = check.value_blocked(hi[i]);
           if (b00 + b10 + b01 + b11 != 1) continue;
-          if (static_cast<int>(p_.size()) - 2 >= max_corners) return false;
           // Offset away from the one blocked cell, into the diagonally opposite free cell.
           const double sx = (b00 || b01) ? 1.0 : -1.0, sy = (b00 || b10) ? 1.0 : -1.0;
+          // A corner in the middle of a 45° staircase (the blocked cell's two diagonal neighbours
+          // across the free side cells are blocked too) is never a strict bend of a shortest path:
+          // a path wrapping it would have to arrive at least as steep as it leaves (see
+          // visibility.hpp). Round-inflated maps have many (world2: 28 of 82).
+          const int bx = sx > 0 ? -1 : 1, by = sy > 0 ? -1 : 1;  // towards the blocked cell
+          const int cx = bx > 0 ? i : i - 1, cy = by > 0 ? j : j - 1;
+          if (!check.cell_free(cx + bx, cy - by) && !check.cell_free(cx - bx, cy + by)) continue;
+          if (static_cast<int>(p_.size()) - 2 >= max_corners) return false;
           p_.emplace_back(g.origin_x + i * g.resolution + sx * offset_m, g.origin_y + j * g.resolution + sy * offset_m);
           sign_.push_back((b00 || b11) ? 1 : -1);
           block_.emplace_back(-sx, -sy);

@@ -25,6 +25,10 @@ class VisibilityPlanner {
   // placed offset_m diagonally off each convex corner of the blocked cells (so it exceeds the
   // true infimum by at most ~2·offset per corner). start and goal must be free. Edges are checked
   // only when A* pops their end (lazy), so corners the search never reaches cost no check.
+  // Corners in the middle of a 45° staircase are left out: with blocked cell c and its free side
+  // cells a (along x) and b (along y), blocked cells beyond a (along x) and beyond b (along y)
+  // force the segment on a's side to be at least as steep as 45° and the one on b's side at most as
+  // steep, so a path through the corner cannot bend round c there.
   Result solve(const GridChecker& check, const Eigen::Vector2d& start, const Eigen::Vector2d& goal, int max_corners,
                std::vector<Eigen::Vector2d>& path, double offset_m = 1e-4);
 
