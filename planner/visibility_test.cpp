@@ -29,12 +29,31 @@ TEST(Visibility, FindsTheOptimumOnEveryBenchmarkProblem) {
     std::vector<Eigen::Vector2d> path;
     const auto r = vis.solve(c, s, g, 100000, path);
     ASSERT_TRUE(r.found) << p.name;
-    EXPECT_EQ(r.corners, opt.corner_vertices) << p.name;
+    EXPECT_LE(r.corners, opt.corner_vertices) << p.name;  // 45° staircase corners left out
     EXPECT_NEAR(path_length(path), opt.length, 1e-3) << p.name;
     EXPECT_EQ(path.front(), s);
     EXPECT_EQ(path.back(), g);
     for (std::size_t k = 1; k < path.size(); ++k) EXPECT_TRUE(c.segment_free(path[k - 1], path[k])) << p.name << " " << k;
   }
+}
+
+TEST(Visibility, LeavesOutTheMiddleCornersOfA45DegreeStaircaseAndStillFindsTheOptimum) {
+  Grid2D g(0, 0, 1.0, 12, 12, cell::kFree);
+  for (int iy = 2; iy < 12; ++iy)
+    for (int ix = 2; ix < 12; ++ix)
+      if (ix + iy < 10) g.at(ix, iy) = cell::kOccupied;  // a triangle, its hypotenuse a staircase
+  const GridChecker c(g, {});
+  const Eigen::Vector2d s(1.0, 9.0), goal(9.0, 1.0);  // round the hypotenuse
+  const OptimumResult opt = shortest_path(c, s, goal);
+  ASSERT_TRUE(opt.found);
+  VisibilityPlanner vis;
+  std::vector<Eigen::Vector2d> path;
+  const auto r = vis.solve(c, s, goal, 100, path);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(opt.corner_vertices, 9);  // three triangle corners, six on the staircase
+  EXPECT_EQ(r.corners, 5);            // the staircase's two ends only
+  EXPECT_NEAR(path_length(path), opt.length, 1e-3);
+  for (std::size_t k = 1; k < path.size(); ++k) EXPECT_TRUE(c.segment_free(path[k - 1], path[k])) << k;
 }
 
 TEST(Visibility, GivesUpAboveTheCornerCapAndFindsNoPathThroughAWall) {
