@@ -281,7 +281,7 @@ TEST(RrtStar, TheVisibilityStartGivesTheOptimumBeforeTheFirstIteration) {
   for (const PlannerProblem& p : benchmark_problems()) {
     RrtOptions o = test_options();
     o.max_iterations = 1;
-    o.visibility_max_corners = 1000;  // these round-inflated worlds have 82-160 corners
+    o.visibility_max_corners = 1000;  // these round-inflated worlds have 54-120 corners (82-160 before the 45° staircase rule)
     RrtStar planner(o);
     const PlanResult r = planner.plan(p.grid, p.start, p.goal, 3);
     ASSERT_TRUE(r.solved()) << p.name;

@@ -57,7 +57,7 @@ TEST(Visibility, LeavesOutTheMiddleCornersOfA45DegreeStaircaseAndStillFindsTheOp
 }
 
 TEST(Visibility, GivesUpAboveTheCornerCapAndFindsNoPathThroughAWall) {
-  const PlannerProblem w1 = world1_problem();  // round inflation: 160 corners
+  const PlannerProblem w1 = world1_problem();  // round inflation: 120 corners
   const GridChecker c(w1.grid, w1.rule);
   VisibilityPlanner vis;
   std::vector<Eigen::Vector2d> path;
