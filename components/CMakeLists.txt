@@ -9,9 +9,14 @@ target_include_directories(detour_bus PUBLIC ${DETOUR_SOURCE_DIR})
 target_link_libraries(detour_bus PUBLIC detour_lcmtypes detour_record_stream Threads::Threads)
 detour_test(transport_test SOURCES transport_test.cpp LIBS detour_bus)
 
+# A process's arguments and its scenario document (no LCM: the supervisor's libraries read them too).
+add_library(detour_scenario scenario.cpp)
+target_include_directories(detour_scenario PUBLIC ${DETOUR_SOURCE_DIR})
+target_link_libraries(detour_scenario PUBLIC detour_bus detour_config)
+
 add_library(detour_runtime lcm_transport.cpp runtime.cpp)
 target_include_directories(detour_runtime PUBLIC ${DETOUR_SOURCE_DIR})
-target_link_libraries(detour_runtime PUBLIC detour_bus detour_config detour_lcmtypes lcm::lcm Threads::Threads)
+target_link_libraries(detour_runtime PUBLIC detour_bus detour_scenario detour_config detour_lcmtypes lcm::lcm Threads::Threads)
 detour_test(clock_test SOURCES clock_test.cpp LIBS detour_runtime)
 detour_test(lockstep_test SOURCES lockstep_test.cpp LIBS detour_runtime)
 detour_test(registry_test SOURCES registry_test.cpp LIBS detour_lcmtypes)
@@ -31,5 +36,5 @@ target_link_libraries(detour-master PRIVATE detour_runtime detour_master_node)
 add_executable(detour-recorder recorder_main.cpp)
 target_link_libraries(detour-recorder PRIVATE detour_recorder)
 add_executable(detour-supervisor supervisor_main.cpp)
-target_link_libraries(detour-supervisor PRIVATE detour_supervisor)
+target_link_libraries(detour-supervisor PRIVATE detour_supervisor detour_runtime)
 add_dependencies(detour-supervisor detour-recorder)  # it starts detour-recorder for lockstep runs

@@ -129,4 +129,6 @@ int LcmTransport::handle(int timeout_ms) {
 // Here rather than in bus.cpp, so that a Bus on another transport needs no LCM.
 Bus::Bus(const std::string& url, int64_t run_id) : Bus(std::make_unique<LcmTransport>(url), run_id) {}
 
+std::unique_ptr<Transport> open_lcm_transport(const std::string& url) { return std::make_unique<LcmTransport>(url); }
+
 }  // namespace detour

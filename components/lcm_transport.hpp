@@ -52,4 +52,7 @@ class LcmTransport final : public Transport {
   std::vector<std::unique_ptr<Sub>> subs_;
 };
 
+// A TransportFactory (components/transport.hpp): an LcmTransport on URL.
+std::unique_ptr<Transport> open_lcm_transport(const std::string& url);
+
 }  // namespace detour

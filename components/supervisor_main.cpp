@@ -12,6 +12,7 @@
 #include <string>
 
 #include "components/core/config.hpp"
+#include "components/lcm_transport.hpp"
 #include "components/stop_signals.hpp"
 #include "supervisor/fault_suite.hpp"
 #include "supervisor/replay_player.hpp"
@@ -41,11 +42,11 @@ int main(int argc, char** argv) {
   detour::install_stop_signals(on_signal);
   try {
     std::string cmd = argc > 1 ? argv[1] : "";
-    if (cmd == "run") return run_main(argc, argv, g_stop, kUsage);
+    if (cmd == "run") return run_main(argc, argv, g_stop, kUsage, detour::open_lcm_transport);
     if (cmd == "sweep") return sweep_main(argc, argv, g_stop);
     if (cmd == "faults") return faults_main(argc, argv, g_stop);
     if (cmd == "busy") return busy_main(argc, argv, g_stop);
-    if (cmd == "replay") return replay_main(argc, argv);
+    if (cmd == "replay") return replay_main(argc, argv, detour::open_lcm_transport);
     std::cout << kUsage;
     return cmd == "--help" || cmd == "-h" ? 0 : 2;
   } catch (const detour::config::Error& e) {

@@ -44,6 +44,11 @@ class Transport {
   virtual void use_lockstep_bus() {}
 };
 
+// Opens a transport on a bus URL (throws std::runtime_error when it cannot): how a library that runs a
+// bus of its own (the supervisor's run, the replay player) gets one without depending on LCM; the
+// program's main passes LcmTransport's (components/lcm_transport.hpp: open_lcm_transport).
+using TransportFactory = std::function<std::unique_ptr<Transport>(const std::string& url)>;
+
 // In-process transport: every subscriber of the one instance hears every publish, the publisher's
 // own handlers included (as on LCM's multicast). Queued (the default): publish() only enqueues and
 // handle() delivers in publish order, so handlers never run inside publish(). Synchronous: publish()

@@ -88,7 +88,7 @@ int faults_main(int argc, char** argv, const std::atomic<bool>& stop) {
   int seeds = 5, jobs = auto_jobs();
   double speed = 4.0;
   // World 1 by default: its pillars put every fault into detours, and the suite stays within 20
-  // minutes at 5 seeds on two cores; --worlds world1,world2 adds the U-trap (about twice as long).
+  // minutes at 5 seeds on two cores (16 min measured); --worlds world1,world2 adds the U-trap (about twice as long).
   std::vector<std::string> only, worlds{"world1"};
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];

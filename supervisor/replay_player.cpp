@@ -21,9 +21,10 @@
 #include <detour/sim_status_t.hpp>
 
 #include "supervisor/child_process.hpp"
-#include "components/lcm_transport.hpp"
 #include "components/lockstep.hpp"
-#include "components/runtime.hpp"
+#include "components/loop.hpp"
+#include "components/scenario.hpp"
+#include "components/transport.hpp"
 #include "mapper/mapper_options.hpp"
 #include "components/core/mission.hpp"
 #include "sim/simulator.hpp"
@@ -59,8 +60,9 @@ std::string self_dir() { return fs::canonical("/proc/self/exe").parent_path().st
 // messages here when the player outran it on a loaded machine; the player cannot lose its own.)
 class PlayerBus {
  public:
-  PlayerBus(const std::string& url, const std::string& log, const std::vector<std::string>& live)
-      : transport_(open_transport(url)), log_(open_log(log)) {
+  PlayerBus(const TransportFactory& open, const std::string& url, const std::string& log,
+            const std::vector<std::string>& live)
+      : transport_(open_transport(open, url)), log_(open_log(log)) {
     // The re-run components publish the lockstep-bus channels there in lockstep, on the main bus
     // when free-running: a subscription to them listens on both. The player itself publishes on
     // the main bus only (it never calls use_lockstep_bus).
@@ -90,9 +92,9 @@ class PlayerBus {
   bool heard(const std::string& c) const { return heard_.count(c) > 0; }
 
  private:
-  static std::unique_ptr<Transport> open_transport(const std::string& url) {
+  static std::unique_ptr<Transport> open_transport(const TransportFactory& open, const std::string& url) {
     try {
-      return std::make_unique<LcmTransport>(url);
+      return open(url);
     } catch (const std::runtime_error& e) {
       throw Fail("cannot open the LCM bus " + url + ": " + e.what());
     }
@@ -142,7 +144,7 @@ int64_t manifest_run_id(const fs::path& dir) {
 
 }  // namespace
 
-int replay_main(int argc, char** argv) {
+int replay_main(int argc, char** argv, const TransportFactory& open_transport) {
   fs::path run_dir, out;
   std::string rerun_list = "mapper";
   double speed = 1.0;
@@ -229,7 +231,7 @@ int replay_main(int argc, char** argv) {
 
   std::vector<std::string> live{channel::kLockstep, channel::kHeartbeat};
   live.insert(live.end(), compared.begin(), compared.end());
-  PlayerBus bus(kDefaultLcmUrl, (out / "bus.lcmlog").string(), live);
+  PlayerBus bus(open_transport, kDefaultLcmUrl, (out / "bus.lcmlog").string(), live);
   std::vector<Child> children;
   for (const auto& r : rerun) {
     SpawnOptions so;

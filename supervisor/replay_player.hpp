@@ -4,6 +4,9 @@
 // diff against the original (supervisor/replay.hpp).
 #pragma once
 
+#include "components/transport.hpp"
+
 namespace detour::supervisor {
-int replay_main(int argc, char** argv);
+// OPEN_TRANSPORT opens the replay's bus (the program passes open_lcm_transport).
+int replay_main(int argc, char** argv, const TransportFactory& open_transport);
 }

@@ -25,7 +25,9 @@
 
 #include "components/core/demand.hpp"
 #include "components/core/mission.hpp"
-#include "components/runtime.hpp"
+#include "components/loop.hpp"
+#include "components/scenario.hpp"
+#include "components/transport.hpp"
 #include "mapper/mapper_options.hpp"
 #include "planner/master/master.hpp"
 #include "planner/rrt_star.hpp"
@@ -118,8 +120,9 @@ struct Child {
 
 class Run {
  public:
-  Run(std::string scenario, std::vector<std::string> sets, std::string out, const std::atomic<bool>& stop)
-      : stop_(stop), scenario_(std::move(scenario)) {
+  Run(std::string scenario, std::vector<std::string> sets, std::string out, const std::atomic<bool>& stop,
+      TransportFactory open_transport)
+      : stop_(stop), scenario_(std::move(scenario)), open_transport_(std::move(open_transport)) {
     ProcessArgs args;
     args.config_file = scenario_;
     args.sets = std::move(sets);
@@ -173,7 +176,7 @@ class Run {
   // Returns the process exit code: 0 completed, 3 other outcomes, 130 interrupted.
   int execute() {
     t0_ = Clock::now();
-    bus_ = std::make_unique<Bus>(kDefaultLcmUrl, run_id_);
+    bus_ = std::make_unique<Bus>(open_transport_(kDefaultLcmUrl), run_id_);
     subscribe();
     if (opts_.record) start_recorder();
     for (const auto& name : opts_.components) spawn(name);
@@ -678,6 +681,7 @@ class Run {
   Manifest manifest_;
   std::unique_ptr<Bus> bus_;
   SimClock clock_;
+  TransportFactory open_transport_;  // the bus (LcmTransport, from the program's main)
   ChildProcess recorder_;
   std::map<std::string, Child> children_;
   std::vector<uint8_t> last_projected_;  // the last PROJECTED_MAP (encoded), for a respawned mapper
@@ -702,7 +706,7 @@ class Run {
 
 }  // namespace
 
-int run_main(int argc, char** argv, const std::atomic<bool>& stop, const char* usage) {
+int run_main(int argc, char** argv, const std::atomic<bool>& stop, const char* usage, const TransportFactory& open_transport) {
   std::string scenario, out;
   std::vector<std::string> sets;
   for (int i = 2; i < argc; ++i) {
@@ -723,7 +727,7 @@ int run_main(int argc, char** argv, const std::atomic<bool>& stop, const char* u
     else throw config::Error("one scenario only (got '" + scenario + "' and '" + a + "')");
   }
   if (scenario.empty()) throw config::Error("run needs a SCENARIO file");
-  Run run(scenario, sets, out, stop);
+  Run run(scenario, sets, out, stop, open_transport);
   return run.execute();
 }
 

@@ -4,10 +4,13 @@
 
 #include <atomic>
 
+#include "components/transport.hpp"
+
 namespace detour::supervisor {
 
 // `detour-supervisor run SCENARIO [--set k=v]... [--out DIR]` (argv[1] is "run"); stop is set by
 // SIGINT / SIGTERM; --help prints usage. Returns the exit code: 0 completed, 3 other outcomes, 130 interrupted.
-int run_main(int argc, char** argv, const std::atomic<bool>& stop, const char* usage);
+// OPEN_TRANSPORT opens the run's bus (the program passes open_lcm_transport).
+int run_main(int argc, char** argv, const std::atomic<bool>& stop, const char* usage, const TransportFactory& open_transport);
 
 }  // namespace detour::supervisor

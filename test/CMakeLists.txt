@@ -83,3 +83,17 @@ if(DETOUR_BUILD_TESTS)
            ${CMAKE_BINARY_DIR}/test-output/spy_gui)
   set_tests_properties(spy_gui_test PROPERTIES LABELS gui TIMEOUT 240)
 endif()
+
+# The live tools on a real bus: detour-view's WebSocket bridge and detour-inspect --live.
+find_package(nlohmann_json 3 REQUIRED)
+detour_test(view_test SOURCES view_test.cpp LIBS detour_runtime detour_child_process nlohmann_json::nlohmann_json ISOLATED LABELS integration TIMEOUT 120)
+if(TARGET view_test)
+  add_dependencies(view_test detour-view)
+  target_compile_definitions(view_test PRIVATE DETOUR_VIEW_EXE="$<TARGET_FILE:detour-view>")
+endif()
+detour_test(inspect_live_test SOURCES inspect_live_test.cpp LIBS detour_inspect detour_runtime ISOLATED LABELS integration)
+if(TARGET inspect_live_test)
+  add_dependencies(inspect_live_test detour-inspect)
+  target_compile_definitions(inspect_live_test PRIVATE DETOUR_INSPECT_EXE="$<TARGET_FILE:detour-inspect>"
+    DETOUR_SOURCE_DIR_FALLBACK="${DETOUR_SOURCE_DIR}")
+endif()
