@@ -81,8 +81,9 @@ int busy_main(int argc, char** argv, const std::atomic<bool>& stop) {
   return 0;
 }
 
-// The fault suite: each config/faults/*.yaml becomes a sweep (worlds x seeds) in OUT/<name>/, run
-// (and resumed) by sweep_main; then one row per fault in OUT/faults.md and OUT/faults.csv.
+// The fault suite: each config/faults/*.yaml becomes a sweep (worlds x seeds) in OUT/<name>/, whose
+// runs are made (and resumed) from one pool (pool_starts); then each sweep's results, and one row per
+// fault in OUT/faults.md and OUT/faults.csv.
 int faults_main(int argc, char** argv, const std::atomic<bool>& stop) {
   std::string out = std::string(DETOUR_SOURCE_DIR) + "/build/faults";
   int seeds = 5, jobs = auto_jobs();
@@ -230,8 +231,7 @@ int faults_main(int argc, char** argv, const std::atomic<bool>& stop) {
 
   std::vector<faults::FaultRun> runs;
   for (const auto& k : kinds) {
-    config::Document doc = config::Document::load_file(k.sweep_file);
-    for (const auto& r : expand_sweep(config::load<SweepSpec>(doc, "sweep"), k.sweep_file)) {
+    for (const auto& r : k.runs) {
       faults::FaultRun fr;
       fr.fault = k.name;
       fr.world = r.world;
