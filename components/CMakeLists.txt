@@ -38,3 +38,8 @@ target_link_libraries(detour-recorder PRIVATE detour_recorder)
 add_executable(detour-supervisor supervisor_main.cpp)
 target_link_libraries(detour-supervisor PRIVATE detour_supervisor detour_runtime)
 add_dependencies(detour-supervisor detour-recorder)  # it starts detour-recorder for lockstep runs
+# The programs of supervisor/ that open a live bus: detour-inspect (--live) and detour-view.
+add_executable(detour-inspect inspect_main.cpp)
+target_link_libraries(detour-inspect PRIVATE detour_inspect_cli detour_runtime)
+add_executable(detour-view view_main.cpp)
+target_link_libraries(detour-view PRIVATE detour_view detour_runtime)

@@ -19,24 +19,26 @@ inline std::string grid_problem(const occupancy_grid_t& m) {
   return "";
 }
 
+// Where a grid lies and its size: the fields Grid2D and occupancy_grid_t share by name.
+template <class From, class To>
+void copy_grid_frame(const From& from, To& to) {
+  to.origin_x = from.origin_x;
+  to.origin_y = from.origin_y;
+  to.resolution = from.resolution;
+  to.width = from.width;
+  to.height = from.height;
+}
+
 inline Grid2D to_grid(const occupancy_grid_t& m) {
   Grid2D g;
-  g.origin_x = m.origin_x;
-  g.origin_y = m.origin_y;
-  g.resolution = m.resolution;
-  g.width = m.width;
-  g.height = m.height;
+  copy_grid_frame(m, g);
   g.cells = m.values;
   return g;
 }
 
 inline occupancy_grid_t to_message(const Grid2D& g) {
   occupancy_grid_t m{};
-  m.origin_x = g.origin_x;
-  m.origin_y = g.origin_y;
-  m.resolution = g.resolution;
-  m.width = g.width;
-  m.height = g.height;
+  copy_grid_frame(g, m);
   m.num_cells = static_cast<int32_t>(g.cells.size());
   m.values = g.cells;
   return m;

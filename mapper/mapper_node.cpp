@@ -24,17 +24,11 @@ static_assert(static_cast<int>(mapper::DepthEncoding::kUint16Mm) == depth_image_
 std::string to_frame(const depth_image_t& m, mapper::DepthFrame* f) {
   std::string why = mapper::decode_depth(m.encoding, m.data.data(), m.data.size(), m.width, m.height, &f->depth_m);
   if (!why.empty()) return why;
-  f->width = m.width;
-  f->height = m.height;
-  f->fx = m.fx;
-  f->fy = m.fy;
-  f->cx = m.cx;
-  f->cy = m.cy;
+  mapper::copy_pinhole(m, *f);
   f->min_range = m.min_range;
   f->max_range = m.max_range;
   f->position = from_array(m.sensor_position);
-  f->orientation = Eigen::Quaterniond(m.sensor_orientation[0], m.sensor_orientation[1], m.sensor_orientation[2],
-                                      m.sensor_orientation[3]);
+  f->orientation = quaternion_from_array(m.sensor_orientation);
   if (std::abs(f->orientation.norm() - 1.0) > 1e-3) return "orientation is not a unit quaternion";
   f->stamp_s = m.utime * 1e-6;
   return mapper::validate(*f);

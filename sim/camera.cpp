@@ -145,12 +145,7 @@ void DepthCamera::render(const Eigen::Isometry3d& world_from_body, DepthFrame* f
   f.k = k_;
   f.max_range = options_.max_range_m;
 
-  frame->width = k_.width;
-  frame->height = k_.height;
-  frame->fx = k_.fx;
-  frame->fy = k_.fy;
-  frame->cx = k_.cx;
-  frame->cy = k_.cy;
+  mapper::copy_pinhole(k_, *frame);
   frame->min_range = options_.min_range_m;
   frame->max_range = options_.max_range_m;
   frame->position = f.world_from_camera.translation();

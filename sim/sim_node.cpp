@@ -228,10 +228,7 @@ class SimNode::Impl {
     to_array(s.position, m.position);
     to_array(s.velocity, m.velocity);
     to_array(s.acceleration, m.acceleration);
-    m.orientation[0] = s.orientation.w();
-    m.orientation[1] = s.orientation.x();
-    m.orientation[2] = s.orientation.y();
-    m.orientation[3] = s.orientation.z();
+    to_array(s.orientation, m.orientation);
     to_array(s.angular_velocity, m.angular_velocity);
     m.yaw = s.yaw;
     m.holding = sim_->holding();

@@ -17,6 +17,14 @@ struct SetpointCmd {
   double max_speed = 0.0;                              // horizontal speed limit; <= 0: MPC_XY_CRUISE
 };
 
+// A plain position setpoint: no feed-forward, at the cruise speed.
+inline SetpointCmd position_setpoint(const Eigen::Vector3d& p, double yaw = 0.0) {
+  SetpointCmd c;
+  c.position = p;
+  c.yaw = yaw;
+  return c;
+}
+
 // The limits the generator obeys (PX4 names in comments; built by VehicleParams).
 struct TrajectoryLimits {
   double jerk = 4.0;            // MPC_JERK_AUTO, m/s^3

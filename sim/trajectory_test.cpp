@@ -41,13 +41,6 @@ Extremes run(TrajectoryGenerator& g, double seconds) {
   return r;
 }
 
-SetpointCmd goto_cmd(const Eigen::Vector3d& p, double yaw = 0.0) {
-  SetpointCmd c;
-  c.position = p;
-  c.yaw = yaw;
-  return c;
-}
-
 TEST(MaxSpeedFromDistance, MatchesPx4Formula) {
   // PX4: b = 4 a^2 / j, v = (-b + sqrt(b^2 + 8 a d + 4 vf^2)) / 2.
   EXPECT_DOUBLE_EQ(max_speed_from_distance(4, 5, 0, 0), 0.0);
@@ -139,7 +132,7 @@ TEST(TrajectoryGenerator, MovesOnAStraightLineWithinLimits) {
   TrajectoryGenerator g(lim);
   g.reset(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
   const Eigen::Vector3d target(40, 20, 0);
-  g.set_setpoint(goto_cmd(target));
+  g.set_setpoint(position_setpoint(target));
   const Eigen::Vector3d u = target.normalized();
   double cross = 0;
   for (double t = 0; t < 40.0; t += kDt) {
@@ -150,7 +143,7 @@ TEST(TrajectoryGenerator, MovesOnAStraightLineWithinLimits) {
   EXPECT_LT((g.sample().position - target).norm(), 0.05);
 
   g.reset(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
-  g.set_setpoint(goto_cmd(target));
+  g.set_setpoint(position_setpoint(target));
   const Extremes r = run(g, 40.0);
   EXPECT_NEAR(r.max_speed_xy, lim.cruise, 0.01);
   EXPECT_LE(r.max_acc_xy, lim.acc_hor * std::sqrt(2.0) + 1e-6);  // per-axis limit
@@ -162,10 +155,10 @@ TEST(TrajectoryGenerator, StopHereFrom6MsTakesAboutTheTriangularDistance) {
   lim.cruise = 6.0;
   TrajectoryGenerator g(lim);
   g.reset(Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 0), Eigen::Vector3d::Zero(), 0.0);
-  g.set_setpoint(goto_cmd({1000, 0, 0}));
+  g.set_setpoint(position_setpoint({1000, 0, 0}));
   g.update(kDt, g.sample().position);
   const Eigen::Vector3d stop_at = g.sample().position;
-  g.set_setpoint(goto_cmd(stop_at));
+  g.set_setpoint(position_setpoint(stop_at));
   double furthest = 0;
   Extremes r;
   TrajectorySample prev = g.sample();
@@ -187,11 +180,11 @@ TEST(TrajectoryGenerator, StopHereFrom6MsTakesAboutTheTriangularDistance) {
 TEST(TrajectoryGenerator, NewSetpointMidFlightIsContinuous) {
   TrajectoryGenerator g;
   g.reset(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
-  g.set_setpoint(goto_cmd({30, 0, 0}));
+  g.set_setpoint(position_setpoint({30, 0, 0}));
   run(g, 4.0);
   const Eigen::Vector3d v_before = g.sample().velocity;
   const Eigen::Vector3d a_before = g.sample().acceleration;
-  g.set_setpoint(goto_cmd({10, 30, 0}));  // sharp turn
+  g.set_setpoint(position_setpoint({10, 30, 0}));  // sharp turn
   const TrajectorySample s = g.update(kDt, g.sample().position);
   EXPECT_LT((s.velocity - v_before).norm(), 5.0 * kDt * 1.5);
   EXPECT_LT((s.acceleration - a_before).norm(), 4.0 * kDt * 2.0);
@@ -203,7 +196,7 @@ TEST(TrajectoryGenerator, NewSetpointMidFlightIsContinuous) {
 TEST(TrajectoryGenerator, PerSetpointMaxSpeedAndFeedForward) {
   TrajectoryGenerator g;
   g.reset(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
-  SetpointCmd c = goto_cmd({100, 0, 0});
+  SetpointCmd c = position_setpoint({100, 0, 0});
   c.max_speed = 2.0;
   g.set_setpoint(c);
   EXPECT_NEAR(run(g, 15.0).max_speed_xy, 2.0, 1e-3);
@@ -214,7 +207,7 @@ TEST(TrajectoryGenerator, PerSetpointMaxSpeedAndFeedForward) {
 
   // A target moving at 1 m/s along y (the master streams it): the trajectory moves with it.
   g.reset(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
-  c = goto_cmd({0, 0, 0});
+  c = position_setpoint({0, 0, 0});
   c.has_velocity = true;
   c.velocity = {0, 1, 0};
   for (double t = 0; t < 10.0; t += kDt) {
@@ -230,11 +223,11 @@ TEST(TrajectoryGenerator, VerticalLimits) {
   TrajectoryLimits lim;
   TrajectoryGenerator g(lim);
   g.reset(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
-  g.set_setpoint(goto_cmd({0, 0, 30}));
+  g.set_setpoint(position_setpoint({0, 0, 30}));
   Extremes up = run(g, 20.0);
   EXPECT_NEAR(up.max_vz_up, lim.vel_up, 1e-3);
   EXPECT_LE(up.max_az_up, lim.acc_up + 1e-9);
-  g.set_setpoint(goto_cmd({0, 0, 0}));
+  g.set_setpoint(position_setpoint({0, 0, 0}));
   Extremes down = run(g, 40.0);
   EXPECT_NEAR(down.max_vz_down, lim.vel_down, 1e-3);
   EXPECT_LE(down.max_az_down, lim.acc_up + 1e-9);  // the deceleration of the climb is a down acc
@@ -247,7 +240,7 @@ TEST(TrajectoryGenerator, YawRateIsLimitedAndTakesTheShortWay) {
   TrajectoryGenerator g(lim);
   const double start = 170.0 * std::numbers::pi / 180.0;
   g.reset(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), start);
-  g.set_setpoint(goto_cmd(Eigen::Vector3d::Zero(), -170.0 * std::numbers::pi / 180.0));
+  g.set_setpoint(position_setpoint(Eigen::Vector3d::Zero(), -170.0 * std::numbers::pi / 180.0));
   // 20 degrees through +-180 at 45 deg/s: 0.44 s.
   for (double t = 0; t < 0.3; t += kDt) g.update(kDt, Eigen::Vector3d::Zero());
   const double yaw_deg = g.sample().yaw * 180.0 / std::numbers::pi;
@@ -260,7 +253,7 @@ TEST(TrajectoryGenerator, WaitsForAVehicleThatLagsBehind) {
   TrajectoryLimits lim;
   TrajectoryGenerator g(lim);
   g.reset(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0.0);
-  g.set_setpoint(goto_cmd({100, 0, 0}));
+  g.set_setpoint(position_setpoint({100, 0, 0}));
   // The vehicle is stuck at the origin: the trajectory may not run away by more than MPC_XY_ERR_MAX.
   for (double t = 0; t < 20.0; t += kDt) g.update(kDt, Eigen::Vector3d::Zero());
   EXPECT_LT(g.sample().position.x(), lim.xy_err_max);
@@ -279,7 +272,7 @@ TEST(TrajectoryGenerator, RandomSetpointsKeepEveryLimit) {
   double next_change = 0, changed_at = 0, speed_limit = lim.cruise;
   for (double t = 0; t < 300.0; t += kDt) {
     if (t >= next_change) {
-      SetpointCmd c = goto_cmd({xy(rng), xy(rng), z(rng)}, xy(rng) / 10);
+      SetpointCmd c = position_setpoint({xy(rng), xy(rng), z(rng)}, xy(rng) / 10);
       c.max_speed = speed(rng);  // <= 0 one time in eight: MPC_XY_CRUISE
       g.set_setpoint(c);
       speed_limit = c.max_speed > 0 ? c.max_speed : lim.cruise;

@@ -29,13 +29,6 @@ double tilt_of(const VehicleState& s) {
   return std::acos(std::clamp(s.orientation.toRotationMatrix()(2, 2), -1.0, 1.0));
 }
 
-SetpointCmd goto_cmd(const Eigen::Vector3d& p, double yaw = 0.0) {
-  SetpointCmd c;
-  c.position = p;
-  c.yaw = yaw;
-  return c;
-}
-
 // ---- configuration -----------------------------------------------------------------------
 
 TEST(VehicleParams, DefaultsAreValid) {
@@ -134,7 +127,7 @@ TEST(Vehicle, FliesAStraightLineAtCruiseSpeed) {
   StandaloneWorld w;
   Vehicle v(w.world(), VehicleParams{}, Eigen::Vector3d(0, 0, 5), 0.0);
   const Eigen::Vector3d target(40, 20, 5);
-  v.set_setpoint(goto_cmd(target));
+  v.set_setpoint(position_setpoint(target));
   const Eigen::Vector3d u = Eigen::Vector3d(40, 20, 0).normalized();
   double cross = 0, max_speed = 0, max_dz = 0;
   for (double t = 0; t < 25.0; t += kDt) {
@@ -183,7 +176,7 @@ TEST(Vehicle, RecoversFromAGust) {
 TEST(Vehicle, YawFollowsAtTheAutoYawRate) {
   StandaloneWorld w;
   Vehicle v(w.world(), VehicleParams{}, Eigen::Vector3d(0, 0, 5), 0.0);
-  v.set_setpoint(goto_cmd({0, 0, 5}, 90.0 * kDeg));
+  v.set_setpoint(position_setpoint({0, 0, 5}, 90.0 * kDeg));
   double max_rate = 0;
   for (double t = 0; t < 4.0; t += kDt) {
     w.step(v, kDt);
@@ -204,7 +197,7 @@ TEST(Vehicle, LandsWithoutSinkingOrBouncing) {
   VehicleParams p;
   const double half_h = p.size_m[2] / 2;
   Vehicle v(w.world(), p, Eigen::Vector3d(0, 0, 1.5), 0.0);
-  v.set_setpoint(goto_cmd({0, 0, -3}));  // below the ground: it has to sit down
+  v.set_setpoint(position_setpoint({0, 0, -3}));  // below the ground: it has to sit down
   bool touched = false;
   double min_z = 10, max_z_after = 0;
   for (double t = 0; t < 10.0; t += kDt) {
@@ -231,7 +224,7 @@ TEST(Vehicle, SpawnedOnTheGroundStaysThereAndTakesOff) {
   for (double t = 0; t < 2.0; t += kDt) w.step(v, kDt);
   EXPECT_LT((v.state().position - start).norm(), 0.02);
   EXPECT_TRUE(v.stable());
-  v.set_setpoint(goto_cmd({0, 0, 5}));
+  v.set_setpoint(position_setpoint({0, 0, 5}));
   for (double t = 0; t < 10.0; t += kDt) w.step(v, kDt);
   EXPECT_NEAR(v.state().position.z(), 5.0, 0.1);
 }
@@ -239,7 +232,7 @@ TEST(Vehicle, SpawnedOnTheGroundStaysThereAndTakesOff) {
 TEST(Vehicle, HoldStopsAndKeepsThePosition) {
   StandaloneWorld w;
   Vehicle v(w.world(), VehicleParams{}, Eigen::Vector3d(0, 0, 5), 0.0);
-  v.set_setpoint(goto_cmd({100, 0, 5}));
+  v.set_setpoint(position_setpoint({100, 0, 5}));
   for (double t = 0; t < 8.0; t += kDt) w.step(v, kDt);
   EXPECT_FALSE(v.stable());
   const Eigen::Vector3d at_hold = v.state().position;
@@ -257,11 +250,11 @@ TEST(Vehicle, HoldStopsAndKeepsThePosition) {
 TEST(Vehicle, NewSetpointKeepsTheTrajectoryContinuous) {
   StandaloneWorld w;
   Vehicle v(w.world(), VehicleParams{}, Eigen::Vector3d(0, 0, 5), 0.0);
-  v.set_setpoint(goto_cmd({50, 0, 5}));
+  v.set_setpoint(position_setpoint({50, 0, 5}));
   double max_dv = 0, max_da = 0;
   TrajectorySample prev = v.trajectory();
   for (int k = 0; k < 4000; ++k) {
-    if (k == 1500) v.set_setpoint(goto_cmd({20, 20, 6}));  // turn while at speed
+    if (k == 1500) v.set_setpoint(position_setpoint({20, 20, 6}));  // turn while at speed
     w.step(v, kDt);
     max_dv = std::max(max_dv, (v.trajectory().velocity - prev.velocity).norm());
     max_da = std::max(max_da, (v.trajectory().acceleration - prev.acceleration).norm());
@@ -276,7 +269,7 @@ TEST(Vehicle, StateIsConsistent) {
   Vehicle v(w.world(), VehicleParams{}, Eigen::Vector3d(1, 2, 5), 30.0 * kDeg);
   EXPECT_NEAR(v.state().yaw, 30.0 * kDeg, 1e-6);
   EXPECT_EQ(v.body()->getMass() > 0, true);
-  v.set_setpoint(goto_cmd({20, 2, 5}, 30.0 * kDeg));
+  v.set_setpoint(position_setpoint({20, 2, 5}, 30.0 * kDeg));
   for (double t = 0; t < 2.0; t += kDt) w.step(v, kDt);
   const VehicleState a = v.state();
   w.step(v, kDt);
@@ -290,10 +283,10 @@ TEST(Vehicle, StateIsConsistent) {
 TEST(Vehicle, RefusesNonFiniteSetpoints) {
   StandaloneWorld w;
   Vehicle v(w.world(), VehicleParams{}, Eigen::Vector3d(0, 0, 5), 0.0);
-  EXPECT_TRUE(v.set_setpoint(goto_cmd({10, 0, 5})));
-  SetpointCmd bad = goto_cmd({std::nan(""), 0, 5});
+  EXPECT_TRUE(v.set_setpoint(position_setpoint({10, 0, 5})));
+  SetpointCmd bad = position_setpoint({std::nan(""), 0, 5});
   EXPECT_FALSE(v.set_setpoint(bad));
-  bad = goto_cmd({1, 1, 5});
+  bad = position_setpoint({1, 1, 5});
   bad.has_velocity = true;
   bad.velocity.x() = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(v.set_setpoint(bad));
@@ -316,7 +309,7 @@ TEST(Vehicle, CrashIntoAWallStopsAtTheWall) {
   VehicleParams p;
   p.mpc_xy_cruise = 6.0;
   Vehicle v(w.world(), p, Eigen::Vector3d(0, 0, 5), 0.0);
-  v.set_setpoint(goto_cmd({100, 0, 5}));
+  v.set_setpoint(position_setpoint({100, 0, 5}));
   double max_x = 0, speed_at_contact = 0;
   for (double t = 0; t < 15.0; t += kDt) {
     w.step(v, kDt);

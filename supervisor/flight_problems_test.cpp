@@ -15,6 +15,7 @@
 
 #include "components/grid_msg.hpp"
 #include "supervisor/inspect_test_util.hpp"
+#include "supervisor/temp_dir_test.hpp"
 
 namespace detour::inspect {
 namespace {
@@ -41,11 +42,10 @@ occupancy_grid_t local_map(int64_t utime) {
   return m;
 }
 
-class FlightProblems : public ::testing::Test {
+class FlightProblems : public TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("flight_problems_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     log_ = (dir_ / "bus.lcmlog").string();
     record::LogWriter log(log_);
     int64_t t = 1'000'000;
@@ -89,8 +89,6 @@ class FlightProblems : public ::testing::Test {
     sp.map_utime = 7'010'000;
     write_event(log, "SAFE_PATH", t, encode(sp));
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
   std::string log_;
 };
 

@@ -436,15 +436,15 @@ void Traffic::add(const std::string& channel, int64_t receive_utime, const uint8
   int64_t when = base_ == TimeBase::kSim ? be64(data + 8) : receive_utime;  // utime is every type's first field
   if (t.timed > 0) {
     // In double: a corrupt utime (any int64) must not overflow the subtraction.
-    double gap = static_cast<double>(when) - static_cast<double>(t.last);
+    double gap = static_cast<double>(when) - static_cast<double>(t.last_us);
     double k = static_cast<double>(t.timed);  // gaps so far + 1
     double d = gap - t.gap_mean;
     t.gap_mean += d / k;
     t.gap_m2 += d * (gap - t.gap_mean);
   } else {
-    t.first = when;
+    t.first_us = when;
   }
-  t.last = when;
+  t.last_us = when;
   ++t.timed;
   min_time_ = any_time_ ? std::min(min_time_, when) : when;
   max_time_ = any_time_ ? std::max(max_time_, when) : when;
@@ -455,6 +455,7 @@ std::vector<ChannelRow> Traffic::rows() const {
   std::vector<ChannelRow> rows;
   for (const auto& [name, t] : channels_) {
     ChannelRow r;
+    static_cast<ChannelCounts&>(r) = t;
     r.channel = name;
     bool unknown = false;
     for (const std::string& ty : t.types) {
@@ -462,12 +463,6 @@ std::vector<ChannelRow> Traffic::rows() const {
       else r.type += (r.type.empty() ? "" : "|") + ty;
     }
     if (unknown) r.type += r.type.empty() ? "?" : "|?";  // unknown fingerprints last
-    r.count = t.count;
-    r.bytes = t.bytes;
-    r.undecodable = t.undecodable;
-    r.timed = t.timed;
-    r.first_us = t.first;
-    r.last_us = t.last;
     if (t.timed >= 2 && t.gap_mean > 0) {
       r.hz = 1e6 / t.gap_mean;
       r.jitter_ms = std::sqrt(t.gap_m2 / static_cast<double>(t.timed - 1)) / 1e3;

@@ -89,17 +89,21 @@ using record::read_log;
 // ---- statistics ----
 enum class TimeBase { kReceive, kSim };  // logger/receiver wall clock, or each message's utime
 
-struct ChannelRow {
-  std::string channel;
-  std::string type;      // known type names seen on it ("|"-joined), "?" when none decoded
+// What is counted of a channel's messages, as it goes (Traffic) and in its row.
+struct ChannelCounts {
   int64_t count = 0;
   int64_t bytes = 0;
   int64_t undecodable = 0;  // unknown fingerprint, decode failure or leftover bytes
   int64_t timed = 0;        // messages that gave a timestamp (all, or the decodable ones for sim time)
+  int64_t first_us = 0, last_us = 0;
+};
+
+struct ChannelRow : ChannelCounts {
+  std::string channel;
+  std::string type;      // known type names seen on it ("|"-joined), "?" when none decoded
   double hz = 0;            // 1 / mean inter-arrival; 0 when unknown (fewer than 2 timed)
   double jitter_ms = 0;     // standard deviation of the inter-arrival times
   double kib_per_s = 0;     // hz · mean message size / 1024 (as lcm-spy)
-  int64_t first_us = 0, last_us = 0;
 };
 
 class Traffic {
@@ -114,9 +118,7 @@ class Traffic {
   TimeBase base() const { return base_; }
 
  private:
-  struct Tally {
-    int64_t count = 0, bytes = 0, undecodable = 0, timed = 0;
-    int64_t first = 0, last = 0;
+  struct Tally : ChannelCounts {
     double gap_mean = 0, gap_m2 = 0;  // Welford over inter-arrival gaps [us]
     std::vector<std::string> types;
   };

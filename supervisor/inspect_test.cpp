@@ -1,6 +1,7 @@
 // Tests for detour-inspect: statistics of a log with known traffic, JSON/text/CSV for every type
 // (checked against lcmtypes/*.lcm), damaged and wrong input, and the executable's behaviour.
 #include "supervisor/inspect.hpp"
+#include "supervisor/temp_dir_test.hpp"
 
 #include <detour/depth_image_t.hpp>
 #include <detour/heartbeat_t.hpp>
@@ -67,12 +68,10 @@ heartbeat_t heartbeat(int i) {
 }
 
 // A log with known traffic on seven channels.
-class InspectLog : public ::testing::Test {
+class InspectLog : public TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("inspect_" + std::to_string(::getpid()) + "_" +
-                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     path_ = (dir_ / "run.lcm").string();
     struct Ev {
       int64_t t;
@@ -110,7 +109,6 @@ class InspectLog : public ::testing::Test {
     for (const Ev& e : evs) testing::write_event(log, e.ch, e.t, e.data);
     total_ = static_cast<int64_t>(evs.size());
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   static const ChannelRow& row(const std::vector<ChannelRow>& rows, const std::string& ch) {
     for (const ChannelRow& r : rows)
@@ -126,7 +124,6 @@ class InspectLog : public ::testing::Test {
     return p;
   }
 
-  fs::path dir_;
   std::string path_;
   int64_t total_ = 0;
 };

@@ -4,6 +4,7 @@
 // equal to the log's; the decoded Foxglove messages carry the logged values. Damaged logs give
 // an MCAP of everything readable and say where reading stopped.
 #include "supervisor/mcap_export.hpp"
+#include "supervisor/temp_dir_test.hpp"
 #include "components/core/depth_codec.hpp"
 
 #include <detour/depth_image_t.hpp>
@@ -73,13 +74,10 @@ std::vector<uint8_t> b64decode(const std::string& s) {
   return out;
 }
 
-class McapExport : public ::testing::Test {
+class McapExport : public TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("mcap_" + std::to_string(::getpid()) + "_" +
-                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     std::ofstream(dir_ / "scenario.yaml") << "world:\n  obstacles:\n"
                                             "    - {type: box, center: [10, 2], size: [2, 3, 8], yaw_deg: 30}\n"
                                             "    - {type: cylinder, center: [20, -1], radius: 1.5, height: 10}\n";
@@ -170,7 +168,6 @@ class McapExport : public ::testing::Test {
     }
     EXPECT_FALSE(c.report["topics"].contains("JUNK"));
   }
-  fs::path dir_;
 };
 
 TEST_F(McapExport, IndependentReaderFindsEveryChannelWithItsValues) {

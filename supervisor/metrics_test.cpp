@@ -11,6 +11,7 @@
 
 #include "components/core/config.hpp"
 #include "supervisor/synthetic_run.hpp"
+#include "supervisor/temp_dir_test.hpp"
 
 namespace detour::supervisor {
 namespace {
@@ -18,19 +19,13 @@ namespace {
 namespace fs = std::filesystem;
 using testing::Expected;
 
-class MetricsTest : public ::testing::Test {
+class MetricsTest : public TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("detour_metrics_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string log(const std::string& name, const testing::SyntheticOptions& o = {}) {
     std::string p = (dir_ / name).string();
     testing::write_synthetic_log(p, o);
     return p;
   }
-  fs::path dir_;
   sim::World world_{testing::synthetic_world()};
   MetricsOptions opts_;
 };

@@ -30,19 +30,24 @@ std::string summary_markdown(const RunMetrics& m, const RunInfo& info);
 
 // One run of a sweep. Every run of the grid is a row: a run without metrics.json keeps default
 // metrics (not completed, no figures) and says why in outcome and detail.
-struct RunRow {
-  std::string world;   // "world1", "world2", ... ("1" and "2" also match the paper)
-  double cruise = 0;   // [m/s]
+// Which run of a sweep it is: a sweep's run (SweepRun) and its table row share these.
+struct RunIdentity {
+  std::string world;                // scenario stem: "world1", "world2", ... ("1" and "2" also match the
+                                    // paper), forest-line-w1
+  std::string kind;                 // generator kind, or the scenario stem
+  std::string mission;              // line | survey (generated), waypoints | survey (plain)
+  std::optional<double> altitude;   // [m] survey altitude, or the first waypoint's height
   int seed = 0;
+  std::string label;                // e.g. "forest-line-w1 4 m/s seed 1" (grid values appended)
+  std::string dir;                  // run folder relative to the sweep folder
+};
+
+struct RunRow : RunIdentity {
+  double cruise = 0;   // [m/s]
   RunMetrics metrics;
   std::string outcome = "missing";  // manifest outcome (completed, completed_with_skips, aborted, collided,
                                     // timed_out, fault, ...), "failed" when the run left no metrics.json
   std::string detail;               // manifest detail, else the master's last reason
-  std::string kind;                 // generator kind, or the scenario stem
-  std::string mission;              // line | survey | waypoints
-  std::optional<double> altitude;   // [m]
-  std::string label;                // e.g. "forest-line-w1 4 m/s seed 1"
-  std::string dir;                  // run folder relative to the sweep folder
   std::string host, cpu_model;      // where it ran (manifest host.name, host.cpu_model)
   std::optional<bool> lockstep;     // sim.lockstep of the run (manifest)
 };

@@ -234,14 +234,8 @@ std::vector<RunRow> sweep_rows(const std::vector<SweepRun>& runs, const std::str
   for (const auto& r : runs) {
     const fs::path d = fs::path(sweep_dir) / r.dir;
     RunRow row;
-    row.world = r.world;
+    static_cast<RunIdentity&>(row) = r;
     row.cruise = r.speed;
-    row.seed = r.seed;
-    row.kind = r.kind;
-    row.mission = r.mission;
-    row.altitude = r.altitude;
-    row.label = r.label;
-    row.dir = r.dir;
     if (fs::exists(d / "manifest.json")) {
       try {
         YAML::Node man = YAML::LoadFile((d / "manifest.json").string());

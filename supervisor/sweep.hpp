@@ -75,17 +75,10 @@ struct SweepSpec {
   }
 };
 
-struct SweepRun {
+struct SweepRun : RunIdentity {
   std::string scenario;             // absolute path
-  std::string world;                // scenario stem, e.g. world1 or forest-line-w1
-  std::string kind;                 // generator kind; for a plain scenario its stem
-  std::string mission;              // line | survey (generated), waypoints | survey (plain)
-  std::optional<double> altitude;   // [m] survey altitude, or the first waypoint's height
   double speed = 0;
-  int seed = 0;
   std::vector<std::string> sets;    // every --set of the run
-  std::string label;                // e.g. world1 4 m/s seed 3 (grid values appended)
-  std::string dir;                  // relative to the sweep folder
 };
 
 // Every run of the grid, in a stable order. Generated worlds are generated (deterministically) and

@@ -5,6 +5,7 @@
 
 #include "supervisor/run_route.hpp"
 #include "supervisor/synthetic_run.hpp"
+#include "supervisor/temp_dir_test.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -21,17 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class SweepTest : public ::testing::Test {
+class SweepTest : public TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("detour_sweep_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   SweepSpec load(const std::string& yaml) {
     const std::string file = (dir_ / "spec.yaml").string();
     std::ofstream(file) << yaml;
@@ -78,7 +70,6 @@ class SweepTest : public ::testing::Test {
     r.dir = r.world + "-v" + std::to_string(static_cast<int>(speed)) + "/seed-00" + std::to_string(seed);
     return r;
   }
-  fs::path dir_;
 };
 
 // Hand-made metrics: completed with D_trv / shortest safe `ratio` and `time`, or not (both null).

@@ -10,6 +10,7 @@
 
 #include "components/core/config.hpp"
 #include "components/core/mission.hpp"
+#include "supervisor/temp_dir_test.hpp"
 
 namespace detour::supervisor {
 namespace {
@@ -32,15 +33,7 @@ WorldGenOptions opts(const std::string& kind, int seed) {
   return o;
 }
 
-class WorldGen : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("world_gen_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+using WorldGen = TempDirTest;
 
 TEST(WorldGenOptions, DefaultsAreValid) {
   WorldGenOptions o;

@@ -19,6 +19,15 @@ enum class DepthEncoding : int {
   kUint16MmZstd = 2,  // kUint16Mm's bytes as one zstd frame (content size and checksum included)
 };
 
+// The pinhole intrinsics that a depth frame (the simulator's and the mapper's), DEPTH_IMAGE and the
+// ray caster's camera share by name, grouped as the frames declare them: the frame size [px], then
+// the focal lengths and the principal point [px].
+template <class From, class To>
+void copy_pinhole(const From& from, To& to) {
+  to.width = from.width, to.height = from.height;
+  to.fx = from.fx, to.fy = from.fy, to.cx = from.cx, to.cy = from.cy;
+}
+
 // Config names: "uint16_mm", "float32_m", "uint16_mm_zstd".
 const char* encoding_name(DepthEncoding e);
 std::optional<DepthEncoding> parse_encoding(std::string_view name);

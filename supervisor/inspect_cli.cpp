@@ -1,5 +1,6 @@
 // detour-inspect: lcm-spy / rosbag-info style inspection without a GUI — channel statistics of a
-// log or of the live bus, and decoded messages as text, JSON lines or CSV.
+// log or of the live bus, and decoded messages as text, JSON lines or CSV. The program's logic; its
+// main (components/inspect_main.cpp) passes the live bus's transport.
 #include <algorithm>
 #include <atomic>
 #include <csignal>
@@ -11,6 +12,8 @@
 
 #include <fcntl.h>
 #include <unistd.h>
+
+#include "supervisor/inspect_cli.hpp"
 
 #include "components/bus.hpp"
 #include "supervisor/flight_problems.hpp"
@@ -268,14 +271,14 @@ int export_problems(const Args& a) {
   return report(a, st.log);
 }
 
-int run(const Args& a) {
+int run(const Args& a, const detour::TransportFactory& open_transport) {
   TimeBase base = a.sim_time ? TimeBase::kSim : TimeBase::kReceive;
   if (a.command == "live") {
     std::unique_ptr<detour::Bus> bus_ptr;
     std::string error;
     std::string lcm_said = capture_stderr([&] {
       try {
-        bus_ptr = std::make_unique<detour::Bus>(a.lcm_url);
+        bus_ptr = std::make_unique<detour::Bus>(open_transport(a.lcm_url));
       } catch (const std::exception& e) {
         error = e.what();
       }
@@ -328,9 +331,9 @@ int run(const Args& a) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int detour::supervisor::inspect_main(int argc, char** argv, const TransportFactory& open_transport) {
   try {
-    return run(parse(argc, argv));
+    return run(parse(argc, argv), open_transport);
   } catch (const UsageError& e) {
     std::cerr << "detour-inspect: " << e.what() << "\n";
     return 2;

@@ -5,7 +5,8 @@
 // The bus stays inside the run's private network namespace: the TCP listener is opened first, in
 // the namespace the view was started in, then the process enters the run's namespace
 // (setns(/proc/PID/ns/net), and its user namespace first when tools/isolate made one) and opens
-// LCM there. One thread holds both sockets and polls them in turn.
+// LCM there. One thread holds both sockets and polls them in turn. The program's logic; its main
+// (components/view_main.cpp) passes the bus's transport.
 #include <fcntl.h>
 #include <sched.h>
 #include <unistd.h>
@@ -20,6 +21,8 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+
+#include "supervisor/view.hpp"
 
 #include "components/bus.hpp"
 #include "supervisor/mcap_export.hpp"
@@ -156,8 +159,8 @@ class View {
     for (const detour::mcap::Topic* t : conv_.foxglove_topics()) channel_id(t);
   }
 
-  void open_bus() {
-    bus_ = std::make_unique<detour::Bus>(args_.lcm_url);
+  void open_bus(const detour::TransportFactory& open_transport) {
+    bus_ = std::make_unique<detour::Bus>(open_transport(args_.lcm_url));
     bus_->subscribe_raw(".*", [this](const detour::RawMessage* rb, const std::string& ch) {
       if (!args_.depth && ch == detour::channel::kDepthImage) return;
       out_.clear();
@@ -288,7 +291,7 @@ class View {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int detour::supervisor::view_main(int argc, char** argv, const TransportFactory& open_transport) {
   try {
     Args a = parse(argc, argv);
     std::vector<detour::sim::Obstacle> obstacles;
@@ -297,7 +300,7 @@ int main(int argc, char** argv) {
     view.listen();  // in the namespace we were started in: the user's loopback
     if (a.join) join_namespace(a.join);
     try {
-      view.open_bus();
+      view.open_bus(open_transport);
     } catch (const std::exception& e) {
       throw Fail(1, std::string("cannot open the bus: ") + e.what());
     }
