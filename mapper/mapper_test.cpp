@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -21,6 +22,17 @@ DepthFrame look_ahead(const Scene& s, const Eigen::Vector3d& p = {0.0, 0.0, 5.0}
   cam.width = 160;
   cam.height = 90;
   return synthetic::render(s, cam, p, forward_camera_orientation(yaw));
+}
+
+// Every cell of `a` reads the same in `b` at its centre (where b has no cell: unknown).
+::testing::AssertionResult same_cells(const Grid2D& a, const Grid2D& b) {
+  for (int iy = 0; iy < a.height; ++iy)
+    for (int ix = 0; ix < a.width; ++ix) {
+      const double x = a.center_x(ix), y = a.center_y(iy);
+      const int va = a.at(ix, iy), vb = b.value_at(x, y, cell::kUnknown);
+      if (va != vb) return ::testing::AssertionFailure() << "cell at " << x << ", " << y << ": " << va << " vs " << vb;
+    }
+  return ::testing::AssertionSuccess();
 }
 
 Scene wall_at_8m() {
@@ -241,14 +253,9 @@ TEST(Mapper, IncrementalProjectionEqualsARewalk) {
   const Grid2D incremental = m.projected();
   m.rebuild_projection();
   const Grid2D& rewalk = m.projected();
-  int known = 0;
-  for (int iy = 0; iy < incremental.height; ++iy)
-    for (int ix = 0; ix < incremental.width; ++ix) {
-      const double x = incremental.center_x(ix), y = incremental.center_y(iy);
-      ASSERT_EQ(incremental.at(ix, iy), rewalk.value_at(x, y, cell::kUnknown)) << x << ", " << y;
-      known += incremental.at(ix, iy) != cell::kUnknown;
-    }
-  EXPECT_GT(known, 1000);
+  ASSERT_TRUE(same_cells(incremental, rewalk));
+  EXPECT_GT(std::count_if(incremental.cells.begin(), incremental.cells.end(), [](int8_t v) { return v != cell::kUnknown; }),
+            1000);
 }
 
 TEST(Mapper, RestoredFromItsProjectionARespawnedMapperHasTheSameMapAndLocalMap) {
@@ -259,14 +266,8 @@ TEST(Mapper, RestoredFromItsProjectionARespawnedMapperHasTheSameMapAndLocalMap) 
   Mapper successor;
   ASSERT_EQ(successor.restore(before), "");
   const Grid2D& after = successor.projected();
-  int occupied = 0;
-  for (int iy = 0; iy < before.height; ++iy)
-    for (int ix = 0; ix < before.width; ++ix) {
-      const double x = before.center_x(ix), y = before.center_y(iy);
-      ASSERT_EQ(before.at(ix, iy), after.value_at(x, y, cell::kUnknown)) << x << ", " << y;
-      occupied += before.at(ix, iy) == cell::kOccupied;
-    }
-  EXPECT_GT(occupied, 50);
+  ASSERT_TRUE(same_cells(before, after));
+  EXPECT_GT(std::count(before.cells.begin(), before.cells.end(), cell::kOccupied), 50);
   const Eigen::Vector2d drone(2.0, 0.0), target(14.0, 0.0);
   EXPECT_EQ(first.local_map(drone, target).cells, successor.local_map(drone, target).cells);
   // Seen once: frames that see the space free clear a restored obstacle that is gone (the pillar

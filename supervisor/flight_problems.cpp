@@ -67,9 +67,9 @@ std::vector<PlannerProblem> extract_problems(const std::string& log_path, const 
       map->second.judged = true;
       ++st.considered;
       PlannerProblem p;
-      char name[64];
-      std::snprintf(name, sizeof name, "%s-t%05.1f", prefix.c_str(), t_s);
-      p.name = name;
+      char stamp[32];  // the prefix is not cut: a long one must not make two problems one file
+      std::snprintf(stamp, sizeof stamp, "-t%05.1f", t_s);
+      p.name = prefix + stamp;
       p.grid = map->second.grid;
       p.start = position;
       p.goal = goal;

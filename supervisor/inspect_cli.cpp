@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include <fcntl.h>
@@ -99,6 +100,11 @@ Args parse(int argc, char** argv) {
   a.lcm_url = env_url && *env_url ? env_url : detour::kDefaultLcmUrl;
   std::vector<std::string> positional;
   std::vector<std::string> given;  // options, to reject those that do not fit the command
+  // The options that take no value, and those whose value is kept as given.
+  const std::map<std::string, bool*> flags = {
+      {"--sim-time", &a.sim_time}, {"--json", &a.json}, {"--bytes", &a.bytes}, {"--no-depth", &a.no_depth}, {"--all", &a.all}};
+  const std::map<std::string, std::string*> texts = {
+      {"--name", &a.name}, {"--scenario", &a.scenario}, {"--lcm-url", &a.lcm_url}, {"--channel", &a.channel}};
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i], value;
     bool has_value = false;
@@ -112,42 +118,25 @@ Args parse(int argc, char** argv) {
       if (i + 1 >= argc) throw UsageError(arg + " needs a value");
       return argv[++i];
     };
-    auto flag = [&](bool& f) {
-      if (has_value) throw UsageError(arg + " takes no value");
-      f = true;
-    };
     if (arg == "-h" || arg == "--help") {
       std::cout << kUsage;
       std::exit(0);
     } else if (arg == "--live") {
       a.command = "live";
-    } else if (arg == "--sim-time") {
-      flag(a.sim_time);
-    } else if (arg == "--json") {
-      flag(a.json);
-    } else if (arg == "--bytes") {
-      flag(a.bytes);
-    } else if (arg == "--no-depth") {
-      flag(a.no_depth);
-    } else if (arg == "--all") {
-      flag(a.all);
+    } else if (auto f = flags.find(arg); f != flags.end()) {
+      if (has_value) throw UsageError(arg + " takes no value");
+      *f->second = true;
+    } else if (auto t = texts.find(arg); t != texts.end()) {
+      *t->second = take();
     } else if (arg == "--every") {
       a.every = parse_number(arg, take(), 0);
     } else if (arg == "--max") {
       a.max = parse_count(arg, take());
-    } else if (arg == "--name") {
-      a.name = take();
-    } else if (arg == "--scenario") {
-      a.scenario = take();
     } else if (arg == "--seconds") {
       a.seconds = parse_number(arg, take(), 0);
       if (a.seconds <= 0) throw UsageError("--seconds: must be > 0");
     } else if (arg == "--limit") {
       a.limit = parse_count(arg, take());
-    } else if (arg == "--lcm-url") {
-      a.lcm_url = take();
-    } else if (arg == "--channel") {
-      a.channel = take();
     } else if (arg == "--out" || arg == "-o") {
       arg = "--out";
       a.out = take();

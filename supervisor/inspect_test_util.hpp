@@ -108,29 +108,22 @@ struct Json {
     Json j;
     if (i >= s.size()) throw std::runtime_error("unexpected end of JSON");
     char c = s[i];
-    if (c == '{') {
-      j.kind = kObject;
+    if (c == '{' || c == '[') {  // members or elements, comma-separated, up to the closing bracket
+      j.kind = c == '{' ? kObject : kArray;
+      const char close = c == '{' ? '}' : ']';
       ++i;
       ws(s, i);
-      if (s.at(i) == '}') return ++i, j;
+      if (s.at(i) == close) return ++i, j;
       for (;;) {
-        std::string k = string(s, i);
-        expect(s, i, ':');
-        j.obj[k] = value(s, i);
+        if (j.kind == kObject) {
+          std::string k = string(s, i);
+          expect(s, i, ':');
+          j.obj[k] = value(s, i);
+        } else {
+          j.arr.push_back(value(s, i));
+        }
         ws(s, i);
-        if (s.at(i) == '}') return ++i, j;
-        expect(s, i, ',');
-      }
-    }
-    if (c == '[') {
-      j.kind = kArray;
-      ++i;
-      ws(s, i);
-      if (s.at(i) == ']') return ++i, j;
-      for (;;) {
-        j.arr.push_back(value(s, i));
-        ws(s, i);
-        if (s.at(i) == ']') return ++i, j;
+        if (s.at(i) == close) return ++i, j;
         expect(s, i, ',');
       }
     }

@@ -168,14 +168,18 @@ class McapExport : public TempDirTest {
     }
     EXPECT_FALSE(c.report["topics"].contains("JUNK"));
   }
+  // detour-inspect mcap on the log: its exit code must be `code` and its output hold each of `said`;
+  // then the file is read back by the independent reader.
+  Check export_and_check(int code, std::initializer_list<const char*> said) {
+    auto r = run(std::string(DETOUR_INSPECT_EXE) + " mcap " + log() + " -o " + out());
+    EXPECT_EQ(r.code, code) << r.out;
+    for (const char* s : said) EXPECT_NE(r.out.find(s), std::string::npos) << s << " in: " << r.out;
+    return check_mcap(out());
+  }
 };
 
 TEST_F(McapExport, IndependentReaderFindsEveryChannelWithItsValues) {
-  auto r = run(std::string(DETOUR_INSPECT_EXE) + " mcap " + log() + " -o " + out());
-  ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("left out 1 undecodable messages on JUNK"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("1 depth frames of an encoding"), std::string::npos) << r.out;
-  Check c = check_mcap(out());
+  Check c = export_and_check(0, {"left out 1 undecodable messages on JUNK", "1 depth frames of an encoding"});
   ASSERT_EQ(c.code, 0) << c.out;
   expect_counts_match(c, log_counts(log()));
   const json& t = c.report["topics"];
@@ -228,11 +232,7 @@ TEST_F(McapExport, SmallChunksStillReadInTimeOrder) {
 TEST_F(McapExport, TruncatedLogGivesEverythingReadableAndSaysWhereItStopped) {
   const auto size = fs::file_size(log());
   fs::resize_file(log(), size - 7);  // inside the last event
-  auto r = run(std::string(DETOUR_INSPECT_EXE) + " mcap " + log() + " -o " + out());
-  EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find("reading stopped at byte"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("truncated"), std::string::npos) << r.out;
-  Check c = check_mcap(out());
+  Check c = export_and_check(1, {"reading stopped at byte", "truncated"});
   ASSERT_EQ(c.code, 0) << c.out;
   auto expected = log_counts(log());
   EXPECT_EQ(expected.count("JUNK"), 0u);  // the cut-off event was the last one
@@ -247,10 +247,7 @@ TEST_F(McapExport, GarbageInsideTheLogIsSkippedAndReported) {
   }
   bytes.insert(bytes.size() / 2, std::string(333, '\x42'));
   std::ofstream(log(), std::ios::binary | std::ios::trunc) << bytes;
-  auto r = run(std::string(DETOUR_INSPECT_EXE) + " mcap " + log() + " -o " + out());
-  EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find("garbage"), std::string::npos) << r.out;
-  Check c = check_mcap(out());
+  Check c = export_and_check(1, {"garbage"});
   ASSERT_EQ(c.code, 0) << c.out;
   expect_counts_match(c, log_counts(log()));
 }

@@ -5,6 +5,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "components/core/mission.hpp"
@@ -43,6 +44,14 @@ struct RunIdentity {
 };
 
 struct RunRow : RunIdentity {
+  RunRow() = default;
+  // A row of the paper's table by its key: world, cruise, seed, and the run's metrics.
+  RunRow(std::string world_name, double cruise_mps, int seed_number, RunMetrics run_metrics)
+      : cruise(cruise_mps), metrics(std::move(run_metrics)) {
+    world = std::move(world_name);
+    seed = seed_number;
+  }
+
   double cruise = 0;   // [m/s]
   RunMetrics metrics;
   std::string outcome = "missing";  // manifest outcome (completed, completed_with_skips, aborted, collided,

@@ -62,10 +62,7 @@ TEST(PaperTable, WorldsWithoutAPaperRowShowADash) {
 RunRow kind_row(const std::string& kind, double cruise, const std::string& outcome, std::optional<double> ratio,
               double clearance, std::optional<double> time) {
   RunRow r;
-  r.world = kind + "-line-w1";
-  r.kind = kind;
-  r.mission = "line";
-  r.altitude = 5;
+  static_cast<RunIdentity&>(r) = testing::line_world_run(kind);
   r.cruise = cruise;
   r.outcome = outcome;
   r.metrics.completed = outcome == "completed";
@@ -74,7 +71,6 @@ RunRow kind_row(const std::string& kind, double cruise, const std::string& outco
   r.metrics.min_clearance_airframe_m = clearance - 0.36;
   r.metrics.mission_time_s = time;
   r.dir = r.world + "-v" + std::to_string(static_cast<int>(cruise));
-  r.label = r.world;
   return r;
 }
 

@@ -60,10 +60,7 @@ class SweepTest : public TempDirTest {
   }
   SweepRun run(const std::string& kind, double speed, int seed) {
     SweepRun r;
-    r.world = kind + "-line-w1";
-    r.kind = kind;
-    r.mission = "line";
-    r.altitude = 5.0;
+    static_cast<RunIdentity&>(r) = testing::line_world_run(kind);
     r.speed = speed;
     r.seed = seed;
     r.label = r.world + " seed " + std::to_string(seed);

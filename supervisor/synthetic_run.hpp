@@ -1,11 +1,13 @@
 // Test fixture: a synthetic LCM log of a straight flight at 4 m/s past one box, with a detour in
-// AVOIDING mode, SAFE_PATHs, setpoints, depth frames and photo triggers, whose metrics are known.
+// AVOIDING mode, SAFE_PATHs, setpoints, depth frames and photo triggers, whose metrics are known;
+// and the identity of a hand-made sweep run for the report and sweep tests.
 #pragma once
 
 #include <cstdint>
 #include <string>
 
 #include "sim/world.hpp"
+#include "supervisor/report.hpp"
 
 namespace detour::supervisor::testing {
 
@@ -54,5 +56,16 @@ struct Expected {
 };
 
 void write_synthetic_log(const std::string& path, const SyntheticOptions& options = {});
+
+// A run of the generated line world KIND-line-w1 at 5 m (label: the world; no folder, seed 0).
+inline RunIdentity line_world_run(const std::string& kind) {
+  RunIdentity r;
+  r.world = kind + "-line-w1";
+  r.kind = kind;
+  r.mission = "line";
+  r.altitude = 5.0;
+  r.label = r.world;
+  return r;
+}
 
 }  // namespace detour::supervisor::testing
