@@ -4,6 +4,7 @@
 // equal to the log's; the decoded Foxglove messages carry the logged values. Damaged logs give
 // an MCAP of everything readable and say where reading stopped.
 #include "supervisor/mcap_export.hpp"
+#include "supervisor/temp_dir_test.hpp"
 #include "components/core/depth_codec.hpp"
 
 #include <detour/depth_image_t.hpp>
@@ -73,13 +74,10 @@ std::vector<uint8_t> b64decode(const std::string& s) {
   return out;
 }
 
-class McapExport : public ::testing::Test {
+class McapExport : public TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("mcap_" + std::to_string(::getpid()) + "_" +
-                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     std::ofstream(dir_ / "scenario.yaml") << "world:\n  obstacles:\n"
                                             "    - {type: box, center: [10, 2], size: [2, 3, 8], yaw_deg: 30}\n"
                                             "    - {type: cylinder, center: [20, -1], radius: 1.5, height: 10}\n";
@@ -170,15 +168,18 @@ class McapExport : public ::testing::Test {
     }
     EXPECT_FALSE(c.report["topics"].contains("JUNK"));
   }
-  fs::path dir_;
+  // detour-inspect mcap on the log: its exit code must be `code` and its output hold each of `said`;
+  // then the file is read back by the independent reader.
+  Check export_and_check(int code, std::initializer_list<const char*> said) {
+    auto r = run(std::string(DETOUR_INSPECT_EXE) + " mcap " + log() + " -o " + out());
+    EXPECT_EQ(r.code, code) << r.out;
+    for (const char* s : said) EXPECT_NE(r.out.find(s), std::string::npos) << s << " in: " << r.out;
+    return check_mcap(out());
+  }
 };
 
 TEST_F(McapExport, IndependentReaderFindsEveryChannelWithItsValues) {
-  auto r = run(std::string(DETOUR_INSPECT_EXE) + " mcap " + log() + " -o " + out());
-  ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("left out 1 undecodable messages on JUNK"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("1 depth frames of an encoding"), std::string::npos) << r.out;
-  Check c = check_mcap(out());
+  Check c = export_and_check(0, {"left out 1 undecodable messages on JUNK", "1 depth frames of an encoding"});
   ASSERT_EQ(c.code, 0) << c.out;
   expect_counts_match(c, log_counts(log()));
   const json& t = c.report["topics"];
@@ -231,11 +232,7 @@ TEST_F(McapExport, SmallChunksStillReadInTimeOrder) {
 TEST_F(McapExport, TruncatedLogGivesEverythingReadableAndSaysWhereItStopped) {
   const auto size = fs::file_size(log());
   fs::resize_file(log(), size - 7);  // inside the last event
-  auto r = run(std::string(DETOUR_INSPECT_EXE) + " mcap " + log() + " -o " + out());
-  EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find("reading stopped at byte"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("truncated"), std::string::npos) << r.out;
-  Check c = check_mcap(out());
+  Check c = export_and_check(1, {"reading stopped at byte", "truncated"});
   ASSERT_EQ(c.code, 0) << c.out;
   auto expected = log_counts(log());
   EXPECT_EQ(expected.count("JUNK"), 0u);  // the cut-off event was the last one
@@ -250,10 +247,7 @@ TEST_F(McapExport, GarbageInsideTheLogIsSkippedAndReported) {
   }
   bytes.insert(bytes.size() / 2, std::string(333, '\x42'));
   std::ofstream(log(), std::ios::binary | std::ios::trunc) << bytes;
-  auto r = run(std::string(DETOUR_INSPECT_EXE) + " mcap " + log() + " -o " + out());
-  EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find("garbage"), std::string::npos) << r.out;
-  Check c = check_mcap(out());
+  Check c = export_and_check(1, {"garbage"});
   ASSERT_EQ(c.code, 0) << c.out;
   expect_counts_match(c, log_counts(log()));
 }

@@ -5,6 +5,7 @@
 
 #include "supervisor/run_route.hpp"
 #include "supervisor/synthetic_run.hpp"
+#include "supervisor/temp_dir_test.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -21,17 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class SweepTest : public ::testing::Test {
+class SweepTest : public TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("detour_sweep_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   SweepSpec load(const std::string& yaml) {
     const std::string file = (dir_ / "spec.yaml").string();
     std::ofstream(file) << yaml;
@@ -68,17 +60,13 @@ class SweepTest : public ::testing::Test {
   }
   SweepRun run(const std::string& kind, double speed, int seed) {
     SweepRun r;
-    r.world = kind + "-line-w1";
-    r.kind = kind;
-    r.mission = "line";
-    r.altitude = 5.0;
+    static_cast<RunIdentity&>(r) = testing::line_world_run(kind);
     r.speed = speed;
     r.seed = seed;
     r.label = r.world + " seed " + std::to_string(seed);
     r.dir = r.world + "-v" + std::to_string(static_cast<int>(speed)) + "/seed-00" + std::to_string(seed);
     return r;
   }
-  fs::path dir_;
 };
 
 // Hand-made metrics: completed with D_trv / shortest safe `ratio` and `time`, or not (both null).

@@ -1,5 +1,6 @@
 // detour-inspect: lcm-spy / rosbag-info style inspection without a GUI — channel statistics of a
-// log or of the live bus, and decoded messages as text, JSON lines or CSV.
+// log or of the live bus, and decoded messages as text, JSON lines or CSV. The program's logic; its
+// main (components/inspect_main.cpp) passes the live bus's transport.
 #include <algorithm>
 #include <atomic>
 #include <csignal>
@@ -7,10 +8,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include <fcntl.h>
 #include <unistd.h>
+
+#include "supervisor/inspect_cli.hpp"
 
 #include "components/bus.hpp"
 #include "supervisor/flight_problems.hpp"
@@ -96,6 +100,11 @@ Args parse(int argc, char** argv) {
   a.lcm_url = env_url && *env_url ? env_url : detour::kDefaultLcmUrl;
   std::vector<std::string> positional;
   std::vector<std::string> given;  // options, to reject those that do not fit the command
+  // The options that take no value, and those whose value is kept as given.
+  const std::map<std::string, bool*> flags = {
+      {"--sim-time", &a.sim_time}, {"--json", &a.json}, {"--bytes", &a.bytes}, {"--no-depth", &a.no_depth}, {"--all", &a.all}};
+  const std::map<std::string, std::string*> texts = {
+      {"--name", &a.name}, {"--scenario", &a.scenario}, {"--lcm-url", &a.lcm_url}, {"--channel", &a.channel}};
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i], value;
     bool has_value = false;
@@ -109,42 +118,25 @@ Args parse(int argc, char** argv) {
       if (i + 1 >= argc) throw UsageError(arg + " needs a value");
       return argv[++i];
     };
-    auto flag = [&](bool& f) {
-      if (has_value) throw UsageError(arg + " takes no value");
-      f = true;
-    };
     if (arg == "-h" || arg == "--help") {
       std::cout << kUsage;
       std::exit(0);
     } else if (arg == "--live") {
       a.command = "live";
-    } else if (arg == "--sim-time") {
-      flag(a.sim_time);
-    } else if (arg == "--json") {
-      flag(a.json);
-    } else if (arg == "--bytes") {
-      flag(a.bytes);
-    } else if (arg == "--no-depth") {
-      flag(a.no_depth);
-    } else if (arg == "--all") {
-      flag(a.all);
+    } else if (auto f = flags.find(arg); f != flags.end()) {
+      if (has_value) throw UsageError(arg + " takes no value");
+      *f->second = true;
+    } else if (auto t = texts.find(arg); t != texts.end()) {
+      *t->second = take();
     } else if (arg == "--every") {
       a.every = parse_number(arg, take(), 0);
     } else if (arg == "--max") {
       a.max = parse_count(arg, take());
-    } else if (arg == "--name") {
-      a.name = take();
-    } else if (arg == "--scenario") {
-      a.scenario = take();
     } else if (arg == "--seconds") {
       a.seconds = parse_number(arg, take(), 0);
       if (a.seconds <= 0) throw UsageError("--seconds: must be > 0");
     } else if (arg == "--limit") {
       a.limit = parse_count(arg, take());
-    } else if (arg == "--lcm-url") {
-      a.lcm_url = take();
-    } else if (arg == "--channel") {
-      a.channel = take();
     } else if (arg == "--out" || arg == "-o") {
       arg = "--out";
       a.out = take();
@@ -268,14 +260,14 @@ int export_problems(const Args& a) {
   return report(a, st.log);
 }
 
-int run(const Args& a) {
+int run(const Args& a, const detour::TransportFactory& open_transport) {
   TimeBase base = a.sim_time ? TimeBase::kSim : TimeBase::kReceive;
   if (a.command == "live") {
     std::unique_ptr<detour::Bus> bus_ptr;
     std::string error;
     std::string lcm_said = capture_stderr([&] {
       try {
-        bus_ptr = std::make_unique<detour::Bus>(a.lcm_url);
+        bus_ptr = std::make_unique<detour::Bus>(open_transport(a.lcm_url));
       } catch (const std::exception& e) {
         error = e.what();
       }
@@ -328,9 +320,9 @@ int run(const Args& a) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int detour::supervisor::inspect_main(int argc, char** argv, const TransportFactory& open_transport) {
   try {
-    return run(parse(argc, argv));
+    return run(parse(argc, argv), open_transport);
   } catch (const UsageError& e) {
     std::cerr << "detour-inspect: " << e.what() << "\n";
     return 2;
