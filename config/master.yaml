@@ -33,6 +33,13 @@ master:
   refly_overlap_min: 0.9    # survey: a shifted photo's footprint overlaps the planned one by this share, so the shift
                             #   is at most footprint * (1 - share); 20 m altitude, 1" camera: 20 m footprint -> 2 m
   refly_shift_cap_m: 5.0    # [m] survey: the shift never exceeds this, whatever the footprint (min(footprint*0.1, 5 m))
+  # Substitute photo sets: a missed photo whose position is in an inflated zone is taken instead from up to
+  # substitute_max_photos free positions (the leg's heading or across it) whose footprints together see its
+  # obstacle-free ground (greedy set cover on the local map); the drone turns to each one's heading before
+  # the trigger. A photo no such set sees is reported unreachable. 0: the shift above, else a pair along the stripe.
+  substitute_max_photos: 6
+  substitute_min_share: 0.9   # share of the photo's obstacle-free ground (footprints less the margin) the set must see
+  substitute_margin_m: 0.5    # [m] every footprint counted this much smaller on each side (trigger offset)
   request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never
   escape_max_m: 1.5         # [m] a straight segment may start with at most this much safety zone (leaving it)
   # The no-path ladder: a detour with no valid path for escalate_after_s (or no progress_m closer to its

@@ -32,7 +32,12 @@ MasterState from_resume(Resumable&& r) {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMinYawDistance = 0.5;  // [m] below this the flight direction is too noisy to face
-constexpr double kTurnInPlaceSpeed = 0.1;  // [m/s] speed limit while turning in place (0 would mean cruise to the sim)
+constexpr double kTurnInPlaceSpeed = 0.1;
+// A substitute photo waits at its position for the heading it was chosen with, within this, for at most
+// kSubstituteTurnS (a vehicle that never turns there is triggered anyway).
+constexpr double kSubstituteYawTol = 3.0 * M_PI / 180.0;
+constexpr double kSubstituteTurnS = 8.0;
+constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight  // [m/s] speed limit while turning in place (0 would mean cruise to the sim)
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 
 std::string fmt(double v, int precision = 2) {
@@ -376,10 +381,11 @@ Master::Output Master::step(double t) {
     if (inc_.empty()) build(pos());
     if (mode() == Mode::kMission || mode() == Mode::kReturning) update_photos(dt);
     way_.clear();
+    yaw_hold_.reset();
     sp = in_detour() ? detour_step(t) : mission_step(t);
-    sp->yaw = yaw_for(sp->position);
-    followed = opts_.speed_profile && !way_.empty() && follow(dt, &*sp);
-    if (!followed) look_before_turning(&*sp);
+    sp->yaw = yaw_hold_ ? *yaw_hold_ : yaw_for(sp->position);
+    followed = !yaw_hold_ && opts_.speed_profile && !way_.empty() && follow(dt, &*sp);
+    if (!followed && !yaw_hold_) look_before_turning(&*sp);
     last_yaw_ = sp->yaw;
   }
   if (!followed) profile_.reset();
@@ -604,7 +610,8 @@ void Master::bend_through_photos(FollowedPath* P) const {
   const Target& target = detour()->target;
   if (!opts_.refly_missed || opts_.photo_weight_m <= 0.0 || target.inc < 0) return;
   const double s_from = project().s - opts_.photo_tolerance_m, s_to = inc_[target.inc].s + 1e-6;
-  const double limit = refly_shift_limit_m();
+  // With substitute sets a photo is taken on the way only at its own position (shifted, its ground is lost).
+  const double limit = substitutes_on() ? 0.0 : refly_shift_limit_m();
   for (std::size_t i = 0; i < photos_.size(); ++i) {
     const PhotoRecord& r = photos_[i];
     if (r.state != PhotoRecord::State::kPending || r.s < s_from || r.s > s_to) continue;
@@ -798,7 +805,26 @@ SetpointOut Master::detour_step(double t) {
   // A rounded corner at the target passes up to corner_cut_m inside it.
   const double tol = d->target.photo >= 0 ? opts_.photo_tolerance_m
                                         : opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
-  if (reached(d->target.position, tol)) return finish_detour(t);
+  if (reached(d->target.position, tol)) {
+    if (d->target.photo >= 0 && !d->target.via) {
+      PhotoRecord& r = photos_[d->target.photo];
+      // A substitute was chosen with the leg's heading: turn to it there (the position is free) before the trigger.
+      // The footprint is the same facing either way: the nearer of the heading and its opposite.
+      const double want = std::remainder(vehicle_->yaw - r.substitute_yaw, M_PI);
+      if (r.substitute && std::abs(want) > kSubstituteYawTol) {
+        if (r.turn_since < 0.0) r.turn_since = t;
+        if (t - r.turn_since < kSubstituteTurnS) {
+          activity_ = "turning to the chosen heading for substitute photo " + std::to_string(d->target.photo);
+          yaw_hold_ = vehicle_->yaw - want;
+          SetpointOut sp = setpoint_at(d->target.position);
+          sp.max_speed = std::min(sp.max_speed, opts_.look_speed_mps);
+          return sp;
+        }
+      }
+      r.turn_since = -1.0;
+    }
+    return finish_detour(t);
+  }
   if (d->target.photo >= 0) {
     const int i = d->target.photo;
     PhotoRecord& r = photos_[i];
@@ -806,18 +832,18 @@ SetpointOut Master::detour_step(double t) {
     const Eigen::Vector3d& p = d->target.position;
     if (map_->value_at(p.x(), p.y(), cell::kUnknown) >= rules_.rim_value) {
       // More of the obstacle was seen and covers the re-fly position: the closest free one (or pair) again.
-      const double limit = refly_shift_limit_m();
+      const double limit = substitutes_on() ? 0.0 : refly_shift_limit_m();
       std::optional<Eigen::Vector3d> to;
       if (d->target.via) {
         if (const auto q = reachable_photo_position(*map_, rules_.rim_value, r.planned.head<2>(), limit))
           to = Eigen::Vector3d(q->x(), q->y(), r.planned.z());
       } else if (const auto q = replacement_for(i)) {
-        // With the first of a pair taken, the new position completes it; else it starts afresh.
-        r.refly_second = r.first_of_pair_taken ? q->second.value_or(q->first) : q->second;
-        to = r.first_of_pair_taken ? *r.refly_second : q->first;
+        // A new set (or position) afresh; the triggers already taken of the old one stay taken.
+        assign_replacement(i, *q, pos2());
+        to = r.refly_position;
       }
       if (to) {
-        if (!r.first_of_pair_taken) {
+        if (d->target.via) {
           r.refly_position = *to;
           r.refly_shift_m = (to->head<2>() - r.planned.head<2>()).norm();
         }
@@ -1006,18 +1032,30 @@ SetpointOut Master::finish_detour(double t) {
   }
   PhotoRecord& r = photos_[done.photo];
   const std::string n = std::to_string(done.photo);
-  if (r.refly_second && !r.first_of_pair_taken && r.state == PhotoRecord::State::kMissed) {
-    // The first of a pair: the same re-fly goes on to the second position.
+  if (r.state == PhotoRecord::State::kMissed) {
     take_photo(done.photo, true);
-    r.first_of_pair_taken = true;
-    begin_detour(t, Target{*r.refly_second, -1, done.photo},
-                 "re-flown photo " + n + ", first of two; re-flying missed photo " + n + ", second of two (" +
-                     fmt_xy(r.refly_second->head<2>()) + ")",
+  } else {  // a further position of its set: the record keeps the last one
+    r.actual = pos();
+    triggers_out_.push_back({done.photo, r.planned, r.actual, true});
+  }
+  if (!r.refly_more.empty()) {
+    // A set: the same re-fly goes on to its next position.
+    const int k = r.refly_set_size - static_cast<int>(r.refly_more.size());
+    const std::string of = " of " + std::to_string(r.refly_set_size);
+    r.refly_position = r.refly_more.front();
+    r.refly_shift_m = (r.refly_position->head<2>() - r.planned.head<2>()).norm();
+    r.refly_more.erase(r.refly_more.begin());
+    if (!r.refly_more_yaw.empty()) {
+      r.substitute_yaw = r.refly_more_yaw.front();
+      r.refly_more_yaw.erase(r.refly_more_yaw.begin());
+    }
+    begin_detour(t, Target{*r.refly_position, -1, done.photo},
+                 "re-flown photo " + n + ", " + std::to_string(k) + of + "; re-flying missed photo " + n + ", " +
+                     std::to_string(k + 1) + of + (r.substitute ? " substitutes (" : " (") +
+                     fmt_xy(r.refly_position->head<2>()) + ")",
                  false);
     return detour_step(t);
   }
-  if (r.first_of_pair_taken) triggers_out_.push_back({done.photo, r.planned, pos(), true});
-  else if (r.state == PhotoRecord::State::kMissed) take_photo(done.photo, true);
   refly_.pop_front();
   return next_leg(t, "re-flown photo " + n);
 }
@@ -1128,22 +1166,16 @@ std::string Master::queue_refly(bool all) {
   for (int i : candidates) {
     PhotoRecord& r = photos_[i];
     const Eigen::Vector2d planned = r.planned.head<2>();
-    auto q = replacement_for(i);
-    // A pair is flown nearer side first.
-    if (q && q->second && (q->second->head<2>() - pos2()).norm() < (q->first.head<2>() - pos2()).norm())
-      std::swap(q->first, *q->second);
+    const auto q = replacement_for(i);
     if (!q) {
       notes += "; " + give_up_photo(i, "its position " + fmt_xy(planned) + " is in an inflated zone (cell " +
                                            std::to_string(map_->value_at(planned.x(), planned.y(), cell::kUnknown)) +
                                            ") and " + no_replacement_reason(i));
       continue;
     }
-    r.refly_position = q->first;
-    r.refly_second = q->second;
-    r.first_of_pair_taken = false;
-    r.refly_shift_m = (q->first.head<2>() - planned).norm();
+    assign_replacement(i, *q, pos2());
     queue.push_back(i);
-    points.push_back(q->first.head<2>());
+    points.push_back(r.refly_position->head<2>());
   }
   if (queue.empty()) return notes;
   // After a detour the tour ends where the mission resumes; at the end of the mission it is open.
@@ -1166,23 +1198,97 @@ int Master::photos_unreachable() const {
       std::count_if(photos_.begin(), photos_.end(), [](const PhotoRecord& r) { return r.refly_failed; }));
 }
 
+double Master::photo_leg_yaw(int i) const {
+  double yaw = 0.0, best = std::numeric_limits<double>::infinity();
+  for (const auto& w : inc_)
+    if (w.leg >= 0 && std::abs(w.s - photos_[i].s) < best) best = std::abs(w.s - photos_[i].s), yaw = w.yaw;
+  return yaw;
+}
+
+bool Master::substitutes_on() const {
+  return opts_.substitute_max_photos > 0 && mission_.footprint_front_per_m > 0.0 && mission_.footprint_side_per_m > 0.0;
+}
+
+SubstituteSet Master::substitutes_for(int i) const {
+  const PhotoRecord& r = photos_[i];
+  const double z = r.planned.z();
+  // Only positions the drone reaches by a short way on the local map (outside the safety zone): at most
+  // kBlockedLegFactor times the straight line plus kSubstituteDetourM. (World 2's photo 7 behind the U's back
+  // wall: substitutes inside the U, 8 m away in a line and ~60 m round its arms, led the drone back into the
+  // trap it had needed 75 s to leave, and the run timed out.)
+  const std::vector<double> way = way_lengths(*map_, rules_.blocked_value, pos2());
+  const Eigen::Vector2d from = pos2();
+  auto usable = [&](const Eigen::Vector2d& p) {
+    if (!map_->contains(p.x(), p.y())) return false;
+    const double w = way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))];
+    return w <= kBlockedLegFactor * (p - from).norm() + kSubstituteDetourM;
+  };
+  return substitute_photo_set(*map_, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
+                              mission_.footprint_front_per_m * z, mission_.footprint_side_per_m * z,
+                              opts_.substitute_margin_m, opts_.substitute_max_photos, opts_.substitute_min_share,
+                              opts_.yaw_mode != "mission", usable);
+}
+
 std::optional<Master::Replacement> Master::replacement_for(int i) const {
   const PhotoRecord& r = photos_[i];
   const Eigen::Vector2d planned = r.planned.head<2>();
   auto at = [&](const Eigen::Vector2d& q) { return Eigen::Vector3d(q.x(), q.y(), r.planned.z()); };
+  if (substitutes_on()) {
+    if (map_->value_at(planned.x(), planned.y(), cell::kUnknown) < rules_.rim_value) return Replacement{r.planned};
+    const SubstituteSet set = substitutes_for(i);
+    if (set.positions.empty() || set.share < opts_.substitute_min_share) return std::nullopt;
+    Replacement q{at(set.positions[0]), {}, true, set.yaws};
+    for (std::size_t k = 1; k < set.positions.size(); ++k) q.more.push_back(at(set.positions[k]));
+    return q;
+  }
   if (const auto q = reachable_photo_position(*map_, rules_.rim_value, planned, refly_shift_limit_m()))
-    return Replacement{at(*q), std::nullopt};
-  // The stripe's direction: that of the incremental waypoint nearest the photo along the mission.
-  double yaw = 0.0, best = std::numeric_limits<double>::infinity();
-  for (const auto& w : inc_)
-    if (w.leg >= 0 && std::abs(w.s - r.s) < best) best = std::abs(w.s - r.s), yaw = w.yaw;
+    return Replacement{at(*q)};
+  const double yaw = photo_leg_yaw(i);
   const double sum = mission_.footprint_front_per_m * r.planned.z() - 2.0 * opts_.photo_tolerance_m;
   if (const auto pr = replacement_pair(*map_, rules_.rim_value, planned, {std::cos(yaw), std::sin(yaw)}, sum))
-    return Replacement{at(pr->first), at(pr->second)};
+    return Replacement{at(pr->first), {at(pr->second)}};
   return std::nullopt;
 }
 
+void Master::assign_replacement(int i, Replacement q, const Eigen::Vector2d& from) {
+  PhotoRecord& r = photos_[i];
+  // Nearest first from `from`, then from each in turn.
+  std::vector<Eigen::Vector3d> rest = std::move(q.more);
+  rest.insert(rest.begin(), q.first);
+  std::vector<double> rest_yaw = q.yaws;
+  rest_yaw.resize(rest.size(), 0.0);
+  std::vector<Eigen::Vector3d> order;
+  std::vector<double> order_yaw;
+  Eigen::Vector2d at = from;
+  while (!rest.empty()) {
+    const auto k = std::min_element(rest.begin(), rest.end(), [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      return (a.head<2>() - at).norm() < (b.head<2>() - at).norm();
+    }) - rest.begin();
+    at = rest[k].head<2>();
+    order.push_back(rest[k]);
+    order_yaw.push_back(rest_yaw[k]);
+    rest.erase(rest.begin() + k);
+    rest_yaw.erase(rest_yaw.begin() + k);
+  }
+  r.refly_position = order.front();
+  r.refly_shift_m = (order.front().head<2>() - r.planned.head<2>()).norm();
+  r.refly_more.assign(order.begin() + 1, order.end());
+  r.refly_set_size = order.size() > 1 ? static_cast<int>(order.size()) : 0;
+  r.substitute = q.substitute;
+  r.substitute_yaw = order_yaw.front();
+  r.refly_more_yaw.assign(order_yaw.begin() + 1, order_yaw.end());
+  r.turn_since = -1.0;
+}
+
 std::string Master::no_replacement_reason(int i) const {
+  if (substitutes_on()) {
+    const SubstituteSet set = substitutes_for(i);
+    if (set.ground_cells == 0) return "its footprint sees only obstacle";
+    return "no set of up to " + std::to_string(opts_.substitute_max_photos) +
+           " free positions sees " + fmt(100.0 * opts_.substitute_min_share, 0) +
+           " % of its obstacle-free ground (the best set found sees " + fmt(100.0 * set.share, 1) + " % with " +
+           std::to_string(set.positions.size()) + ")";
+  }
   const double sum = mission_.footprint_front_per_m * photos_[i].planned.z() - 2.0 * opts_.photo_tolerance_m;
   return "no free cell lies within " + fmt(refly_shift_limit_m(), 1) +
          " m of it, nor a free pair either side along its stripe within " + fmt(std::max(0.0, sum), 1) +

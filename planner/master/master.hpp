@@ -18,6 +18,7 @@
 #include "components/core/mission.hpp"
 #include "planner/master/master_state.hpp"
 #include "planner/master/path_smoothing.hpp"
+#include "planner/master/refly.hpp"
 #include "planner/master/speed_profile.hpp"
 
 namespace detour {
@@ -54,6 +55,12 @@ struct MasterOptions {
   double refly_shift_max_m = 1.5;    // line missions: a missed photo in an inflated zone may be taken this far away
   double refly_overlap_min = 0.9;    // survey: a shifted photo's footprint still overlaps the planned one this much
   double refly_shift_cap_m = 5.0;    // survey: shift at most min(footprint * (1 - refly_overlap_min), this)
+  // A missed photo whose position is in an inflated zone is replaced by a set of up to this many free
+  // positions whose footprints together see its obstacle-free ground (substitute_photo_set); 0: the old
+  // rule (the closest free position within the shift limit, else a pair along the stripe).
+  int substitute_max_photos = 6;
+  double substitute_min_share = 0.9;   // the set must see this share of the photo's obstacle-free ground (less the margin)
+  double substitute_margin_m = 0.5;    // every footprint counted this much smaller on each side (trigger offset)
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
   double escape_max_m = 1.5;         // a straight segment may start with at most this much safety zone
@@ -107,6 +114,12 @@ struct MasterOptions {
     v.param("refly_overlap_min", refly_overlap_min, 0.0, 1.0, "",
             "survey: share of the planned footprint a shifted photo must still cover (shift <= footprint * (1 - share))");
     v.param("refly_shift_cap_m", refly_shift_cap_m, 0.0, 100.0, "m", "survey: the largest shift, whatever the footprint");
+    v.param("substitute_max_photos", substitute_max_photos, 0, 50, "",
+            "a missed photo in an inflated zone: at most this many substitute positions that together see its ground (0: shift or pair)");
+    v.param("substitute_min_share", substitute_min_share, 0.0, 1.0, "",
+            "share of the photo's obstacle-free ground the substitutes must see, else it is unreachable");
+    v.param("substitute_margin_m", substitute_margin_m, 0.0, 50.0, "m",
+            "substitutes: every footprint is counted this much smaller on each side (the trigger may be that far off)");
     v.param("request_resend_s", request_resend_s, 0.0, 60.0, "s", "repeat the active plan request (0: never)");
     v.param("escape_max_m", escape_max_m, 0.0, 100.0, "m",
             "straight segments from inside the safety zone: longest run of safety cells allowed before leaving it");
@@ -209,11 +222,19 @@ struct PhotoRecord {
   // closest free one that still sees its ground when the planned one lies in an inflated zone (refly_shift_m away).
   std::optional<Eigen::Vector3d> refly_position;
   double refly_shift_m = 0.0;
-  // A photo in a zone that no single free position within the shift limit replaces: two, one each side of
-  // it along its stripe (replacement_pair), whose footprints together see its ground. refly_position is
-  // the first, this the second, flown to right after it; both triggers carry the photo's index.
-  std::optional<Eigen::Vector3d> refly_second;
-  bool first_of_pair_taken = false;
+  // A photo in a zone is replaced by several positions whose footprints together see its ground (the
+  // substitutes of substitute_photo_set, or the old rule's pair along its stripe): refly_position is the
+  // one flown to now, these the rest, each flown to right after the one before; every trigger carries the
+  // photo's index. refly_set_size counts them all (0: a single position).
+  std::vector<Eigen::Vector3d> refly_more;
+  int refly_set_size = 0;
+  // Substitutes are chosen with a heading (the leg's or across it; substitute_yaw for refly_position,
+  // refly_more_yaw for the rest): at each the drone turns to it (or its opposite, the same footprint) before
+  // the trigger, for at most kSubstituteTurnS from turn_since.
+  bool substitute = false;
+  double substitute_yaw = 0.0;
+  std::vector<double> refly_more_yaw;
+  double turn_since = -1.0;
 };
 
 struct ModeChange {
@@ -350,9 +371,17 @@ class Master {
   // within the shift limit, else a pair either side along its stripe (second set); none when neither.
   struct Replacement {
     Eigen::Vector3d first;
-    std::optional<Eigen::Vector3d> second;
+    std::vector<Eigen::Vector3d> more;  // further positions of a set (a pair's second, the other substitutes)
+    bool substitute = false;            // a substitute set: each trigger with its heading in `yaws` (first, more...)
+    std::vector<double> yaws;
   };
+  // The stripe's direction at photo i: that of the incremental waypoint nearest it along the mission.
+  double photo_leg_yaw(int i) const;
+  // Puts replacement q into photo i's record (its positions flown nearest first from `from`).
+  void assign_replacement(int i, Replacement q, const Eigen::Vector2d& from);
   std::optional<Replacement> replacement_for(int i) const;
+  bool substitutes_on() const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
+  SubstituteSet substitutes_for(int i) const;  // photo i's substitute set on the local map
   // Why replacement_for(i) found none, for the unreachable report.
   std::string no_replacement_reason(int i) const;
   // Marks photo i unreachable and returns "photo i unreachable: why".
@@ -408,6 +437,7 @@ class Master {
   std::vector<StateChange> state_changes_;
   std::string reason_ = "waiting for start";  // of the last recorded mode change
   std::string activity_;
+  std::optional<double> yaw_hold_;  // this step's setpoint heading, when a substitute photo waits for it
   std::vector<ModeChange> history_;
   int k_ = 0;  // next incremental waypoint of the mission
 

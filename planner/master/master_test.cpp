@@ -506,7 +506,9 @@ testkit::LoopConfig box_world(double cruise) {
 void expect_photos_accounted(const testkit::LoopResult& r, double tol) {
   for (std::size_t i = 0; i < r.photos.size(); ++i)
     EXPECT_NE(r.photos[i].state, PhotoRecord::State::kPending) << "photo " << i << " neither taken nor missed";
-  for (const auto& tr : r.triggers) EXPECT_LE((tr.actual - tr.planned).norm(), tol + 1e-9) << tr.index;
+  // (A substitute set's triggers are taken beside the photo: refly_test checks where.)
+  for (const auto& tr : r.triggers)
+    if (!r.photos[tr.index].substitute) EXPECT_LE((tr.actual - tr.planned).norm(), tol + 1e-9) << tr.index;
 }
 
 bool saw(const testkit::LoopResult& r, Mode m) { return std::find(r.modes.begin(), r.modes.end(), m) != r.modes.end(); }
@@ -706,19 +708,26 @@ TEST(MasterLoopTest, ReflysMissedPhotosWhereReachable) {
   ASSERT_TRUE(r.done);
   expect_photos_accounted(r, 1.0);
   EXPECT_EQ(r.steps_occupied, 0);
-  // Photo 5 (x = 25) is inside the box: missed for good. Every other photo is taken or re-flown.
-  EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kMissed);
-  EXPECT_TRUE(r.photos[5].refly_failed);
+  // Photo 5 (x = 25) is inside the box: re-flown from a set of substitutes beside its zone (one trigger
+  // each). Every other photo is taken or re-flown.
+  EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kReflown);
+  EXPECT_TRUE(r.photos[5].substitute);
+  EXPECT_GE(r.photos[5].refly_set_size, 2);
   int reflown = 0;
   for (std::size_t i = 0; i < r.photos.size(); ++i) {
-    if (i == 5) continue;
     EXPECT_NE(r.photos[i].state, PhotoRecord::State::kMissed) << i;
-    reflown += r.photos[i].state == PhotoRecord::State::kReflown;
+    if (i != 5) reflown += r.photos[i].state == PhotoRecord::State::kReflown;
   }
   EXPECT_GE(reflown, 1);
   int reflown_triggers = 0;
   for (const auto& t : r.triggers) reflown_triggers += t.reflown;
-  EXPECT_EQ(reflown_triggers, reflown);
+  EXPECT_EQ(reflown_triggers, reflown + r.photos[5].refly_set_size);
+  // With the old rule (no substitutes) it is missed for good.
+  c.opts.substitute_max_photos = 0;
+  const auto old = testkit::run_loop(c);
+  ASSERT_TRUE(old.done);
+  EXPECT_EQ(old.photos[5].state, PhotoRecord::State::kMissed);
+  EXPECT_TRUE(old.photos[5].refly_failed);
 }
 
 TEST(MasterLoopTest, GustPushesOffCourseAndItReturns) {
@@ -918,7 +927,9 @@ TEST(MasterStateTest, DetourToMissionAtItsTarget) {
 
 // The detour missed the photos at x = 10, 15 (outer rim: re-flown from beside it) and 20 (in the box: unreachable).
 TEST(MasterStateTest, DetourToReflyAndReflyToMission) {
-  Master m = in_detour();
+  MasterOptions o = no_via();
+  o.substitute_max_photos = 0;  // the old rule: photo 20 unreachable (substitutes: refly_test)
+  Master m = in_detour(o);
   auto out = step_at(m, box_grid(), 0.1, {24, 0, 5});
   expect_came(m, StateKind::kDetour, StateKind::kRefly);
   EXPECT_THAT(m.reason(), HasSubstr("re-flying missed photo"));

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <queue>
 #include <utility>
 
 namespace detour {
@@ -118,6 +119,113 @@ std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> replacement_pair(cons
   const auto b = first_free(1.0);
   if (!b || *a + *b > max_sum_m + 1e-9) return std::nullopt;
   return std::make_pair(Eigen::Vector2d(planned - *a * along), Eigen::Vector2d(planned + *b * along));
+}
+
+SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::Vector2d& planned, double yaw,
+                                   double front_m, double side_m, double margin_m, int max_photos, double min_share,
+                                   bool allow_across, const std::function<bool(const Eigen::Vector2d&)>& usable) {
+  SubstituteSet out;
+  // Everything in the photo's frame: a along its heading, c across; every footprint is then the same
+  // axis-aligned rectangle, half sizes hf x hs, and the ground a grid of n_a x n_c cells centred on the photo.
+  const double hf = 0.5 * front_m - margin_m, hs = 0.5 * side_m - margin_m;
+  if (!(hf > 0.0) || !(hs > 0.0) || max_photos <= 0) return out;
+  const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
+  const double res = std::max(0.1, std::min(hf, hs) / 20.0);
+  out.res_m = res;
+  const int na = std::max(1, static_cast<int>(std::ceil(2.0 * hf / res)));
+  const int nc = std::max(1, static_cast<int>(std::ceil(2.0 * hs / res)));
+  const double ra = 2.0 * hf / na, rc = 2.0 * hs / nc;  // exact cell sizes
+  auto world = [&](double a, double c) -> Eigen::Vector2d { return planned + a * u + c * n; };
+  std::vector<char> need(static_cast<std::size_t>(na) * nc, 0);
+  for (int j = 0; j < nc; ++j)
+    for (int i = 0; i < na; ++i) {
+      const Eigen::Vector2d p = world(-hf + (i + 0.5) * ra, -hs + (j + 0.5) * rc);
+      if (g.value_at(p.x(), p.y(), cell::kUnknown) < cell::kOccupied) need[j * na + i] = 1, ++out.ground_cells;
+    }
+  if (out.ground_cells == 0) {
+    out.share = 1.0;
+    return out;
+  }
+  // Candidates: lattice positions (two cells apart) on known free cells whose footprint meets the ground,
+  // with the photo's heading or across it (turned 90 degrees: the footprint's sides swap).
+  struct Cand {
+    Eigen::Vector2d at;  // world
+    double yaw;
+    int i0, i1, j0, j1;  // ground cells inside its footprint, inclusive ranges
+    double dist;         // from the planned position (across: plus a little, so that ties keep the heading)
+  };
+  std::vector<Cand> cands;
+  const double step = 2.0 * std::min(ra, rc);
+  for (const bool across : {false, true}) {
+    if (across && !allow_across) continue;
+    const double ha = across ? hs : hf, hc = across ? hf : hs;  // the candidate's half sizes along a and c
+    const int ka = static_cast<int>(std::floor((hf + ha) / step)), kc = static_cast<int>(std::floor((hs + hc) / step));
+    for (int y = -kc; y <= kc; ++y)
+      for (int x = -ka; x <= ka; ++x) {
+        const double a = x * step, c = y * step;
+        const Eigen::Vector2d p = world(a, c);
+        const int v = g.value_at(p.x(), p.y(), cell::kUnknown);
+        if (v < cell::kFree || v >= rim_value || (usable && !usable(p))) continue;
+        // Cell centres -hf + (i + 0.5) ra within [a - ha, a + ha], likewise across.
+        const int i0 = std::max(0, static_cast<int>(std::ceil((a - ha + hf) / ra - 0.5 - 1e-9)));
+        const int i1 = std::min(na - 1, static_cast<int>(std::floor((a + ha + hf) / ra - 0.5 + 1e-9)));
+        const int j0 = std::max(0, static_cast<int>(std::ceil((c - hc + hs) / rc - 0.5 - 1e-9)));
+        const int j1 = std::min(nc - 1, static_cast<int>(std::floor((c + hc + hs) / rc - 0.5 + 1e-9)));
+        if (i0 > i1 || j0 > j1) continue;
+        cands.push_back({p, across ? yaw + M_PI / 2 : yaw, i0, i1, j0, j1, std::hypot(a, c) + (across ? 1e-3 : 0.0)});
+      }
+  }
+  // Greedy: prefix sums of the ground still unseen give each candidate's gain in O(1).
+  std::vector<int> sum(static_cast<std::size_t>(na + 1) * (nc + 1), 0);
+  auto S = [&](int i, int j) -> int& { return sum[static_cast<std::size_t>(j) * (na + 1) + i]; };
+  int seen = 0;
+  const int wanted = static_cast<int>(std::ceil(min_share * out.ground_cells - 1e-9));
+  while (static_cast<int>(out.positions.size()) < max_photos && seen < wanted) {
+    for (int j = 0; j < nc; ++j)
+      for (int i = 0; i < na; ++i) S(i + 1, j + 1) = need[j * na + i] + S(i, j + 1) + S(i + 1, j) - S(i, j);
+    int best = -1, best_gain = 0;
+    for (std::size_t k = 0; k < cands.size(); ++k) {
+      const Cand& q = cands[k];
+      const int gain = S(q.i1 + 1, q.j1 + 1) - S(q.i0, q.j1 + 1) - S(q.i1 + 1, q.j0) + S(q.i0, q.j0);
+      if (gain > best_gain || (gain == best_gain && gain > 0 && q.dist < cands[best].dist - 1e-9))
+        best = static_cast<int>(k), best_gain = gain;
+    }
+    if (best < 0) break;  // no position sees any more of it
+    const Cand& q = cands[best];
+    for (int j = q.j0; j <= q.j1; ++j)
+      for (int i = q.i0; i <= q.i1; ++i) need[j * na + i] = 0;
+    seen += best_gain;
+    out.positions.push_back(q.at);
+    out.yaws.push_back(std::remainder(q.yaw, 2 * M_PI));
+  }
+  out.share = static_cast<double>(seen) / out.ground_cells;
+  return out;
+}
+
+std::vector<double> way_lengths(const Grid2D& g, int pass_value, const Eigen::Vector2d& from) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> d(g.cells.size(), inf);
+  const int sx = g.cell_x(from.x()), sy = g.cell_y(from.y());
+  if (!g.inside(sx, sy)) return d;
+  using Item = std::pair<double, std::size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  d[g.index(sx, sy)] = 0.0;  // the drone's own cell passes whatever its value (it may stand in the rim)
+  open.push({0.0, g.index(sx, sy)});
+  const double r = g.resolution, diag = std::sqrt(2.0) * g.resolution;
+  while (!open.empty()) {
+    const auto [dist, k] = open.top();
+    open.pop();
+    if (dist > d[k]) continue;
+    const int x = static_cast<int>(k % g.width), y = static_cast<int>(k / g.width);
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((dx == 0 && dy == 0) || !g.inside(x + dx, y + dy) || g.at(x + dx, y + dy) >= pass_value) continue;
+        const std::size_t n = g.index(x + dx, y + dy);
+        const double nd = dist + (dx != 0 && dy != 0 ? diag : r);
+        if (nd < d[n]) d[n] = nd, open.push({nd, n});
+      }
+  }
+  return d;
 }
 
 double refly_shift_limit(double footprint_m, double overlap_min, double cap_m, double line_m) {

@@ -1,9 +1,11 @@
 // Re-flying missed photos: the visiting order (nearest neighbour, then 2-opt) and, for a photo whose
-// planned position lies in an inflated zone, the closest free position that still sees its ground.
+// planned position lies in an inflated zone, the free positions that still see its ground (a set of
+// substitutes; before them: the closest free position, or a pair along the stripe).
 #pragma once
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -53,6 +55,34 @@ std::optional<Eigen::Vector2d> reachable_photo_position(const Grid2D& g, int rim
 std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> replacement_pair(const Grid2D& g, int rim_value,
                                                                             const Eigen::Vector2d& planned,
                                                                             const Eigen::Vector2d& along, double max_sum_m);
+
+// Substitute photos for one that cannot be taken in place (its position lies in an inflated zone): up
+// to max_photos free positions (known cells below rim_value) at the same altitude whose footprints, each
+// with the photo's heading (yaw, the leg's) or across it, together see its obstacle-free ground. The ground is the
+// planned footprint (front_m along yaw, side_m across) less the obstacles' own cells (>= cell::kOccupied);
+// every footprint, the planned one and the substitutes', is taken margin_m smaller on each side (the
+// ground it sees wherever within margin_m of its position it is triggered). Greedy set cover: each
+// substitute is the free lattice position that sees the most ground no substitute before it sees (ties:
+// nearer the planned position), until min_share of the ground is seen or no position adds any. Each
+// ground cell needs one view: the planned photo's own share of the planned overlap count, the others'
+// photos giving the rest as planned.
+struct SubstituteSet {
+  std::vector<Eigen::Vector2d> positions;  // in the order chosen (most ground first)
+  std::vector<double> yaws;                // the heading of each: the photo's, or across it
+  double share = 0.0;   // of the ground the positions see (1 when there is no ground)
+  int ground_cells = 0;  // cells of the raster that are ground (0: the footprint is all obstacle)
+  double res_m = 0.0;   // the raster's cell size
+};
+// across: also positions turned 90 degrees (false: the photo's heading only, e.g. yaw_mode mission);
+// usable: when given, only positions it accepts are candidates (e.g. those the drone reaches by a short way).
+SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::Vector2d& planned, double yaw,
+                                   double front_m, double side_m, double margin_m, int max_photos, double min_share,
+                                   bool across = true,
+                                   const std::function<bool(const Eigen::Vector2d&)>& usable = nullptr);
+
+// Length of the shortest 8-connected way from `from` to every cell over cells below pass_value (unknown
+// cells pass), in metres; infinity where none (or off the map). Row-major like the grid.
+std::vector<double> way_lengths(const Grid2D& g, int pass_value, const Eigen::Vector2d& from);
 
 // How far a photo may move and still see the planned ground: a survey's footprint (footprint_m > 0,
 // its shorter side) shifted by d still overlaps the planned one by (footprint - d) / footprint, so

@@ -147,6 +147,101 @@ TEST(ReflyShiftTest, APhotoDeepInAZoneIsReplacedByAPairEitherSideAlongItsStripe)
   EXPECT_FALSE(replacement_pair(edge, rules.rim_value, {-9, 0}, along, 18.0));
 }
 
+// ---- substitute photo sets: free positions whose footprints together see a photo's ground ----
+
+// The share of the planned photo's obstacle-free ground (its footprint less margin on each side, less the
+// occupied cells) inside at least one substitute footprint (same heading, same margin), sampled every 0.05 m
+// independently of substitute_photo_set's raster.
+double ground_seen(const Grid2D& g, const Eigen::Vector2d& planned, double yaw, double front, double side, double margin,
+                   const SubstituteSet& set) {
+  const auto& subs = set.positions;
+  const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
+  const double hf = front / 2 - margin, hs = side / 2 - margin;
+  long ground = 0, seen = 0;
+  for (double a = -hf + 0.025; a < hf; a += 0.05)
+    for (double c = -hs + 0.025; c < hs; c += 0.05) {
+      const Eigen::Vector2d p = planned + a * u + c * n;
+      if (g.value_at(p.x(), p.y(), cell::kUnknown) >= cell::kOccupied) continue;
+      ++ground;
+      bool any = false;
+      for (std::size_t k = 0; k < subs.size(); ++k) {
+        const Eigen::Vector2d uk(std::cos(set.yaws[k]), std::sin(set.yaws[k])), nk(-uk.y(), uk.x()), d = p - subs[k];
+        any |= std::abs(d.dot(uk)) <= hf + 1e-6 && std::abs(d.dot(nk)) <= hs + 1e-6;
+      }
+      seen += any;
+    }
+  return ground ? static_cast<double>(seen) / ground : 1.0;
+}
+
+TEST(SubstituteSetTest, APhotoOnABoxIsSeenFromBothSidesOfItsZone) {
+  // The line's photo 5 at (25, 0), 5 m up: footprint 5 m along x 7.5 m across, on a 2 x 2 m box whose zone
+  // (3 m) reaches 4 m to either side. Only from beside the zone can a free position see the ground round
+  // the box: from across the line with the line's heading, from along it turned across (5 m along reaches
+  // the ground beside the box only with the 7.5 m side along the line).
+  Grid2D g = free_grid();
+  testkit::paint_box(g, {24, 26, -1, 1}, 3.0, 0.6);
+  MapRules rules;
+  ASSERT_GE(g.value_at(25, 0), rules.rim_value);
+  const auto set = substitute_photo_set(g, rules.rim_value, {25, 0}, 0.0, 5.0, 7.5, 0.5, 6, 0.99);
+  ASSERT_GE(set.positions.size(), 2u);
+  EXPECT_LE(set.positions.size(), 6u);
+  EXPECT_GE(set.share, 0.99);
+  ASSERT_EQ(set.yaws.size(), set.positions.size());
+  for (const auto& q : set.positions) {
+    EXPECT_LT(g.value_at(q.x(), q.y()), rules.rim_value) << q.transpose();
+    EXPECT_GE(g.value_at(q.x(), q.y()), cell::kFree);
+  }
+  EXPECT_GE(ground_seen(g, {25, 0}, 0.0, 5.0, 7.5, 0.5, set), 0.99);
+  // One photo cannot see both sides of the box: with a set of one the share stays below the requirement.
+  const auto one = substitute_photo_set(g, rules.rim_value, {25, 0}, 0.0, 5.0, 7.5, 0.5, 1, 0.99);
+  ASSERT_EQ(one.positions.size(), 1u);
+  EXPECT_LT(one.share, 0.6);
+}
+
+TEST(SubstituteSetTest, AZoneBetweenTwoRowsIsCoveredFromFreeGround) {
+  // A survey at 20 m: footprint 20 m along x 13 m across, rows at y = 0 and y = 8; a 2 x 2 m pillar between
+  // them (y 3..5) whose zone covers the photo at (20, 0) on the first row (and reaches y = 0 - 1). The set sees
+  // the photo's ground, every position free, heading along the row (the second row's heading: -x, the same rectangles).
+  Grid2D g = free_grid();
+  testkit::paint_box(g, {19, 21, 3, 5}, 4.0, 0.6);
+  MapRules rules;
+  for (const double yaw : {0.0, M_PI}) {
+    SCOPED_TRACE(yaw);
+    ASSERT_GE(g.value_at(20, 0), rules.rim_value);
+    const auto set = substitute_photo_set(g, rules.rim_value, {20, 0}, yaw, 20.0, 13.0, 0.5, 6, 0.99);
+    ASSERT_FALSE(set.positions.empty());
+    EXPECT_GE(set.share, 0.99);
+    for (const auto& q : set.positions) EXPECT_LT(g.value_at(q.x(), q.y()), rules.rim_value) << q.transpose();
+    EXPECT_GE(ground_seen(g, {20, 0}, yaw, 20.0, 13.0, 0.5, set), 0.99);
+    // A position just outside the zone sees nearly all of it: the set stays small.
+    EXPECT_LE(set.positions.size(), 3u);
+  }
+  // A free position needs no substitutes: its own footprint is found whole by the first one, at it.
+  const auto free_set = substitute_photo_set(g, rules.rim_value, {20, -12}, 0.0, 20.0, 13.0, 0.5, 6, 0.99);
+  ASSERT_EQ(free_set.positions.size(), 1u);
+  EXPECT_NEAR((free_set.positions[0] - Eigen::Vector2d(20, -12)).norm(), 0.0, 1e-9);
+}
+
+TEST(SubstituteSetTest, GroundNoFreePositionSeesLeavesTheSetShort) {
+  // A zone 6 m deep round a 4 x 4 m box and a footprint that sees 3.25 m from its centre (7.5 m across, less
+  // 0.5 m each side): the ground next to the box is farther than that from every free position.
+  Grid2D g = free_grid();
+  testkit::paint_box(g, {23, 27, -2, 2}, 6.0, 0.6);
+  MapRules rules;
+  const auto set = substitute_photo_set(g, rules.rim_value, {25, 0}, 0.0, 5.0, 7.5, 0.5, 50, 0.99);
+  EXPECT_GT(set.ground_cells, 0);
+  EXPECT_LT(set.share, 0.99);
+  EXPECT_NEAR(ground_seen(g, {25, 0}, 0.0, 5.0, 7.5, 0.5, set), set.share, 0.03);
+  // A footprint all obstacle has no ground: nothing to substitute.
+  Grid2D solid = free_grid();
+  testkit::paint_box(solid, {15, 35, -10, 10}, 3.0, 0.6);
+  const auto none = substitute_photo_set(solid, rules.rim_value, {25, 0}, 0.0, 5.0, 7.5, 0.5, 6, 0.99);
+  EXPECT_EQ(none.ground_cells, 0);
+  EXPECT_TRUE(none.positions.empty());
+  // A margin that eats the footprint: no set.
+  EXPECT_TRUE(substitute_photo_set(g, rules.rim_value, {25, 0}, 0.0, 5.0, 7.5, 3.0, 6, 0.99).positions.empty());
+}
+
 TEST(ReflyShiftTest, TheLimitComesFromTheFootprint) {
   EXPECT_DOUBLE_EQ(refly_shift_limit(0.0, 0.9, 5.0, 1.5), 1.5);   // a line: no footprint
   EXPECT_NEAR(refly_shift_limit(20.0, 0.9, 5.0, 1.5), 2.0, 1e-9);  // 20 m altitude, 1" camera
@@ -188,7 +283,9 @@ void expect_no_photo_given_up_silently(const testkit::LoopResult& r, double tol)
     if (p.state == PhotoRecord::State::kReflown) {
       ASSERT_TRUE(p.refly_position);
       EXPECT_LE((p.actual - *p.refly_position).norm(), tol + 1e-9);
-      EXPECT_TRUE(history_has(r, "re-flying missed photo " + std::to_string(i)));
+      // (A re-fly reached in the step it begins, beside the position flown before, is recorded by its end.)
+      EXPECT_TRUE(history_has(r, "re-flying missed photo " + std::to_string(i)) ||
+                  history_has(r, "re-flown photo " + std::to_string(i)));
     }
     if (p.state == PhotoRecord::State::kTaken) {  // on the line, or on a detour's way (from beside a zone)
       EXPECT_LE((p.actual - p.refly_position.value_or(p.planned)).norm(), tol + 1e-9);
@@ -198,9 +295,11 @@ void expect_no_photo_given_up_silently(const testkit::LoopResult& r, double tol)
 
 TEST(ReflyLoopTest, BoxWorldTakesEveryReachablePhotoWithRefly) {
   for (double fov : {360.0, 87.0}) {
-    SCOPED_TRACE("fov " + std::to_string(fov));
+   for (const int subs : {6, 0}) {
+    SCOPED_TRACE("fov " + std::to_string(fov) + ", substitute_max_photos " + std::to_string(subs));
     testkit::LoopConfig c;
     c.opts.refly_missed = true;
+    c.opts.substitute_max_photos = subs;
     c.mission = line_mission();
     c.boxes = {{24, 26, -1, 1}};
     c.fov_deg = fov;
@@ -209,13 +308,24 @@ TEST(ReflyLoopTest, BoxWorldTakesEveryReachablePhotoWithRefly) {
     EXPECT_EQ(r.steps_occupied, 0);
     EXPECT_EQ(r.steps_safety, 0);
     expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
-    // Photo 5 (25, 0) is inside the box, 4 m from any free cell: reported, with its reason.
-    EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kMissed);
-    EXPECT_THAT(r.photos[5].unreachable_reason, HasSubstr("no free cell lies within 1.5 m"));
+    if (subs > 0) {
+      // Photo 5 (25, 0) is inside the box: its ground is seen from beside the zone, across the line, by a
+      // set of substitutes, each trigger carrying its index.
+      EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kReflown);
+      const auto shots = std::count_if(r.triggers.begin(), r.triggers.end(), [](const auto& t) { return t.index == 5; });
+      EXPECT_GE(shots, 2);
+      EXPECT_EQ(shots, r.photos[5].refly_set_size);
+      EXPECT_TRUE(history_has(r, "substitutes"));
+    } else {
+      // The old rule: 4 m from any free cell, reported, with its reason.
+      EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kMissed);
+      EXPECT_THAT(r.photos[5].unreachable_reason, HasSubstr("no free cell lies within 1.5 m"));
+    }
     int taken = 0;
     for (std::size_t i = 0; i < r.photos.size(); ++i)
       if (i != 5) taken += r.photos[i].state == PhotoRecord::State::kTaken || r.photos[i].state == PhotoRecord::State::kReflown;
     EXPECT_EQ(taken, static_cast<int>(r.photos.size()) - 1);
+   }
   }
 }
 
@@ -226,6 +336,7 @@ TEST(ReflyLoopTest, APhotoInAZoneIsTakenBesideItWithinTheLimit) {
     c.opts.refly_missed = true;
     c.mission = line_mission();
     c.boxes = {{24, 26, 2, 6}};  // its safety zone covers photo 5 at (25, 0); free 1.1 m below it
+    c.opts.substitute_max_photos = 0;  // the old rule: one shifted position
     c.opts.refly_when = when;
     c.opts.photo_weight_m = 0.0;  // the re-fly itself (with a weight the detour takes it on its way, below)
     const auto r = testkit::run_loop(c);
@@ -248,6 +359,7 @@ TEST(ReflyLoopTest, ADetourTakesAPhotoOnItsWayInsteadOfFlyingBack) {
   c.mission = line_mission();
   c.boxes = {{24, 26, 2, 6}};
   c.fov_deg = 87.0;
+  c.opts.substitute_max_photos = 0;  // the old rule (with substitutes a photo on the way is taken only in place)
   c.opts.refly_missed = true;  // with the default photo_weight_m (15 m)
   const auto via = testkit::run_loop(c);
   ASSERT_TRUE(via.done) << (via.history.empty() ? "" : via.history.back().reason);
@@ -278,6 +390,7 @@ TEST(ReflyLoopTest, APhotoDeepInAZoneIsTakenFromBothSidesWhenItsFootprintIsLongE
     c.opts.refly_when = when;
     c.mission = line_mission();
     c.mission.footprint_front_per_m = 4.0;
+    c.opts.substitute_max_photos = 0;  // the old rule: a shift, else a pair along the stripe
     c.boxes = {{24, 26, -1, 1}};
     const auto r = testkit::run_loop(c);
     ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
@@ -287,7 +400,8 @@ TEST(ReflyLoopTest, APhotoDeepInAZoneIsTakenFromBothSidesWhenItsFootprintIsLongE
     EXPECT_EQ(p.state, PhotoRecord::State::kReflown);
     EXPECT_FALSE(p.refly_failed);
     ASSERT_TRUE(p.refly_position);
-    ASSERT_TRUE(p.refly_second);
+    ASSERT_EQ(p.refly_set_size, 2);
+    EXPECT_TRUE(p.refly_more.empty());
     std::vector<Eigen::Vector3d> shots;
     for (const auto& t : r.triggers)
       if (t.index == 5) shots.push_back(t.actual);
@@ -299,7 +413,7 @@ TEST(ReflyLoopTest, APhotoDeepInAZoneIsTakenFromBothSidesWhenItsFootprintIsLongE
     EXPECT_LE(lo - 10.0, 15.0);
     EXPECT_GE(hi + 10.0, 35.0);
     EXPECT_LE(hi - lo, 20.0);
-    EXPECT_TRUE(history_has(r, "second of two"));
+    EXPECT_TRUE(history_has(r, "2 of 2"));
     expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
   }
 }
@@ -309,6 +423,7 @@ TEST(ReflyLoopTest, WithoutARoomToShiftThePhotoIsReportedUnreachable) {
   c.opts.refly_missed = true;
   c.mission = line_mission();
   c.boxes = {{24, 26, 2, 6}};
+  c.opts.substitute_max_photos = 0;  // the old rule
   c.opts.refly_shift_max_m = 0.5;  // the free cells are 1.1 m away
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done);
