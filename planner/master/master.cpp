@@ -1223,10 +1223,38 @@ SubstituteSet Master::substitutes_for(int i) const {
     const double w = way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))];
     return w <= kBlockedLegFactor * (p - from).norm() + kSubstituteDetourM;
   };
+  // What the set must give each point: the planned views less those of the other photos taken in place (their
+  // positions free on the local map; a photo itself replaced or given up counts for nothing), all counted
+  // margin_m smaller, like the substitutes. (A survey's neighbours see most of a photo's ground already: a line's none.)
+  auto per_axis = [](double pct) { return std::max(1, static_cast<int>(std::floor(1.0 / (1.0 - pct / 100.0) + 1e-9))); };
+  const int required = per_axis(mission_.front_overlap_pct) * per_axis(mission_.side_overlap_pct);
+  struct Other {
+    Eigen::Vector2d c, u;
+    double hf, hs;
+  };
+  std::vector<Other> others;
+  const double reach = (mission_.footprint_front_per_m + mission_.footprint_side_per_m) * z;
+  for (std::size_t j = 0; j < photos_.size(); ++j) {
+    const PhotoRecord& o = photos_[j];
+    const Eigen::Vector2d c = o.planned.head<2>();
+    if (static_cast<int>(j) == i || o.refly_failed || (c - r.planned.head<2>()).norm() > reach) continue;
+    if (map_->value_at(c.x(), c.y(), cell::kUnknown) >= rules_.rim_value) continue;
+    const double yaw = photo_leg_yaw(static_cast<int>(j)), h = o.planned.z();
+    others.push_back({c, {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * h - opts_.substitute_margin_m,
+                      0.5 * mission_.footprint_side_per_m * h - opts_.substitute_margin_m});
+  }
+  auto needed = [&](const Eigen::Vector2d& p) {
+    int views = 0;
+    for (const Other& o : others) {
+      const Eigen::Vector2d d = p - o.c;
+      views += std::abs(d.dot(o.u)) <= o.hf && std::abs(o.u.x() * d.y() - o.u.y() * d.x()) <= o.hs;
+    }
+    return std::max(0, required - views);
+  };
   return substitute_photo_set(*map_, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
                               mission_.footprint_front_per_m * z, mission_.footprint_side_per_m * z,
                               opts_.substitute_margin_m, opts_.substitute_max_photos, opts_.substitute_min_share,
-                              opts_.yaw_mode != "mission", usable);
+                              opts_.yaw_mode != "mission", usable, needed);
 }
 
 std::optional<Master::Replacement> Master::replacement_for(int i) const {
@@ -1283,7 +1311,8 @@ void Master::assign_replacement(int i, Replacement q, const Eigen::Vector2d& fro
 std::string Master::no_replacement_reason(int i) const {
   if (substitutes_on()) {
     const SubstituteSet set = substitutes_for(i);
-    if (set.ground_cells == 0) return "its footprint sees only obstacle";
+    if (set.ground_cells == 0)
+      return "nothing to substitute: its footprint sees only obstacle, or the photos beside it see its ground with the planned overlap";
     return "no set of up to " + std::to_string(opts_.substitute_max_photos) +
            " free positions sees " + fmt(100.0 * opts_.substitute_min_share, 0) +
            " % of its obstacle-free ground (the best set found sees " + fmt(100.0 * set.share, 1) + " % with " +

@@ -123,7 +123,8 @@ std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> replacement_pair(cons
 
 SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::Vector2d& planned, double yaw,
                                    double front_m, double side_m, double margin_m, int max_photos, double min_share,
-                                   bool allow_across, const std::function<bool(const Eigen::Vector2d&)>& usable) {
+                                   bool allow_across, const std::function<bool(const Eigen::Vector2d&)>& usable,
+                                   const std::function<int(const Eigen::Vector2d&)>& needed) {
   SubstituteSet out;
   // Everything in the photo's frame: a along its heading, c across; every footprint is then the same
   // axis-aligned rectangle, half sizes hf x hs, and the ground a grid of n_a x n_c cells centred on the photo.
@@ -136,11 +137,15 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
   const int nc = std::max(1, static_cast<int>(std::ceil(2.0 * hs / res)));
   const double ra = 2.0 * hf / na, rc = 2.0 * hs / nc;  // exact cell sizes
   auto world = [&](double a, double c) -> Eigen::Vector2d { return planned + a * u + c * n; };
-  std::vector<char> need(static_cast<std::size_t>(na) * nc, 0);
+  std::vector<int> need(static_cast<std::size_t>(na) * nc, 0);
+  long demand = 0;
   for (int j = 0; j < nc; ++j)
     for (int i = 0; i < na; ++i) {
       const Eigen::Vector2d p = world(-hf + (i + 0.5) * ra, -hs + (j + 0.5) * rc);
-      if (g.value_at(p.x(), p.y(), cell::kUnknown) < cell::kOccupied) need[j * na + i] = 1, ++out.ground_cells;
+      if (g.value_at(p.x(), p.y(), cell::kUnknown) >= cell::kOccupied) continue;
+      const int v = needed ? needed(p) : 1;
+      if (v <= 0) continue;
+      need[j * na + i] = v, demand += v, ++out.ground_cells;
     }
   if (out.ground_cells == 0) {
     out.share = 1.0;
@@ -178,11 +183,11 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
   // Greedy: prefix sums of the ground still unseen give each candidate's gain in O(1).
   std::vector<int> sum(static_cast<std::size_t>(na + 1) * (nc + 1), 0);
   auto S = [&](int i, int j) -> int& { return sum[static_cast<std::size_t>(j) * (na + 1) + i]; };
-  int seen = 0;
-  const int wanted = static_cast<int>(std::ceil(min_share * out.ground_cells - 1e-9));
+  long seen = 0;
+  const long wanted = static_cast<long>(std::ceil(min_share * demand - 1e-9));
   while (static_cast<int>(out.positions.size()) < max_photos && seen < wanted) {
     for (int j = 0; j < nc; ++j)
-      for (int i = 0; i < na; ++i) S(i + 1, j + 1) = need[j * na + i] + S(i, j + 1) + S(i + 1, j) - S(i, j);
+      for (int i = 0; i < na; ++i) S(i + 1, j + 1) = (need[j * na + i] > 0) + S(i, j + 1) + S(i + 1, j) - S(i, j);
     int best = -1, best_gain = 0;
     for (std::size_t k = 0; k < cands.size(); ++k) {
       const Cand& q = cands[k];
@@ -193,12 +198,12 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
     if (best < 0) break;  // no position sees any more of it
     const Cand& q = cands[best];
     for (int j = q.j0; j <= q.j1; ++j)
-      for (int i = q.i0; i <= q.i1; ++i) need[j * na + i] = 0;
+      for (int i = q.i0; i <= q.i1; ++i) need[j * na + i] = std::max(0, need[j * na + i] - 1);
     seen += best_gain;
     out.positions.push_back(q.at);
     out.yaws.push_back(std::remainder(q.yaw, 2 * M_PI));
   }
-  out.share = static_cast<double>(seen) / out.ground_cells;
+  out.share = static_cast<double>(seen) / demand;
   return out;
 }
 

@@ -63,14 +63,15 @@ std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> replacement_pair(cons
 // every footprint, the planned one and the substitutes', is taken margin_m smaller on each side (the
 // ground it sees wherever within margin_m of its position it is triggered). Greedy set cover: each
 // substitute is the free lattice position that sees the most ground no substitute before it sees (ties:
-// nearer the planned position), until min_share of the ground is seen or no position adds any. Each
-// ground cell needs one view: the planned photo's own share of the planned overlap count, the others'
-// photos giving the rest as planned.
+// nearer the planned position), until min_share of the ground's views are given or no position adds any.
+// Each ground cell needs one view (the planned photo's own share of the planned overlap count, the other
+// photos giving the rest as planned), or, with `needed`, needed(p) views (0 to the required count: what
+// the other photos taken in place leave short of it); a cell that needs none is not ground.
 struct SubstituteSet {
   std::vector<Eigen::Vector2d> positions;  // in the order chosen (most ground first)
   std::vector<double> yaws;                // the heading of each: the photo's, or across it
-  double share = 0.0;   // of the ground the positions see (1 when there is no ground)
-  int ground_cells = 0;  // cells of the raster that are ground (0: the footprint is all obstacle)
+  double share = 0.0;   // of the ground's views the positions give (1 when there is no ground)
+  int ground_cells = 0;  // cells of the raster that are ground (0: all obstacle, or seen enough by the others)
   double res_m = 0.0;   // the raster's cell size
 };
 // across: also positions turned 90 degrees (false: the photo's heading only, e.g. yaw_mode mission);
@@ -78,7 +79,8 @@ struct SubstituteSet {
 SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::Vector2d& planned, double yaw,
                                    double front_m, double side_m, double margin_m, int max_photos, double min_share,
                                    bool across = true,
-                                   const std::function<bool(const Eigen::Vector2d&)>& usable = nullptr);
+                                   const std::function<bool(const Eigen::Vector2d&)>& usable = nullptr,
+                                   const std::function<int(const Eigen::Vector2d&)>& needed = nullptr);
 
 // Length of the shortest 8-connected way from `from` to every cell over cells below pass_value (unknown
 // cells pass), in metres; infinity where none (or off the map). Row-major like the grid.
