@@ -216,6 +216,14 @@ TEST(SubstituteSetTest, AZoneBetweenTwoRowsIsCoveredFromFreeGround) {
     // A position just outside the zone sees nearly all of it: the set stays small.
     EXPECT_LE(set.positions.size(), 3u);
   }
+  // The other row's photos see the ground down to y = 2 with the planned views: only the strip below it
+  // needs this photo's view, and two views where nothing else sees it (y < -4); the set gives them.
+  auto needed = [](const Eigen::Vector2d& p) { return p.y() > 2.0 ? 0 : (p.y() < -4.0 ? 2 : 1); };
+  const auto part = substitute_photo_set(g, rules.rim_value, {20, 0}, 0.0, 20.0, 13.0, 0.5, 6, 0.99, true, nullptr, needed);
+  const auto whole = substitute_photo_set(g, rules.rim_value, {20, 0}, 0.0, 20.0, 13.0, 0.5, 6, 0.99);
+  EXPECT_LT(part.ground_cells, whole.ground_cells);
+  EXPECT_GE(part.share, 0.99);
+  EXPECT_GE(part.positions.size(), 2u);  // the two views of y < -4
   // A free position needs no substitutes: its own footprint is found whole by the first one, at it.
   const auto free_set = substitute_photo_set(g, rules.rim_value, {20, -12}, 0.0, 20.0, 13.0, 0.5, 6, 0.99);
   ASSERT_EQ(free_set.positions.size(), 1u);
@@ -414,6 +422,26 @@ TEST(ReflyLoopTest, APhotoDeepInAZoneIsTakenFromBothSidesWhenItsFootprintIsLongE
     EXPECT_GE(hi + 10.0, 35.0);
     EXPECT_LE(hi - lo, 20.0);
     EXPECT_TRUE(history_has(r, "2 of 2"));
+    expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+  }
+}
+
+TEST(ReflyLoopTest, APhotoNoSubstituteSetSeesIsReportedUnreachable) {
+  // Photo 5 on the box: its ground lies on both sides of the box, and one substitute sees one side only.
+  for (const std::string when : {"after_detour", "end_of_mission"}) {
+    SCOPED_TRACE(when);
+    testkit::LoopConfig c;
+    c.opts.refly_missed = true;
+    c.opts.refly_when = when;
+    c.opts.substitute_max_photos = 1;
+    c.mission = line_mission();
+    c.boxes = {{24, 26, -1, 1}};
+    const auto r = testkit::run_loop(c);
+    ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+    EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kMissed);
+    EXPECT_TRUE(r.photos[5].refly_failed);
+    EXPECT_THAT(r.photos[5].unreachable_reason, HasSubstr("no set of up to 1 free positions sees 90 %"));
+    EXPECT_TRUE(history_has(r, "photo 5 unreachable: "));
     expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
   }
 }
