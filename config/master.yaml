@@ -36,8 +36,9 @@ master:
   # Substitute photo sets: a missed photo whose position is in an inflated zone is taken instead from up to
   # substitute_max_photos free positions (the leg's heading or across it) whose footprints together see its
   # obstacle-free ground (greedy set cover on the local map); the drone turns to each one's heading before
-  # the trigger. A photo no such set sees is reported unreachable. 0: the shift above, else a pair along the stripe.
-  substitute_max_photos: 6
+  # the trigger. A photo no such set sees is reported unreachable. 0 (default): the shift above, else a pair
+  # along the stripe. 6 raises coverage but lengthens the re-fly past the sweeps' time-outs (README).
+  substitute_max_photos: 0
   substitute_min_share: 0.9   # share of the photo's obstacle-free ground (footprints less the margin) the set must see
   substitute_margin_m: 0.5    # [m] every footprint counted this much smaller on each side (trigger offset)
   request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never

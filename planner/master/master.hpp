@@ -57,8 +57,9 @@ struct MasterOptions {
   double refly_shift_cap_m = 5.0;    // survey: shift at most min(footprint * (1 - refly_overlap_min), this)
   // A missed photo whose position is in an inflated zone is replaced by a set of up to this many free
   // positions whose footprints together see its obstacle-free ground (substitute_photo_set); 0: the old
-  // rule (the closest free position within the shift limit, else a pair along the stripe).
-  int substitute_max_photos = 6;
+  // rule (the closest free position within the shift limit, else a pair along the stripe). Off by default:
+  // with 6 the re-fly takes so long that runs exceed their sweep cell's time-out (README, *Substitute photo sets*).
+  int substitute_max_photos = 0;
   double substitute_min_share = 0.9;   // the set must see this share of the photo's obstacle-free ground (less the margin)
   double substitute_margin_m = 0.5;    // every footprint counted this much smaller on each side (trigger offset)
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never

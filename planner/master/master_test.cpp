@@ -703,6 +703,7 @@ TEST(MasterLadderTest, AClosedRoomIsSkippedAndTheMissionGoesOn) {
 TEST(MasterLoopTest, ReflysMissedPhotosWhereReachable) {
   auto c = box_world(4.0);
   c.opts.refly_missed = true;
+  c.opts.substitute_max_photos = 6;
   c.opts.photo_weight_m = 0.0;  // flying back (ADetourTakesAPhotoOnItsWay... in refly_test: taking it on the way)
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done);
