@@ -32,12 +32,12 @@ MasterState from_resume(Resumable&& r) {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMinYawDistance = 0.5;  // [m] below this the flight direction is too noisy to face
-constexpr double kTurnInPlaceSpeed = 0.1;
+constexpr double kTurnInPlaceSpeed = 0.1;  // [m/s] speed limit while turning in place (0 would mean cruise to the sim)
 // A substitute photo waits at its position for the heading it was chosen with, within this, for at most
 // kSubstituteTurnS (a vehicle that never turns there is triggered anyway).
 constexpr double kSubstituteYawTol = 3.0 * M_PI / 180.0;
 constexpr double kSubstituteTurnS = 8.0;
-constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight  // [m/s] speed limit while turning in place (0 would mean cruise to the sim)
+constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 
 std::string fmt(double v, int precision = 2) {
