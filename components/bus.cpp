@@ -4,6 +4,8 @@
 #include "components/lockstep.hpp"
 
 #include <algorithm>
+#include <iterator>
+#include <regex>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -58,7 +60,11 @@ void Bus::publish_bytes(const std::string& channel, const void* data, int size) 
 
 void Bus::Handler::on_message(const RawMessage& m, const std::string& ch) {
   const RawMessage* rb = &m;
-  bus->stats_[ch].bytes_in += rb->data_size;
+  ChannelStats& st = bus->stats_[ch];
+  // The transport hands a message to each matching handler in turn: count it once.
+  auto first = bus->first_handler_.emplace(ch, this).first;
+  if (first->second == this) ++st.arrived;
+  st.bytes_in += rb->data_size;
   if (bus->should_drop(ch)) {
     ++bus->stats_[ch].dropped;
     return;
@@ -76,7 +82,8 @@ void Bus::Handler::on_message(const RawMessage& m, const std::string& ch) {
   }
   if (bus->deferring_ && std::find(bus->immediate_.begin(), bus->immediate_.end(), ch) == bus->immediate_.end()) {
     const auto* p = static_cast<const uint8_t*>(rb->data);
-    bus->held_.push_back({this, ch, std::vector<uint8_t>(p, p + rb->data_size), rb->recv_utime});
+    bus->held_.push_back({this, ch, std::vector<uint8_t>(p, p + rb->data_size), rb->recv_utime, st.arrived});
+    bus->held_new_ = true;
     return;
   }
   fn(rb, ch);
@@ -88,9 +95,17 @@ void Bus::defer(std::vector<std::string> immediate, std::vector<std::string> sim
   sim_channels_ = std::move(sim_channels);
 }
 
-int Bus::flush_deferred() {
+int Bus::flush_deferred(const std::map<std::string, int64_t>& limits) {
   std::vector<Held> held;
   held.swap(held_);  // a handler may publish, never receive: nothing is added meanwhile
+  if (!limits.empty()) {  // what came beyond the limits waits for the next flush, in its order
+    auto later = std::stable_partition(held.begin(), held.end(), [&](const Held& h) {
+      auto l = limits.find(h.channel);
+      return l == limits.end() || h.arrival <= l->second;
+    });
+    held_.assign(std::make_move_iterator(later), std::make_move_iterator(held.end()));
+    held.erase(later, held.end());
+  }
   std::vector<std::string> channels;
   channels.reserve(held.size());
   for (const auto& h : held) channels.push_back(h.channel);
@@ -113,7 +128,8 @@ void Bus::add_raw(const std::string& channel, RawHandler fn) {
 }
 
 void Bus::subscribe_raw(const std::string& channel_regex, RawHandler handler) {
-  auto h = std::make_unique<Handler>(Handler{std::move(handler), this});
+  auto h = std::make_unique<Handler>(Handler{std::move(handler), this, channel_regex});
+  reads_.clear();
   Handler* raw = h.get();
   handlers_.push_back(std::move(h));
   subscriptions_.push_back(transport_->subscribe(channel_regex, [raw](const RawMessage& m, const std::string& ch) { raw->on_message(m, ch); }));
@@ -122,7 +138,42 @@ void Bus::subscribe_raw(const std::string& channel_regex, RawHandler handler) {
 int Bus::handle(int timeout_ms) {
   int dispatched = release_delayed();
   dispatched += transport_->handle(dispatched > 0 ? 0 : next_delayed_ms(timeout_ms));
-  return dispatched + release_delayed();
+  dispatched += release_delayed();
+  if (held_new_ && on_held_) {
+    held_new_ = false;
+    on_held_();
+  }
+  return dispatched;
+}
+
+void Bus::counted_published(std::vector<std::string>& channels, std::vector<int64_t>& published) const {
+  channels.clear();
+  published.clear();
+  for (const auto& [ch, st] : stats_)
+    if (st.published > 0 && lockstep_counted(ch)) {
+      channels.push_back(ch);
+      published.push_back(st.published);
+    }
+}
+
+std::map<std::string, int64_t> Bus::arrived() const {
+  std::map<std::string, int64_t> out;
+  for (const auto& [ch, st] : stats_)
+    if (st.arrived > 0) out[ch] = st.arrived;
+  return out;
+}
+
+bool Bus::reads(const std::string& channel) {
+  auto it = reads_.find(channel);
+  if (it != reads_.end()) return it->second;
+  bool r = false;
+  for (const auto& h : handlers_) {
+    try {  // LCM's syntax: a POSIX extended regex matched against the whole name
+      r = r || std::regex_match(channel, std::regex(h->regex, std::regex::extended));
+    } catch (const std::regex_error&) {
+    }
+  }
+  return reads_[channel] = r;
 }
 
 void Bus::set_delay(const std::string& channel, double delay_s) { delay_s_[channel] = delay_s; }

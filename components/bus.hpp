@@ -43,6 +43,7 @@ struct ChannelStats {
   int64_t delayed = 0;        // held back on purpose (fault injection), then handed over
   int64_t published = 0;
   int64_t bytes_in = 0;
+  int64_t arrived = 0;        // came from the transport (once per message, however many handlers)
 };
 
 struct ReceiveInfo {
@@ -146,7 +147,17 @@ class Bus {
   // flush_deferred(), which hands them to their handlers in lockstep_order() (`sim_channels` last,
   // in arrival order; see components/lockstep.hpp). Returns how many were handed over.
   void defer(std::vector<std::string> immediate, std::vector<std::string> sim_channels);
-  int flush_deferred();
+  // `limits`: per channel, hand over only the messages up to this arrival count (ChannelStats::
+  // arrived); those beyond stay held for the next flush.
+  int flush_deferred(const std::map<std::string, int64_t>& limits = {});
+  // Called after each handle() that held a message back (lockstep: a step may now be complete).
+  void on_held(std::function<void()> fn) { on_held_ = std::move(fn); }
+  // Lockstep acknowledgements (lockstep_ack_t.published): what this bus published so far on each
+  // counted channel (lockstep_counted), and what arrived on each channel.
+  void counted_published(std::vector<std::string>& channels, std::vector<int64_t>& published) const;
+  std::map<std::string, int64_t> arrived() const;
+  // This bus has a handler for channel (an exact name, or a regex subscription that matches it).
+  bool reads(const std::string& channel);
 
   int64_t run_id() const { return run_id_; }
   const std::string& url() const { return url_; }
@@ -161,6 +172,7 @@ class Bus {
   struct Handler {
     RawHandler fn;
     Bus* bus;
+    std::string regex;  // LCM's channel syntax
     void on_message(const RawMessage& m, const std::string& ch);
   };
   struct Delayed {
@@ -175,6 +187,7 @@ class Bus {
     std::string channel;
     std::vector<uint8_t> data;
     int64_t recv_utime;
+    int64_t arrival;  // ChannelStats::arrived when it came
   };
   void add_raw(const std::string& channel, RawHandler fn);
   bool should_drop(const std::string& channel);
@@ -194,6 +207,10 @@ class Bus {
   bool deferring_ = false;
   std::vector<std::string> immediate_, sim_channels_;
   std::vector<Held> held_;
+  bool held_new_ = false;
+  std::function<void()> on_held_;
+  std::map<std::string, const Handler*> first_handler_;  // per channel: the one that counts arrivals
+  std::map<std::string, bool> reads_;                    // reads(), cached
   std::mt19937 drop_rng_{1};
   std::vector<uint8_t> buffer_;
   int64_t received_ = 0, published_ = 0, decode_errors_ = 0, foreign_run_ = 0;

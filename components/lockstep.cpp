@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <numeric>
 
+#include <detour/channels.hpp>
+
 namespace detour {
 
 LockstepBarrier::LockstepBarrier(std::vector<std::string> components) : components_(std::move(components)) {
@@ -48,6 +50,64 @@ std::vector<std::size_t> lockstep_order(const std::vector<std::string>& channels
     return channels[a] < channels[b];
   });
   return idx;
+}
+
+bool lockstep_counted(const std::string& channel) {
+  for (const char* c : {channel::kLockstep, channel::kSimStatus, channel::kRunEvent, channel::kSimCommand, channel::kHeartbeat})
+    if (channel == c) return false;
+  return true;
+}
+
+void LockstepDelivery::on_ack(const std::string& component, int64_t utime, const std::vector<std::string>& channels,
+                              const std::vector<int64_t>& published) {
+  if (component == self_ || channels.size() != published.size()) return;
+  Counts& counts = peers_[component].by_step[utime];  // a repeated step: its latest counts
+  counts.clear();
+  for (std::size_t i = 0; i < channels.size(); ++i)
+    if (lockstep_counted(channels[i])) counts[channels[i]] = published[i];
+}
+
+LockstepDelivery::Check LockstepDelivery::check(int64_t prev_utime, int64_t utime,
+                                                const std::map<std::string, int64_t>& arrived,
+                                                const std::function<bool(const std::string&)>& reads) {
+  Check c;
+  std::map<std::string, int64_t> expected;
+  for (auto& [name, p] : peers_) {
+    const int64_t want = name == "sim" ? utime : prev_utime;
+    auto& steps = p.by_step;
+    // Its acknowledgement of `want`; of a later step when that one never came (a respawned peer).
+    auto it = steps.upper_bound(want);
+    if (it != steps.begin() && std::prev(it)->first == want) --it;
+    if (it == steps.end()) {
+      c.waiting_for.push_back(name);
+      continue;
+    }
+    for (const auto& [ch, n] : it->second)
+      if (reads(ch)) expected[ch] += n;
+    steps.erase(steps.begin(), it);  // older steps are done with
+  }
+  for (const auto& [ch, n] : expected) {
+    auto a = arrived.find(ch);
+    const int64_t got = a == arrived.end() ? 0 : a->second;
+    auto last = expected_.find(ch);
+    // The start, or a publisher that restarted (its count fell): count from here.
+    if (!started_ || (last != expected_.end() && n < last->second)) base_[ch] = n - got;
+    const int64_t base = base_.count(ch) ? base_[ch] : 0;
+    c.limits[ch] = n - base;
+    if (got < n - base) c.gaps.push_back({ch, n - base, got});
+  }
+  if (c.waiting_for.empty()) {
+    expected_ = std::move(expected);
+    started_ = true;
+  }
+  return c;
+}
+
+void LockstepDelivery::give_up(const Check& c) {
+  for (const auto& g : c.gaps) {
+    base_[g.channel] += g.expected - g.arrived;
+    lost_ += g.expected - g.arrived;
+  }
 }
 
 }  // namespace detour

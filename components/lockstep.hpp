@@ -6,6 +6,7 @@
 #include <detour/channels.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -46,5 +47,62 @@ class LockstepBarrier {
 // simulator's publishing order, and are handled last in that order.
 std::vector<std::size_t> lockstep_order(const std::vector<std::string>& channels,
                                         const std::vector<std::string>& sim_channels);
+
+// The channels whose messages an acknowledgement counts (lockstep_ack_t.published): all but the
+// acknowledgements themselves, the steps (SIM_STATUS, resent on the wall clock), the supervisor's
+// RUN_EVENT and SIM_COMMAND and the heartbeats, which are handled at once or not in lockstep.
+bool lockstep_counted(const std::string& channel);
+
+// What a lockstep process has received of what the others published: it handles step T only once
+// every message counted in the others' acknowledgements of the step before, and in the
+// simulator's of T, has arrived. LCM on loopback does not promise it: a datagram can come after
+// the next step (a delayed softirq on another core) or not at all (a full socket or LCM queue);
+// then the process waits, and a message that never comes is reported as lost, never left to
+// change a run in silence. Free of LCM (lockstep_test).
+class LockstepDelivery {
+ public:
+  // What an acknowledgement of `component` (this process's own are ignored) counts.
+  explicit LockstepDelivery(std::string self) : self_(std::move(self)) {}
+  void on_ack(const std::string& component, int64_t utime, const std::vector<std::string>& channels,
+              const std::vector<int64_t>& published);
+
+  struct Gap {
+    std::string channel;
+    int64_t expected = 0, arrived = 0;  // since this process's first check
+  };
+  struct Check {
+    std::vector<std::string> waiting_for;  // acknowledgements still to come
+    std::vector<Gap> gaps;                 // messages counted but not (yet) arrived
+    // Per channel, how many of the messages arrived so far (this process's count) belong to the
+    // step: those beyond (the answers to the step itself, already there) wait for the next one.
+    std::map<std::string, int64_t> limits;
+    bool complete() const { return waiting_for.empty() && gaps.empty(); }
+  };
+  // Step `utime`, the previous one at `prev_utime`: it needs every known peer's acknowledgement of
+  // prev_utime and the simulator's ("sim") of utime, and on each channel that `reads`, the messages
+  // they count (those acknowledgements, not later ones: the answers to this step belong to the next). `arrived`: this process's count per channel since its start.
+  // The first check takes what has arrived by then as the start (messages published before this
+  // process listened, or in flight at a respawn, are not waited for); so does a publisher's restart
+  // (its counts fall).
+  Check check(int64_t prev_utime, int64_t utime, const std::map<std::string, int64_t>& arrived,
+              const std::function<bool(const std::string&)>& reads);
+  // Gives up on the gaps of a check (they are lost): they are not waited for again.
+  void give_up(const Check& c);
+  int64_t lost() const { return lost_; }
+
+ private:
+  // Each peer's counts per step it acknowledged (the last few): an acknowledgement of the next
+  // step, with its answers to it, may come before this process handles the step.
+  using Counts = std::map<std::string, int64_t>;
+  struct Peer {
+    std::map<int64_t, Counts> by_step;
+  };
+  std::string self_;
+  std::map<std::string, Peer> peers_;
+  std::map<std::string, int64_t> base_;      // expected - arrived at the start (per channel)
+  std::map<std::string, int64_t> expected_;  // the last check's
+  bool started_ = false;
+  int64_t lost_ = 0;
+};
 
 }  // namespace detour

@@ -74,5 +74,80 @@ TEST(LockstepOrder, AnswersSortedByChannelThenSimulatorOutputsInArrivalOrder) {
 
 TEST(LockstepOrder, Empty) { EXPECT_TRUE(lockstep_order({}, {"VEHICLE_STATE"}).empty()); }
 
+// ---- LockstepDelivery: a step waits for what the others' acknowledgements count ----
+
+const auto kReadsAll = [](const std::string&) { return true; };
+
+TEST(LockstepDelivery, WaitsForTheCountedMessagesThenCutsTheBatchAtThem) {
+  LockstepDelivery d("planner");
+  std::map<std::string, int64_t> arrived;
+  // The hold at T0 = 100: the first check (step 110) counts from what has arrived.
+  d.on_ack("mapper", 100, {"LOCAL_MAP"}, {2});
+  d.on_ack("sim", 110, {"VEHICLE_STATE"}, {5});
+  arrived = {{"LOCAL_MAP", 2}, {"VEHICLE_STATE", 5}};
+  EXPECT_TRUE(d.check(100, 110, arrived, kReadsAll).complete());
+  // Step 120: the mapper answered 110 with one LOCAL_MAP; the step's SIM_STATUS came first.
+  d.on_ack("mapper", 110, {"LOCAL_MAP"}, {3});
+  d.on_ack("sim", 120, {"VEHICLE_STATE"}, {6});
+  arrived["VEHICLE_STATE"] = 6;
+  auto c = d.check(110, 120, arrived, kReadsAll);
+  ASSERT_FALSE(c.complete());
+  ASSERT_EQ(c.gaps.size(), 1u);
+  EXPECT_EQ(c.gaps[0].channel, "LOCAL_MAP");
+  EXPECT_EQ(c.gaps[0].expected - c.gaps[0].arrived, 1);
+  // It arrives, and so (a burst) does the mapper's answer to 120, already acknowledged: it
+  // belongs to the next batch.
+  arrived["LOCAL_MAP"] = 4;
+  d.on_ack("mapper", 120, {"LOCAL_MAP"}, {4});
+  c = d.check(110, 120, arrived, kReadsAll);
+  EXPECT_TRUE(c.complete());
+  EXPECT_EQ(c.limits.at("LOCAL_MAP"), 3);
+  EXPECT_EQ(c.limits.at("VEHICLE_STATE"), 6);
+}
+
+TEST(LockstepDelivery, WaitsForAcknowledgementsAndIgnoresItsOwnAndUnreadChannels) {
+  LockstepDelivery d("master");
+  d.on_ack("master", 10, {"SETPOINT"}, {99});  // its own
+  d.on_ack("mapper", 10, {"LOCAL_MAP", "PROJECTED_MAP"}, {1, 1});
+  EXPECT_TRUE(d.check(10, 20, {{"LOCAL_MAP", 1}}, [](const std::string& ch) { return ch == "LOCAL_MAP"; }).complete());
+  d.on_ack("sim", 20, {}, {});  // the simulator, once heard, is waited for at every step
+  auto c = d.check(20, 30, {{"LOCAL_MAP", 1}}, kReadsAll);
+  EXPECT_EQ(c.waiting_for, (std::vector<std::string>{"mapper", "sim"}));
+}
+
+TEST(LockstepDelivery, ALostMessageIsGivenUpOnceAndCounted) {
+  LockstepDelivery d("planner");
+  d.on_ack("mapper", 10, {"LOCAL_MAP"}, {0});
+  EXPECT_TRUE(d.check(10, 20, {}, kReadsAll).complete());
+  d.on_ack("mapper", 20, {"LOCAL_MAP"}, {2});
+  auto c = d.check(20, 30, {{"LOCAL_MAP", 1}}, kReadsAll);
+  ASSERT_FALSE(c.complete());
+  d.give_up(c);
+  EXPECT_EQ(d.lost(), 1);
+  EXPECT_TRUE(d.check(20, 30, {{"LOCAL_MAP", 1}}, kReadsAll).complete());
+  d.on_ack("mapper", 30, {"LOCAL_MAP"}, {3});
+  EXPECT_FALSE(d.check(30, 40, {{"LOCAL_MAP", 1}}, kReadsAll).complete());  // the next one is waited for again
+  EXPECT_TRUE(d.check(30, 40, {{"LOCAL_MAP", 2}}, kReadsAll).complete());
+}
+
+TEST(LockstepDelivery, APublisherThatRestartsIsCountedFromItsRestart) {
+  LockstepDelivery d("planner");
+  d.on_ack("mapper", 10, {"LOCAL_MAP"}, {50});
+  EXPECT_TRUE(d.check(10, 20, {{"LOCAL_MAP", 50}}, kReadsAll).complete());
+  d.on_ack("mapper", 20, {"LOCAL_MAP"}, {1});  // respawned: its count starts again
+  EXPECT_TRUE(d.check(20, 30, {{"LOCAL_MAP", 51}}, kReadsAll).complete());
+  d.on_ack("mapper", 30, {"LOCAL_MAP"}, {3});
+  EXPECT_FALSE(d.check(30, 40, {{"LOCAL_MAP", 52}}, kReadsAll).complete());
+  EXPECT_TRUE(d.check(30, 40, {{"LOCAL_MAP", 53}}, kReadsAll).complete());
+}
+
+TEST(LockstepDelivery, UncountedChannels) {
+  EXPECT_FALSE(lockstep_counted("LOCKSTEP"));
+  EXPECT_FALSE(lockstep_counted("SIM_STATUS"));
+  EXPECT_FALSE(lockstep_counted("HEARTBEAT"));
+  EXPECT_TRUE(lockstep_counted("SETPOINT"));
+  EXPECT_TRUE(lockstep_counted("DEPTH_IMAGE"));
+}
+
 }  // namespace
 }  // namespace detour

@@ -76,6 +76,7 @@ void Recorder::run(const volatile std::sig_atomic_t& stop) {
 }
 
 void Recorder::handleMessage(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+  ++arrived_[channel];
   if (!a_.exclude.count(channel)) {
     try {
       log_->write(channel, rb->recv_utime, rb->data, rb->data_size);
@@ -85,25 +86,62 @@ void Recorder::handleMessage(const lcm::ReceiveBuffer* rb, const std::string& ch
     ++events_;
   }
   if (!a_.lockstep) return;
-  // Everything that arrived before SIM_STATUS(T) is in the file: acknowledge T. The mission start
-  // counts only with a clock, as for the other lockstep components.
+  // Everything that arrived before SIM_STATUS(T), and everything the acknowledgements of the step
+  // before count, is in the file: acknowledge T. The mission start counts only with a clock, as
+  // for the other lockstep components.
   if (channel == channel::kRunEvent) {
     run_event_t ev{};
     if (ev.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0 && ev.run_id == a_.run_id &&
         ev.event == run_event_t::EVENT_START_MISSION && clock_valid_)
       mission_started_ = true;
+  } else if (channel == channel::kLockstep) {
+    lockstep_ack_t ack{};
+    if (ack.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0 && ack.run_id == a_.run_id)
+      delivery_.on_ack(ack.component, ack.utime, ack.published_channels, ack.published);
   } else if (channel == channel::kSimStatus) {
     sim_status_t st{};
     if (st.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0 || st.run_id != a_.run_id) return;
     clock_valid_ = true;
-    lockstep_ack_t ack{};
-    ack.utime = st.utime;
-    ack.run_id = a_.run_id;
-    ack.component = "recorder";
-    ack.progress = events_;
-    ack.mission_started = mission_started_;
-    (side_ ? *side_ : *lcm_).publish(channel::kLockstep, &ack);
+    if (st.utime < last_step_ || st.utime == pending_) {
+      // an old step, or the resend of the pending one
+    } else if (st.paused || st.utime == last_step_) {
+      pending_ = -1;
+      publish_ack(st.utime);
+    } else {
+      pending_prev_ = last_step_;
+      pending_ = st.utime;
+      pending_since_ = std::chrono::steady_clock::now();
+    }
+    last_step_ = std::max(last_step_, st.utime);
   }
+  if (pending_ >= 0) try_ack();
+}
+
+void Recorder::try_ack() {
+  constexpr double kLostAfterS = 5.0;  // as the components' (Component::try_step)
+  const auto check = delivery_.check(pending_prev_, pending_, arrived_,
+                                     [this](const std::string& ch) { return !a_.exclude.count(ch); });
+  if (!check.complete()) {
+    if (std::chrono::steady_clock::now() - pending_since_ < std::chrono::duration<double>(kLostAfterS)) return;
+    std::cerr << "recorder: lockstep: step t = " << pending_ * 1e-6 << " s acknowledged without";
+    for (const auto& g : check.gaps) std::cerr << " " << g.expected - g.arrived << " lost " << g.channel << ";";
+    for (const auto& w : check.waiting_for) std::cerr << " the acknowledgement of " << w << ";";
+    std::cerr << " after waiting " << kLostAfterS << " s" << std::endl;
+    delivery_.give_up(check);
+  }
+  const int64_t utime = pending_;
+  pending_ = -1;
+  publish_ack(utime);
+}
+
+void Recorder::publish_ack(int64_t utime) {
+  lockstep_ack_t ack{};
+  ack.utime = utime;
+  ack.run_id = a_.run_id;
+  ack.component = "recorder";
+  ack.progress = events_;
+  ack.mission_started = mission_started_;
+  (side_ ? *side_ : *lcm_).publish(channel::kLockstep, &ack);
 }
 
 }  // namespace detour

@@ -1,18 +1,23 @@
 // The recorder (detour-recorder): records every message on the bus into an LCM log file, as
 // lcm-logger does (the same file format, through the record stream's writer; events stamped with
 // the wall-clock receive time), and in lockstep is one of the components the simulator waits for:
-// it acknowledges SIM_STATUS(T) on LOCKSTEP once it has written everything that arrived before it.
+// it acknowledges SIM_STATUS(T) on LOCKSTEP once it has written everything that arrived before it
+// and every message the others' acknowledgements count (LockstepDelivery: none late or lost).
 // The simulator then never runs ahead of the recording, so a loaded machine slows a lockstep run
 // down instead of losing messages from its log (lcm-logger drops what its socket buffer cannot hold
 // while it waits for a core). It reads LCM itself, not through LcmTransport: its subscriptions
 // queue far more (100000 messages) than a component's.
 #pragma once
 
+#include <chrono>
 #include <csignal>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <set>
 #include <string>
+
+#include "components/lockstep.hpp"
 
 namespace lcm {
 class LCM;
@@ -56,8 +61,14 @@ class Recorder {
   RecorderArgs a_;
   std::unique_ptr<lcm::LCM> lcm_, side_;  // side: LOCKSTEP's and SETPOINT's bus; null on one-bus URLs
   std::unique_ptr<record::LogWriter> log_;
+  void try_ack();  // the pending step's acknowledgement, once what it needs has arrived (or is lost)
+  void publish_ack(int64_t utime);
   int64_t events_ = 0;
   bool clock_valid_ = false, mission_started_ = false;
+  LockstepDelivery delivery_{"recorder"};
+  std::map<std::string, int64_t> arrived_;
+  int64_t last_step_ = -1, pending_ = -1, pending_prev_ = -1;  // SIM_STATUS utimes (-1: none)
+  std::chrono::steady_clock::time_point pending_since_;
 };
 
 }  // namespace detour

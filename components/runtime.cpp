@@ -43,6 +43,10 @@ Component::Component(std::string name, ProcessArgs args, config::Document config
   install_stop_signals(on_stop_signal);
   bus_ = std::make_unique<Bus>(args_.lcm_url, args_.run_id);
   heartbeat_ = std::make_unique<HeartbeatThread>(args_.lcm_url, kHeartbeatPeriodS, progress_);
+  // Heard from now on (state starting), before anything that can block: the first subscription
+  // of each LCM instance runs LCM's self test, which waits (asleep, so not "starved" for the
+  // supervisor) for its own datagram; on a loaded machine that took seconds.
+  refresh_heartbeat(true);
   loop_ = std::make_unique<Loop>(*bus_, clock_);
   bus_->subscribe<sim_status_t>(channel::kSimStatus, std::function<void(const sim_status_t&)>([this](const sim_status_t& s) {
                                   if (!follow_clock_) return;
@@ -67,8 +71,18 @@ void Component::setup_lockstep() {
   lockstep_ = true;
   // SIM_STATUS steps; RUN_EVENT comes from the supervisor on the wall clock, while the simulator
   // holds for the mission start (and the start must be handled there, at the first step's time).
-  bus_->defer({channel::kSimStatus, channel::kRunEvent}, {channel::kVehicleState, channel::kDepthImage});
+  bus_->defer({channel::kSimStatus, channel::kRunEvent, channel::kLockstep}, {channel::kVehicleState, channel::kDepthImage});
   loop_->set_sim_timers_external(true);
+  // The others' acknowledgements: what they published before them, which this process must have
+  // received before it handles the next step (LockstepDelivery).
+  delivery_ = std::make_unique<LockstepDelivery>(name_);
+  bus_->subscribe<lockstep_ack_t>(channel::kLockstep, std::function<void(const lockstep_ack_t&)>([this](const lockstep_ack_t& a) {
+    delivery_->on_ack(a.component, a.utime, a.published_channels, a.published);
+    if (pending_utime_ >= 0) try_step();
+  }));
+  bus_->on_held([this] {
+    if (pending_utime_ >= 0) try_step();
+  });
   bus_->subscribe<run_event_t>(channel::kRunEvent, std::function<void(const run_event_t&)>([this](const run_event_t& e) {
     // The same condition as the master's: a start without a clock is not a start.
     if (e.event == run_event_t::EVENT_START_MISSION && clock_.valid()) mission_started_ = true;
@@ -76,13 +90,21 @@ void Component::setup_lockstep() {
 }
 
 // One SIM_STATUS in lockstep. Paused (the simulator holds, e.g. for the mission start): the clock
-// is set, nothing runs. A new step T: the messages held since the last step, in lockstep order,
-// then the clock, then every sim timer due at T, then the acknowledgement. A repeated step (the
-// simulator resends while it waits, for a lost acknowledgement or a component that joins): the
-// acknowledgement again, nothing else (the held messages wait for the next step, so that they
-// are always handled in one batch).
+// is set, nothing runs. A new step T: once every message the others counted in their
+// acknowledgements of the step before (and the simulator in its own of T) has arrived (try_step),
+// the messages held since the last step, in lockstep order, then the clock, then every sim timer
+// due at T, then the acknowledgement. A repeated step (the simulator resends while it waits, for a
+// lost acknowledgement or a component that joins): the acknowledgement again, nothing else (the
+// held messages wait for the next step, so that they are always handled in one batch).
 void Component::on_sim_status(int64_t utime, bool paused) {
   if (clock_.valid() && utime < clock_.now_us()) return;  // an old step
+  if (pending_utime_ >= 0) {
+    if (utime == pending_utime_) {
+      try_step();  // the resend every 0.2 s: also the clock of the wait
+      return;
+    }
+    try_step();  // a newer step cannot come before this one is acknowledged; if it does, no waiting
+  }
   if (paused || (stepped_ && utime == stepped_utime_)) {
     const bool was_valid = clock_.valid();
     clock_.update(utime);
@@ -90,7 +112,43 @@ void Component::on_sim_status(int64_t utime, bool paused) {
     publish_ack(utime);
     return;
   }
-  bus_->flush_deferred();
+  pending_utime_ = utime;
+  pending_prev_utime_ = clock_.valid() ? clock_.now_us() : -1;
+  pending_since_ = std::chrono::steady_clock::now();
+  pending_late_ = false;
+  try_step();
+}
+
+void Component::try_step() {
+  // A datagram that has not come after this long (wall) is lost: reported, and the step goes on.
+  constexpr double kLostAfterS = 5.0;
+  const int64_t utime = pending_utime_;
+  const auto check = delivery_->check(pending_prev_utime_, utime, bus_->arrived(),
+                                      [this](const std::string& ch) { return bus_->reads(ch); });
+  if (!check.complete() && !pending_late_) {
+    // Late: before this check, such a message was handled a step later than in a run without it.
+    pending_late_ = true;
+    for (const auto& g : check.gaps) {
+      late_[g.channel] += g.expected - g.arrived;
+      set_counter("late." + g.channel, static_cast<double>(late_[g.channel]));
+    }
+    if (!check.waiting_for.empty()) set_counter("late_acks", ++late_acks_);
+  }
+  if (!check.complete()) {
+    if (std::chrono::steady_clock::now() - pending_since_ < std::chrono::duration<double>(kLostAfterS)) return;
+    std::cerr << name_ << ": lockstep: step t = " << utime * 1e-6 << " s handled without";
+    for (const auto& w : check.waiting_for) std::cerr << " the acknowledgement of " << w << ";";
+    for (const auto& g : check.gaps) {
+      std::cerr << " " << g.expected - g.arrived << " lost " << g.channel << " (" << g.arrived << " of " << g.expected << ");";
+      lost_[g.channel] += g.expected - g.arrived;
+      set_counter("lost." + g.channel, static_cast<double>(lost_[g.channel]));
+    }
+    std::cerr << " after waiting " << kLostAfterS << " s" << std::endl;
+    delivery_->give_up(check);
+    set_counter("lockstep_lost", static_cast<double>(delivery_->lost()));
+  }
+  pending_utime_ = -1;
+  bus_->flush_deferred(check.limits);
   const bool was_valid = clock_.valid();
   clock_.update(utime);
   loop_->fire_sim_timers();
@@ -106,6 +164,8 @@ void Component::publish_ack(int64_t utime) {
   a.component = name_;
   a.progress = bus_->received();
   a.mission_started = mission_started_;
+  bus_->counted_published(a.published_channels, a.published);
+  a.num_published = static_cast<int32_t>(a.published.size());
   bus_->publish(channel::kLockstep, a);
 }
 

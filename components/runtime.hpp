@@ -17,6 +17,7 @@
 #include <detour/heartbeat_t.hpp>
 
 #include "components/bus.hpp"
+#include "components/lockstep.hpp"
 #include "components/core/config.hpp"
 #include "components/lcm_transport.hpp"
 #include "components/loop.hpp"
@@ -109,6 +110,7 @@ class Component final : public NodeHost {
   void setup_message_faults();  // the scenario's faults.drop / faults.delay entries for this process
   void setup_lockstep();
   void on_sim_status(int64_t utime, bool paused);
+  void try_step();  // the pending step, once everything counted for it has arrived (or is lost)
   void publish_ack(int64_t utime);
   void refresh_heartbeat(bool now);  // loop thread only: it reads the bus and the counters
 
@@ -116,6 +118,14 @@ class Component final : public NodeHost {
   bool stepped_ = false;          // lockstep: a (not paused) step has been handled
   int64_t stepped_utime_ = -1;
   bool mission_started_ = false;  // lockstep: RUN_EVENT START_MISSION seen with a valid clock
+  std::unique_ptr<LockstepDelivery> delivery_;  // lockstep: what the others counted, what arrived
+  int64_t pending_utime_ = -1;                  // lockstep: a step that waits for messages (-1: none)
+  int64_t pending_prev_utime_ = -1;
+  std::chrono::steady_clock::time_point pending_since_;
+  bool pending_late_ = false;           // lockstep: the pending step has waited
+  std::map<std::string, int64_t> lost_;  // lockstep: per channel, messages given up on
+  std::map<std::string, int64_t> late_;  // lockstep: per channel, messages waited for
+  double late_acks_ = 0;                 // lockstep: steps that waited for an acknowledgement
 
   bool follow_clock_ = true;
   std::vector<MessageFault> message_faults_;

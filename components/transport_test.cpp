@@ -182,6 +182,42 @@ TEST(BusOnMemory, LockstepHoldsUntilFlushedAndHandsTheSimulatorsOutputsLast) {
   EXPECT_EQ(order, (std::vector<std::string>{channel::kSimStatus, "ZZZ_OTHER", channel::kVehicleState}));
 }
 
+TEST(BusOnMemory, LockstepFlushStopsAtTheLimitsAndKeepsTheRestForTheNextStep) {
+  // A burst: three on one channel, two handlers on another (each message counted once).
+  MemoryTransport t;
+  Bus bus(t);
+  std::vector<int64_t> a, b, b2;
+  bus.subscribe<sim_status_t>("A", collect(&a));
+  bus.subscribe<sim_status_t>("B", collect(&b));
+  bus.subscribe<sim_status_t>("B", collect(&b2));
+  bus.defer({channel::kSimStatus}, {});
+  int held = 0;
+  bus.on_held([&] { ++held; });
+  for (int64_t i = 1; i <= 3; ++i) {
+    sim_status_t s = status_at(i);
+    bus.publish("A", s);
+    bus.publish("B", s);
+  }
+  bus.handle(0);
+  EXPECT_EQ(held, 1) << "once per handle that held something";
+  EXPECT_EQ(bus.arrived().at("A"), 3);
+  EXPECT_EQ(bus.arrived().at("B"), 3);
+  EXPECT_TRUE(bus.reads("A"));
+  EXPECT_FALSE(bus.reads("C"));
+  bus.flush_deferred({{"A", 2}, {"B", 1}});
+  EXPECT_EQ(a, (std::vector<int64_t>{1, 2}));
+  EXPECT_EQ(b, (std::vector<int64_t>{1}));
+  EXPECT_EQ(b2, (std::vector<int64_t>{1}));
+  bus.flush_deferred();
+  EXPECT_EQ(a, (std::vector<int64_t>{1, 2, 3}));
+  EXPECT_EQ(b, (std::vector<int64_t>{1, 2, 3}));
+  std::vector<std::string> channels;
+  std::vector<int64_t> published;
+  bus.counted_published(channels, published);
+  EXPECT_EQ(channels, (std::vector<std::string>{"A", "B"}));
+  EXPECT_EQ(published, (std::vector<int64_t>{3, 3}));
+}
+
 TEST(BusOnMemory, ABusThatEndsLeavesTheSharedTransportUsable) {
   MemoryTransport t;
   Bus stays(t);

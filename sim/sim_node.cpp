@@ -60,6 +60,8 @@ class SimNode::Impl {
       c.bus().subscribe<lockstep_ack_t>(channel::kLockstep, std::function<void(const lockstep_ack_t&)>(
                                                                [this](const lockstep_ack_t& a) {
                                                                  barrier_.on_ack(a.component, a.utime, a.mission_started);
+                                                                 delivery_.on_ack(a.component, a.utime, a.published_channels,
+                                                                                  a.published);
                                                                }));
       c.bus().subscribe<run_event_t>(channel::kRunEvent, std::function<void(const run_event_t&)>([this](const run_event_t& e) {
         if (e.event != run_event_t::EVENT_START_MISSION || saw_start_) return;
@@ -157,7 +159,8 @@ class SimNode::Impl {
       return 0;
     }
     if (waiting_) {
-      const bool done = holding_for_start_ ? saw_start_ && barrier_.started(wait_utime_) : barrier_.acked(wait_utime_);
+      const bool done = (holding_for_start_ ? saw_start_ && barrier_.started(wait_utime_) : barrier_.acked(wait_utime_)) &&
+                        delivered(now);
       if (!done) {
         const double since = std::chrono::duration<double>(now - last_status_).count();
         if (resend_now_ || since >= kResendS) {
@@ -191,6 +194,22 @@ class SimNode::Impl {
     return 0;
   }
 
+  // Every SETPOINT the acknowledgements of the step count has arrived (LockstepDelivery; one lost
+  // is reported in sim.log and the lockstep_lost counter after kLostAfterS, and the step goes on).
+  bool delivered(std::chrono::steady_clock::time_point now) {
+    constexpr double kLostAfterS = 5.0;
+    const auto check = delivery_.check(wait_utime_, wait_utime_, c_.bus().arrived(),
+                                       [this](const std::string& ch) { return c_.bus().reads(ch); });
+    if (check.gaps.empty()) return true;
+    if (std::chrono::duration<double>(now - wait_since_).count() < kLostAfterS) return false;
+    std::cerr << "sim: lockstep: t = " << sim_->time_s() << " s: stepping on without";
+    for (const auto& g : check.gaps) std::cerr << " " << g.expected - g.arrived << " lost " << g.channel;
+    std::cerr << std::endl;
+    delivery_.give_up(check);
+    c_.set_counter("lockstep_lost", static_cast<double>(delivery_.lost()));
+    return true;
+  }
+
   void settle() {
     // Bounded: a vehicle that never settles leaves the simulator not ready (the supervisor's
     // ready timeout reports it) rather than stepping forever here.
@@ -211,7 +230,7 @@ class SimNode::Impl {
   void wait_for_step(std::chrono::steady_clock::time_point now) {
     waiting_ = true;
     wait_utime_ = sim_->time_us();
-    last_status_ = now;
+    last_status_ = wait_since_ = now;
   }
 
   void update_rtf(std::chrono::steady_clock::time_point now) {
@@ -270,6 +289,16 @@ class SimNode::Impl {
       to_array(col->point, st.collision_point);
       st.collision_object = col->object;
     }
+    if (opts_.lockstep) {
+      // What this step's SIM_STATUS closes: every lockstep component waits for it (LockstepDelivery).
+      lockstep_ack_t a{};
+      a.utime = st.utime;
+      a.component = "sim";
+      a.progress = sim_->steps();
+      c_.bus().counted_published(a.published_channels, a.published);
+      a.num_published = static_cast<int32_t>(a.published.size());
+      c_.bus().publish(channel::kLockstep, a);
+    }
     c_.bus().publish(channel::kSimStatus, st);
     c_.add_progress();  // clock ticks (resent while it waits in lockstep, sent while paused)
     c_.set_counter("achieved_rtf", achieved_rtf_);
@@ -316,9 +345,10 @@ class SimNode::Impl {
   std::chrono::steady_clock::time_point last_paused_status_;
   // Lockstep.
   LockstepBarrier barrier_;
+  LockstepDelivery delivery_{"sim"};
   bool settled_ = false, waiting_ = false, holding_for_start_ = false, saw_start_ = false, resend_now_ = false;
   int64_t wait_utime_ = 0, resends_ = 0;
-  std::chrono::steady_clock::time_point last_status_;
+  std::chrono::steady_clock::time_point last_status_, wait_since_;
   std::deque<std::pair<std::chrono::steady_clock::time_point, double>> rtf_samples_;
 };
 

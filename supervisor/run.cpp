@@ -81,6 +81,42 @@ std::string percentiles_json(std::vector<double> v) {
   return o.str();
 }
 
+// Datagrams the kernel dropped: all cores' backlog drops (/proc/net/softnet_stat, second column;
+// the whole host, so a difference over the run), summed.
+int64_t softnet_dropped() {
+  std::ifstream f("/proc/net/softnet_stat");
+  int64_t total = 0;
+  std::string line;
+  while (std::getline(f, line)) {
+    std::istringstream in(line);
+    std::string processed, dropped;
+    if (in >> processed >> dropped) total += std::stoll(dropped, nullptr, 16);
+  }
+  return total;
+}
+
+// The run's network namespace's UDP counters (/proc/net/snmp: datagrams in, receive errors,
+// socket buffer overflows, memory limits) and the host's backlog drops since softnet_at_start:
+// where a lost datagram was lost, if the kernel lost it.
+std::string udp_counters_json(int64_t softnet_at_start) {
+  std::ifstream f("/proc/net/snmp");
+  std::string names, values, line;
+  while (std::getline(f, line)) {
+    if (line.rfind("Udp: ", 0) != 0) continue;
+    if (names.empty()) names = line;
+    else values = line;
+  }
+  std::istringstream n(names), v(values);
+  std::string key, val;
+  n >> key;
+  v >> val;
+  std::ostringstream o;
+  o << "{";
+  while (n >> key && v >> val) o << "\"" << key << "\": " << val << ", ";
+  o << "\"softnet_dropped\": " << softnet_dropped() - softnet_at_start << "}";
+  return o.str();
+}
+
 std::string opt_json(const std::optional<double>& v) {
   if (!v) return "null";
   std::ostringstream o;
@@ -473,6 +509,7 @@ class Run {
     if (recorder_.pid() > 0) recorder_.stop(2.0, 1.0);
     manifest_.faults_json = faults_json();
     manifest_.latency_json = latency_json();
+    manifest_.udp_json = udp_counters_json(softnet_at_start_);
     manifest_.messages_json = messages_json({});
     manifest_.outcome = outcome;
     manifest_.detail = detail;
@@ -619,13 +656,15 @@ class Run {
   // recorded by lcm-logger, lost on the way to it, and received by each process.
   std::string messages_json(const std::map<std::string, int64_t>& recorded) const {
     std::map<std::string, double> published;
-    std::map<std::string, std::map<std::string, double>> received, dropped;
+    std::map<std::string, std::map<std::string, double>> received, dropped, lost, late;
     for (const auto& [comp, pids] : counters_)
       for (const auto& [pid, counters] : pids)
         for (const auto& [k, v] : counters) {
           if (k.rfind("pub.", 0) == 0) published[k.substr(4)] += v;
           if (k.rfind("rx.", 0) == 0) received[k.substr(3)][comp] += v;
           if (k.rfind("drop.", 0) == 0) dropped[k.substr(5)][comp] += v;
+          if (k.rfind("lost.", 0) == 0) lost[k.substr(5)][comp] += v;
+          if (k.rfind("late.", 0) == 0) late[k.substr(5)][comp] += v;
         }
     for (const auto& [ch, st] : bus_->stats()) published[ch] += static_cast<double>(st.published);
     std::ostringstream o;
@@ -653,6 +692,8 @@ class Run {
       };
       put("received", received);
       put("dropped_on_purpose", dropped);
+      put("late_in_lockstep", late);  // arrived after the step that needs them: waited for (LockstepDelivery)
+      put("lost_in_lockstep", lost);  // counted in acknowledgements, never arrived
       o << "}";
     }
     o << "}";
@@ -679,6 +720,7 @@ class Run {
   int64_t run_id_ = 1;
   fs::path dir_;
   Manifest manifest_;
+  int64_t softnet_at_start_ = softnet_dropped();
   std::unique_ptr<Bus> bus_;
   SimClock clock_;
   TransportFactory open_transport_;  // the bus (LcmTransport, from the program's main)

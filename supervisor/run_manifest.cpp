@@ -108,7 +108,7 @@ void Manifest::write(const fs::path& dir) const {
       << "}";
   }
   o << "],\n  \"faults\": " << faults_json << ",\n  \"messages\": " << messages_json
-    << ",\n  \"latency_ms\": " << latency_json << ",\n  \"config\": " << config_json << "\n}\n";
+    << ",\n  \"latency_ms\": " << latency_json << ",\n  \"udp\": " << udp_json << ",\n  \"config\": " << config_json << "\n}\n";
   fs::path tmp = dir / "manifest.json.tmp";
   std::ofstream(tmp) << o.str();
   fs::rename(tmp, dir / "manifest.json");  // atomic: a killed run never leaves half a manifest

@@ -19,6 +19,7 @@ struct Manifest {
   bool lockstep = false;  // sim.lockstep: a sweep's --collect tells lockstep runs from free-running ones
   std::string config_json;
   std::string faults_json = "null", messages_json = "null", latency_json = "null";
+  std::string udp_json = "null";  // the network namespace's UDP counters at the end (udp_counters_json)
   double wall_s = 0;
   struct Event {
     double wall_s;  // wall clock, seconds since the epoch
