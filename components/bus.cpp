@@ -62,7 +62,7 @@ void Bus::Handler::on_message(const RawMessage& m, const std::string& ch) {
   const RawMessage* rb = &m;
   ChannelStats& st = bus->stats_[ch];
   // The transport hands a message to each matching handler in turn: count it once.
-  auto first = bus->first_handler_.emplace(ch, this).first;
+  auto first = bus->first_handler_.try_emplace(ch, this).first;
   if (first->second == this) ++st.arrived;
   st.bytes_in += rb->data_size;
   if (bus->should_drop(ch)) {

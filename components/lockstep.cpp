@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <set>
 
 #include <detour/channels.hpp>
 
@@ -72,6 +73,7 @@ LockstepDelivery::Check LockstepDelivery::check(int64_t prev_utime, int64_t utim
                                                 const std::function<bool(const std::string&)>& reads) {
   Check c;
   std::map<std::string, int64_t> expected;
+  std::set<std::string> restart;  // channels counted from here (a peer seen for the first time)
   for (auto& [name, p] : peers_) {
     const int64_t want = name == "sim" ? utime : prev_utime;
     auto& steps = p.by_step;
@@ -83,23 +85,25 @@ LockstepDelivery::Check LockstepDelivery::check(int64_t prev_utime, int64_t utim
       continue;
     }
     for (const auto& [ch, n] : it->second)
-      if (reads(ch)) expected[ch] += n;
+      if (reads(ch)) {
+        expected[ch] += n;
+        if (!p.seen) restart.insert(ch);
+      }
+    p.seen = true;
     steps.erase(steps.begin(), it);  // older steps are done with
   }
   for (const auto& [ch, n] : expected) {
     auto a = arrived.find(ch);
     const int64_t got = a == arrived.end() ? 0 : a->second;
     auto last = expected_.find(ch);
-    // The start, or a publisher that restarted (its count fell): count from here.
-    if (!started_ || (last != expected_.end() && n < last->second)) base_[ch] = n - got;
+    // A publisher first heard here (this process's start, or its own), or one that restarted (its
+    // count fell): count from here.
+    if (restart.count(ch) || (last != expected_.end() && n < last->second)) base_[ch] = n - got;
     const int64_t base = base_.count(ch) ? base_[ch] : 0;
     c.limits[ch] = n - base;
     if (got < n - base) c.gaps.push_back({ch, n - base, got});
   }
-  if (c.waiting_for.empty()) {
-    expected_ = std::move(expected);
-    started_ = true;
-  }
+  expected_ = std::move(expected);
   return c;
 }
 

@@ -81,9 +81,9 @@ class LockstepDelivery {
   // Step `utime`, the previous one at `prev_utime`: it needs every known peer's acknowledgement of
   // prev_utime and the simulator's ("sim") of utime, and on each channel that `reads`, the messages
   // they count (those acknowledgements, not later ones: the answers to this step belong to the next). `arrived`: this process's count per channel since its start.
-  // The first check takes what has arrived by then as the start (messages published before this
-  // process listened, or in flight at a respawn, are not waited for); so does a publisher's restart
-  // (its counts fall).
+  // The first check that uses a peer's counts takes what has arrived by then as the start on its
+  // channels (messages published before this process listened, or in flight at a respawn, are not
+  // waited for); so does a publisher's restart (its counts fall).
   Check check(int64_t prev_utime, int64_t utime, const std::map<std::string, int64_t>& arrived,
               const std::function<bool(const std::string&)>& reads);
   // Gives up on the gaps of a check (they are lost): they are not waited for again.
@@ -96,12 +96,12 @@ class LockstepDelivery {
   using Counts = std::map<std::string, int64_t>;
   struct Peer {
     std::map<int64_t, Counts> by_step;
+    bool seen = false;  // its counts were used in a check: what it published before is known
   };
   std::string self_;
   std::map<std::string, Peer> peers_;
   std::map<std::string, int64_t> base_;      // expected - arrived at the start (per channel)
   std::map<std::string, int64_t> expected_;  // the last check's
-  bool started_ = false;
   int64_t lost_ = 0;
 };
 

@@ -118,7 +118,7 @@ void Recorder::handleMessage(const lcm::ReceiveBuffer* rb, const std::string& ch
 }
 
 void Recorder::try_ack() {
-  constexpr double kLostAfterS = 5.0;  // as the components' (Component::try_step)
+  constexpr double kLostAfterS = 2.0;  // as the components' (Component::try_step)
   const auto check = delivery_.check(pending_prev_, pending_, arrived_,
                                      [this](const std::string& ch) { return !a_.exclude.count(ch); });
   if (!check.complete()) {

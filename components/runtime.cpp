@@ -121,7 +121,7 @@ void Component::on_sim_status(int64_t utime, bool paused) {
 
 void Component::try_step() {
   // A datagram that has not come after this long (wall) is lost: reported, and the step goes on.
-  constexpr double kLostAfterS = 5.0;
+  constexpr double kLostAfterS = 2.0;  // under the supervisor's progress_timeout_s (5 s)
   const int64_t utime = pending_utime_;
   const auto check = delivery_->check(pending_prev_utime_, utime, bus_->arrived(),
                                       [this](const std::string& ch) { return bus_->reads(ch); });
@@ -132,7 +132,7 @@ void Component::try_step() {
       late_[g.channel] += g.expected - g.arrived;
       set_counter("late." + g.channel, static_cast<double>(late_[g.channel]));
     }
-    if (!check.waiting_for.empty()) set_counter("late_acks", ++late_acks_);
+    if (!check.waiting_for.empty()) set_counter(std::string("late.") + channel::kLockstep, ++late_acks_);
   }
   if (!check.complete()) {
     if (std::chrono::steady_clock::now() - pending_since_ < std::chrono::duration<double>(kLostAfterS)) return;

@@ -197,7 +197,7 @@ class SimNode::Impl {
   // Every SETPOINT the acknowledgements of the step count has arrived (LockstepDelivery; one lost
   // is reported in sim.log and the lockstep_lost counter after kLostAfterS, and the step goes on).
   bool delivered(std::chrono::steady_clock::time_point now) {
-    constexpr double kLostAfterS = 5.0;
+    constexpr double kLostAfterS = 2.0;  // as the components' (Component::try_step)
     const auto check = delivery_.check(wait_utime_, wait_utime_, c_.bus().arrived(),
                                        [this](const std::string& ch) { return c_.bus().reads(ch); });
     if (check.gaps.empty()) return true;

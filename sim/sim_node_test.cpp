@@ -7,6 +7,7 @@
 
 #include <detour/lockstep_ack_t.hpp>
 #include <detour/run_event_t.hpp>
+#include <detour/setpoint_t.hpp>
 #include <detour/sim_status_t.hpp>
 #include <detour/vehicle_state_t.hpp>
 
@@ -37,11 +38,16 @@ class SimNodePacing : public ::testing::Test {
       host_.transport().handle(0);
     }
   }
-  void ack(const std::string& component, int64_t utime, bool started = true) {
+  void ack(const std::string& component, int64_t utime, bool started = true, int64_t setpoints = 0) {
     lockstep_ack_t a{};
     a.utime = utime;
     a.component = component;
     a.mission_started = started;
+    if (setpoints > 0) {
+      a.published_channels = {channel::kSetpoint};
+      a.published = {setpoints};
+      a.num_published = 1;
+    }
     out_.publish(channel::kLockstep, a);
   }
   NodeTestHost host_;
@@ -89,6 +95,26 @@ TEST_F(SimNodePacing, HoldsForTheStartThenStepsOnEachAcknowledgement) {
     EXPECT_EQ(states_.back(), t0 + (k + 1) * period_us_);
   }
   EXPECT_EQ(host_.clock().now_us(), t0 + 4 * period_us_);
+}
+
+TEST_F(SimNodePacing, StepsOnlyOnceTheSetpointsTheAcknowledgementCountsHaveArrived) {
+  spin();
+  ASSERT_FALSE(status_.empty());
+  const int64_t t0 = status_.front().utime;
+  run_event_t e{};
+  e.event = run_event_t::EVENT_START_MISSION;
+  out_.publish(channel::kRunEvent, e);
+  ack("planner", t0, true);
+  spin();
+  ASSERT_EQ(states_.size(), 1u);
+  // The planner says it sent a SETPOINT before acknowledging; it is late (or lost): no step.
+  ack("planner", t0 + period_us_, true, 1);
+  spin();
+  EXPECT_EQ(states_.size(), 1u) << "stepped without the counted setpoint";
+  setpoint_t sp{};
+  out_.publish(channel::kSetpoint, sp);
+  spin();
+  EXPECT_EQ(states_.size(), 2u) << "the setpoint arrived: the step goes on";
 }
 
 }  // namespace

@@ -28,8 +28,9 @@ struct LivenessOptions {
   double progress_timeout_s = 5.0;   // progress standing still this long (wall) while inputs arrive; 0: never
   double input_lag_s = 0.5;          // inputs counted from this long after the last progress (heartbeats of
                                      // different processes arrive up to a beat apart)
-  double startup_grace_s = 5.0;      // silence allowed before the first heartbeat (exec, libraries, config
-                                     // on a loaded machine); then heartbeat_timeout_s
+  double startup_grace_s = 10.0;     // silence allowed before the first heartbeat (exec, libraries, config
+                                     // on a loaded machine: a planner took 5.2 s at load ~45, a mapper
+                                     // 6.2 s at load ~20); then heartbeat_timeout_s
   // A silent process that still runs or waits for a CPU (its threads' CPU time plus run-queue wait
   // grew by at least busy_share of the last busy_window_s) is starved by a loaded machine, or its
   // heartbeats were lost on the way: not dead, up to max_silence_s. A stopped (SIGSTOP) or blocked

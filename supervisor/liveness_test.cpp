@@ -24,11 +24,11 @@ std::string beat(LivenessWatch& w, double t0, double t1, P p, I i, double* at = 
 TEST(Liveness, SilenceBeyondTheTimeoutIsDeath) {
   LivenessWatch w;
   w.start(0.0);
-  EXPECT_EQ(w.verdict(4.9), "");  // grace from the spawn: a slow start is not death either
-  EXPECT_NE(w.verdict(5.1).find("no heartbeat since its start for 5.1 s"), std::string::npos);
-  w.heartbeat(5.2, 3.0);
-  EXPECT_EQ(w.verdict(6.1), "");
-  EXPECT_NE(w.verdict(6.3).find("silent for 1.1 s"), std::string::npos);
+  EXPECT_EQ(w.verdict(9.9), "");  // grace from the spawn: a slow start is not death either
+  EXPECT_NE(w.verdict(10.1).find("no heartbeat since its start for 10.1 s"), std::string::npos);
+  w.heartbeat(10.2, 3.0);
+  EXPECT_EQ(w.verdict(11.1), "");
+  EXPECT_NE(w.verdict(11.3).find("silent for 1.1 s"), std::string::npos);
 }
 
 TEST(Liveness, ASlowComponentWhoseProgressMovesIsNeverKilled) {

@@ -184,7 +184,10 @@ int replay_main(int argc, char** argv, const TransportFactory& open_transport) {
   if (!fs::exists(run_dir / "scenario.yaml")) throw Fail("replay: " + (run_dir / "scenario.yaml").string() + " not found");
 
   // Refuse before anything starts: foreign fingerprints, missing depth frames.
-  const LogCheck check = check_log(log.string());
+  LogCheck check = check_log(log.string());
+  // LOCKSTEP is never played (the re-run components' own acknowledgements are live): a log made
+  // before lockstep_ack_t counted messages per channel still replays.
+  std::erase_if(check.mismatches, [](const FingerprintMismatch& m) { return m.channel == channel::kLockstep; });
   if (!check.mismatches.empty()) {
     std::string msg = "replay: " + log.string() + " was recorded with other message types than this build (another revision?); refusing to replay:";
     for (const auto& m : check.mismatches) msg += "\n  " + m.message();
