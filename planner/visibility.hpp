@@ -1,6 +1,8 @@
 // The planner's visibility-graph start: the shortest path over the convex corners of the blocked
 // cells, found by A* with lazy edge checks, fast enough to run before every RRT* plan on the
-// planner's square-inflated local maps (a few dozen corners).
+// planner's square-inflated local maps (a few dozen corners). The grid is read once per query into
+// a bitmap of its blocked cells (a bit per cell, rows of 64-bit words): the corners are found on
+// 64 columns at a time, and the A*'s segment checks test whole row spans of the bitmap.
 #pragma once
 
 #include <Eigen/Core>
@@ -32,9 +34,39 @@ class VisibilityPlanner {
   Result solve(const GridChecker& check, const Eigen::Vector2d& start, const Eigen::Vector2d& goal, int max_corners,
                std::vector<Eigen::Vector2d>& path, double offset_m = 1e-4);
 
+  // Reads check's grid into the bitmap (solve() does this itself); segment_free() then answers
+  // for that grid until the next call.
+  void build_bitmap(const GridChecker& check);
+  // A blocked row run (row iy, columns c0..c1) and column run (column ix, rows r0..r1) through one
+  // blocked cell, in cells: a segment that surely passes through one of their cells is blocked.
+  struct Witness {
+    int iy, c0, c1, ix, r0, r1;
+  };
+  // check.segment_free(a, b), answered from the bitmap: a blocked cell the segment surely passes
+  // through (its open interior) means false, no blocked cell it can touch means true; only a
+  // segment that grazes a blocked cell (within ~1e-6 cells) or the grid's edge, or is free but ends
+  // on a grid line, is left to check.segment_free. Row spans of 64 cells at a time, and 8 rows at a
+  // time where a band of rows has no blocked cell in the columns the segment crosses. When it is
+  // blocked for sure, *witness (if given) gets the runs through the blocked cell nearest b (else
+  // its iy is -1).
+  bool segment_free(const GridChecker& check, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                    Witness* witness = nullptr) const;
+  // Whether the segment a-b (in cell units: (p - origin) / resolution) surely passes through a
+  // cell of w's runs, so that check.segment_free would say false.
+  static bool surely_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Witness& w);
+  // The runs through blocked cell (ix, iy) of the bitmap (the column run at most 64 cells each way).
+  Witness witness_at(int ix, int iy) const;
+
  private:
-  // Collects the corners; false when there are more than max_corners.
+  // Collects the corners from the bitmap; false when there are more than max_corners.
   bool find_corners(const GridChecker& check, int max_corners, double offset_m);
+  bool blocked_bit(int ix, int iy) const {  // outside the grid counts as blocked
+    return ix < 0 || iy < 0 || ix >= gw_ || iy >= gh_ || ((bits_[iy * words_ + (ix >> 6)] >> (ix & 63)) & 1);
+  }
+
+  int gw_ = 0, gh_ = 0, words_ = 0;  // grid size in cells, 64-bit words per bitmap row
+  std::vector<uint64_t> bits_;     // blocked cells, row-major, bit ix & 63 of word ix >> 6
+  std::vector<uint64_t> band_;     // per band of 8 rows: the OR of its rows (a column is clear in the band)
 
   std::vector<Eigen::Vector2d> p_;  // 0 start, 1 goal, then corners
   std::vector<int8_t> sign_;        // corners: which diagonal the blocked cell is on (tangent test)
@@ -43,6 +75,14 @@ class VisibilityPlanner {
   std::vector<int> par_, closed_list_;
   std::vector<uint8_t> state_;  // 0 open/unseen, 1 tentative unverified, 2 tentative verified, 3 closed
   std::vector<std::pair<double, int>> heap_;
+  // Per vertex, the walls that blocked its last kWitnesses failed edges (a ring, witness_count_
+  // counts all): a candidate edge that surely crosses one is rejected without a grid check.
+  static constexpr int kWitnesses = 4;
+  std::vector<Eigen::Vector2d> pc_;  // the vertices in cell units
+  std::vector<double> px_, py_, sgn_;       // the vertices and sign_, as arrays for the A*'s loops
+  std::vector<double> inx_, iny_, side_;    // closed corners: incoming edge and taut-test side (0: none)
+  std::vector<Witness> witnesses_;
+  std::vector<uint32_t> witness_count_;
 };
 
 }  // namespace detour

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "planner/optimum.hpp"
 #include "planner/planner_problems.hpp"
 
@@ -54,6 +56,50 @@ TEST(Visibility, LeavesOutTheMiddleCornersOfA45DegreeStaircaseAndStillFindsTheOp
   EXPECT_EQ(r.corners, 5);            // the staircase's two ends only
   EXPECT_NEAR(path_length(path), opt.length, 1e-3);
   for (std::size_t k = 1; k < path.size(); ++k) EXPECT_TRUE(c.segment_free(path[k - 1], path[k])) << k;
+}
+
+TEST(Visibility, BitmapSegmentChecksAnswerAsTheGridChecker) {
+  // Random segments, segments between corner-like points (on cell corners, ±1e-4 m off them, as
+  // the corner vertices lie) and along grid lines, on every problem, with unknown cells free and
+  // blocked: the bitmap's answer is GridChecker::segment_free's.
+  auto problems = all_problems();
+  Grid2D small(0, 0, 1.0, 7, 5, cell::kFree);  // narrower than a word, blocked cells at the edges
+  small.at(0, 0) = small.at(6, 4) = small.at(3, 2) = cell::kOccupied;
+  small.at(5, 1) = cell::kUnknown;
+  problems.push_back({"small", small, {0.5, 4.5}, {6.5, 0.5}});
+  uint64_t rng = 12345;
+  auto uni = [&] {
+    rng = rng * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(rng >> 11) * 0x1.0p-53;
+  };
+  VisibilityPlanner vis;
+  int blocked = 0, free = 0;
+  for (const PlannerProblem& p : problems)
+    for (bool unknown_free : {true, false}) {
+      const GridChecker c(p.grid, {p.rule.blocked_from, unknown_free});
+      vis.build_bitmap(c);
+      const Grid2D& g = p.grid;
+      auto point = [&](int kind) -> Eigen::Vector2d {
+        const double x = g.origin_x + uni() * g.width * g.resolution, y = g.origin_y + uni() * g.height * g.resolution;
+        if (kind == 0) return {x, y};
+        const double cx = g.origin_x + std::round((x - g.origin_x) / g.resolution) * g.resolution;
+        const double cy = g.origin_y + std::round((y - g.origin_y) / g.resolution) * g.resolution;
+        const double off = kind == 1 ? 0.0 : 1e-4;
+        return {cx + (uni() < 0.5 ? -off : off), cy + (uni() < 0.5 ? -off : off)};
+      };
+      for (int k = 0; k < 4000; ++k) {
+        const Eigen::Vector2d a = point(k % 3);
+        Eigen::Vector2d b = point((k / 3) % 3);
+        if (k % 7 == 0) b.y() = a.y();  // along a row
+        if (k % 11 == 0) b.x() = a.x();  // along a column
+        const bool want = c.segment_free(a, b);
+        ASSERT_EQ(vis.segment_free(c, a, b), want) << p.name << " unknown free " << unknown_free << " (" << a.x()
+                                                   << ", " << a.y() << ") - (" << b.x() << ", " << b.y() << ")";
+        (want ? free : blocked) += 1;
+      }
+    }
+  EXPECT_GT(free, 1000);
+  EXPECT_GT(blocked, 1000);
 }
 
 TEST(Visibility, GivesUpAboveTheCornerCapAndFindsNoPathThroughAWall) {
