@@ -419,7 +419,7 @@ bool RrtStar::begin(const Grid2D& grid, const Vec& start, const Vec& goal, uint6
     // corners are few enough; the tree grows round it.
     if (nodes_[1].parent < 0 && opt_.visibility_max_corners > 0 &&
         visibility_.solve(check_, start_, goal_, opt_.visibility_max_corners, visibility_path_).found) {
-      inject_chain(visibility_path_, true);
+      inject_chain(visibility_path_, true, nodes_.size() > 2);  // rewire only round a warm prefix
       visibility_used_ = true;
     }
   }
@@ -431,7 +431,7 @@ bool RrtStar::begin(const Grid2D& grid, const Vec& start, const Vec& goal, uint6
   return true;
 }
 
-bool RrtStar::inject_chain(const std::vector<Vec>& pts, bool verified) {
+bool RrtStar::inject_chain(const std::vector<Vec>& pts, bool verified, bool rewire) {
   int prev = 0;
   for (std::size_t i = 1; i < pts.size(); ++i) {
     const bool last = i + 1 == pts.size();
@@ -442,8 +442,13 @@ bool RrtStar::inject_chain(const std::vector<Vec>& pts, bool verified) {
       return true;
     }
     const int k = add_node(pts[i], prev, c);
-    near(pts[i], near_radius(), near_);
-    rewire_around(k, near_);
+    // The visibility graph's shortest path into a tree of start and goal alone (rewire false): no
+    // node of it reaches another or the goal cheaper than the chain itself does, so the checks of
+    // rewiring would all fail (the goal's straight edge from each node is a long one).
+    if (rewire) {
+      near(pts[i], near_radius(), near_);
+      rewire_around(k, near_);
+    }
     prev = k;
   }
   return false;

@@ -182,7 +182,9 @@ class RrtStar {
   void rewire_around(int k, const std::vector<int>& cand);
   void try_goal(int k);
   void after_improvement();
-  bool inject_chain(const std::vector<Eigen::Vector2d>& pts, bool verified);
+  // Adds pts[1..] as a branch from the start (pts[0]) and the last point as the goal's parent if
+  // cheaper; verified: the segments are known free; rewire: each node rewires its neighbours.
+  bool inject_chain(const std::vector<Eigen::Vector2d>& pts, bool verified, bool rewire = true);
   std::vector<Eigen::Vector2d> tree_path() const;
   int64_t elapsed_us() const;
   uint64_t next_u64();

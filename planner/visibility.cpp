@@ -264,8 +264,9 @@ VisibilityPlanner::Result VisibilityPlanner::solve(const GridChecker& check, con
                                                    std::vector<Eigen::Vector2d>& path, double offset_m) {
   Result r;
   path.clear();
+  build_bitmap(check);
   ++r.segment_checks;
-  if (check.segment_free(start, goal)) {
+  if (segment_free(check, start, goal)) {
     r.found = true;
     path = {start, goal};
     return r;
@@ -273,7 +274,6 @@ VisibilityPlanner::Result VisibilityPlanner::solve(const GridChecker& check, con
   p_.assign({start, goal});
   sign_.assign(2, 0);
   block_.assign(2, Eigen::Vector2d::Zero());
-  build_bitmap(check);
   if (!find_corners(check, max_corners, offset_m)) {
     r.too_many_corners = true;
     r.corners = static_cast<int>(p_.size()) - 2;
