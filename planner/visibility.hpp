@@ -26,7 +26,9 @@ class VisibilityPlanner {
   // Shortest path start → goal whose segments all pass check.segment_free, through corner vertices
   // placed offset_m diagonally off each convex corner of the blocked cells (so it exceeds the
   // true infimum by at most ~2·offset per corner). start and goal must be free. Edges are checked
-  // only when A* pops their end (lazy), so corners the search never reaches cost no check.
+  // only when A* pops their end (lazy), so corners the search never reaches cost no check; an edge
+  // into a vertex that surely crosses a wall found by an earlier failed edge into it (a witness)
+  // is dropped without one.
   // Corners in the middle of a 45° staircase are left out: with blocked cell c and its free side
   // cells a (along x) and b (along y), blocked cells beyond a (along x) and beyond b (along y)
   // force the segment on a's side to be at least as steep as 45° and the one on b's side at most as

@@ -61,7 +61,8 @@ TEST(Visibility, LeavesOutTheMiddleCornersOfA45DegreeStaircaseAndStillFindsTheOp
 TEST(Visibility, BitmapSegmentChecksAnswerAsTheGridChecker) {
   // Random segments, segments between corner-like points (on cell corners, ±1e-4 m off them, as
   // the corner vertices lie) and along grid lines, on every problem, with unknown cells free and
-  // blocked: the bitmap's answer is GridChecker::segment_free's.
+  // blocked: the bitmap's answer is GridChecker::segment_free's, and a blocked segment's witness
+  // rejects only segments that GridChecker finds blocked too.
   auto problems = all_problems();
   Grid2D small(0, 0, 1.0, 7, 5, cell::kFree);  // narrower than a word, blocked cells at the edges
   small.at(0, 0) = small.at(6, 4) = small.at(3, 2) = cell::kOccupied;
@@ -73,7 +74,7 @@ TEST(Visibility, BitmapSegmentChecksAnswerAsTheGridChecker) {
     return static_cast<double>(rng >> 11) * 0x1.0p-53;
   };
   VisibilityPlanner vis;
-  int blocked = 0, free = 0;
+  int blocked = 0, free = 0, witnessed = 0;
   for (const PlannerProblem& p : problems)
     for (bool unknown_free : {true, false}) {
       const GridChecker c(p.grid, {p.rule.blocked_from, unknown_free});
@@ -93,13 +94,29 @@ TEST(Visibility, BitmapSegmentChecksAnswerAsTheGridChecker) {
         if (k % 7 == 0) b.y() = a.y();  // along a row
         if (k % 11 == 0) b.x() = a.x();  // along a column
         const bool want = c.segment_free(a, b);
-        ASSERT_EQ(vis.segment_free(c, a, b), want) << p.name << " unknown free " << unknown_free << " (" << a.x()
-                                                   << ", " << a.y() << ") - (" << b.x() << ", " << b.y() << ")";
+        VisibilityPlanner::Witness w;
+        ASSERT_EQ(vis.segment_free(c, a, b, &w), want) << p.name << " unknown free " << unknown_free << " ("
+                                                       << a.x() << ", " << a.y() << ") - (" << b.x() << ", "
+                                                       << b.y() << ")";
         (want ? free : blocked) += 1;
+        if (w.iy < 0) continue;
+        // The witness's walls block every segment into b that surely crosses them.
+        auto cells = [&](const Eigen::Vector2d& q) {
+          return Eigen::Vector2d((q.x() - g.origin_x) / g.resolution, (q.y() - g.origin_y) / g.resolution);
+        };
+        EXPECT_TRUE(VisibilityPlanner::surely_blocked(cells(a), cells(b), w)) << p.name;
+        for (int m = 0; m < 5; ++m) {
+          const Eigen::Vector2d a2 = point(m % 3);
+          if (VisibilityPlanner::surely_blocked(cells(a2), cells(b), w)) {
+            ++witnessed;
+            ASSERT_FALSE(c.segment_free(a2, b)) << p.name;
+          }
+        }
       }
     }
   EXPECT_GT(free, 1000);
   EXPECT_GT(blocked, 1000);
+  EXPECT_GT(witnessed, 1000);
 }
 
 TEST(Visibility, GivesUpAboveTheCornerCapAndFindsNoPathThroughAWall) {
