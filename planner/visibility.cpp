@@ -23,18 +23,27 @@ enum : uint8_t { kUnseen = 0, kTentative = 1, kVerified = 2, kClosed = 3 };
 
 }  // namespace
 
-void VisibilityPlanner::build_bitmap(const GridChecker& check) {
+void VisibilityPlanner::start_bitmap(const GridChecker& check) {
   const Grid2D& g = check.grid();
   gw_ = g.width;
   gh_ = g.height;
   words_ = (gw_ + 63) / 64;
   bits_.resize(static_cast<std::size_t>(gh_) * words_);
   band_.assign(static_cast<std::size_t>((gh_ + 7) / 8) * words_, 0);
+}
+
+void VisibilityPlanner::build_bitmap(const GridChecker& check) {
+  start_bitmap(check);
+  for (int iy = 0; iy < gh_; ++iy) build_row(check, iy);
+}
+
+void VisibilityPlanner::build_row(const GridChecker& check, int iy) {
+  const Grid2D& g = check.grid();
   const GridRule& rule = check.rule();
   // The rule as a bytewise test: blocked when blocked_from <= v (signed), or v is unknown (-1)
   // and unknown counts as blocked; other rules go cell by cell.
   const bool bytewise = rule.blocked_from >= 1 && rule.blocked_from <= 127;
-  for (int iy = 0; iy < gh_; ++iy) {
+  {
     const int8_t* row = &g.cells[g.index(0, iy)];
     uint64_t* out = &bits_[static_cast<std::size_t>(iy) * words_];
     int k = 0;  // words done
@@ -77,15 +86,25 @@ void VisibilityPlanner::build_bitmap(const GridChecker& check) {
   }
 }
 
-bool VisibilityPlanner::find_corners(const GridChecker& check, int max_corners, double offset_m) {
+bool VisibilityPlanner::bitmap_and_corners(const GridChecker& check, int max_corners, double offset_m) {
+  // Row by row, so that a map with too many corners is given up on part way, as soon as it is
+  // known; a window's corners need the row above it (the staircase rule), so they lag one row.
+  start_bitmap(check);
+  for (int iy = 0; iy < gh_; ++iy) {
+    build_row(check, iy);
+    if (iy >= 2 && gw_ >= 2 && !window_corners(check, iy - 1, max_corners, offset_m)) return false;
+  }
+  return gh_ < 2 || gw_ < 2 || window_corners(check, gh_ - 1, max_corners, offset_m);
+}
+
+bool VisibilityPlanner::window_corners(const GridChecker& check, int j, int max_corners, double offset_m) {
   const Grid2D& g = check.grid();
-  if (gw_ < 2 || gh_ < 2) return true;
   // A convex corner is a 2 × 2 window (columns i-1, i; rows j-1, j) with exactly one blocked cell;
   // 64 windows at a time: bit i of b00 is cell (i-1, j-1), of b10 cell (i, j-1), and so on.
-  for (int j = 1; j < gh_; ++j) {
+  {
     const uint64_t* lo = &bits_[static_cast<std::size_t>(j - 1) * words_];
     const uint64_t* hi = &bits_[static_cast<std::size_t>(j) * words_];
-    if (std::equal(lo, lo + words_, hi)) continue;  // most rows: no change from the row below
+    if (std::equal(lo, lo + words_, hi)) return true;  // most rows: no change from the row below
     uint64_t carry_lo = 0, carry_hi = 0;
     for (int k = 0; k < words_; ++k) {
       const uint64_t b10 = lo[k], b11 = hi[k];
@@ -264,17 +283,17 @@ VisibilityPlanner::Result VisibilityPlanner::solve(const GridChecker& check, con
                                                    std::vector<Eigen::Vector2d>& path, double offset_m) {
   Result r;
   path.clear();
-  build_bitmap(check);
+  p_.assign({start, goal});
+  sign_.assign(2, 0);
+  block_.assign(2, Eigen::Vector2d::Zero());
+  const bool few = bitmap_and_corners(check, max_corners, offset_m);
   ++r.segment_checks;
-  if (segment_free(check, start, goal)) {
+  if (few ? segment_free(check, start, goal) : check.segment_free(start, goal)) {  // (the bitmap is part-built)
     r.found = true;
     path = {start, goal};
     return r;
   }
-  p_.assign({start, goal});
-  sign_.assign(2, 0);
-  block_.assign(2, Eigen::Vector2d::Zero());
-  if (!find_corners(check, max_corners, offset_m)) {
+  if (!few) {
     r.too_many_corners = true;
     r.corners = static_cast<int>(p_.size()) - 2;
     return r;

@@ -60,8 +60,14 @@ class VisibilityPlanner {
   Witness witness_at(int ix, int iy) const;
 
  private:
-  // Collects the corners from the bitmap; false when there are more than max_corners.
-  bool find_corners(const GridChecker& check, int max_corners, double offset_m);
+  void start_bitmap(const GridChecker& check);   // sizes the bitmap for check's grid
+  void build_row(const GridChecker& check, int iy);  // row iy of the bitmap (and its band)
+  // Builds the bitmap and collects the corners; false (bitmap part-built) when there are more than
+  // max_corners.
+  bool bitmap_and_corners(const GridChecker& check, int max_corners, double offset_m);
+  // Appends the corners of the windows on rows j-1 and j (rows up to j+1 built); false when that
+  // makes more than max_corners.
+  bool window_corners(const GridChecker& check, int j, int max_corners, double offset_m);
   bool blocked_bit(int ix, int iy) const {  // outside the grid counts as blocked
     return ix < 0 || iy < 0 || ix >= gw_ || iy >= gh_ || ((bits_[iy * words_ + (ix >> 6)] >> (ix & 63)) & 1);
   }
