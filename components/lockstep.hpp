@@ -101,7 +101,8 @@ class LockstepDelivery {
   std::string self_;
   std::map<std::string, Peer> peers_;
   std::map<std::string, int64_t> base_;      // expected - arrived at the start (per channel)
-  std::map<std::string, int64_t> expected_;  // the last check's
+  std::map<std::string, int64_t> expected_;  // per channel, the last count a check used
+  std::map<std::string, std::string> owner_;  // per channel, the peer whose acknowledgements count it
   int64_t lost_ = 0;
 };
 

@@ -141,6 +141,24 @@ TEST(LockstepDelivery, APublisherThatRestartsIsCountedFromItsRestart) {
   EXPECT_TRUE(d.check(30, 40, {{"LOCAL_MAP", 53}}, kReadsAll).complete());
 }
 
+TEST(LockstepDelivery, APublisherThatRestartsAndAcknowledgesBeforeItsFirstMessageIsNotHeldBack) {
+  // The respawned mapper of kill_mapper: its first acknowledgements count no LOCAL_MAP at all. Its
+  // next maps must be handled as they come, not held back until its count passes the old one's.
+  LockstepDelivery d("master");
+  d.on_ack("mapper", 10, {"LOCAL_MAP"}, {50});
+  EXPECT_TRUE(d.check(10, 20, {{"LOCAL_MAP", 50}}, kReadsAll).complete());
+  EXPECT_FALSE(d.check(20, 30, {{"LOCAL_MAP", 50}}, kReadsAll).complete());  // the mapper is gone: waited for
+  d.on_ack("mapper", 30, {}, {});  // respawned, nothing published yet
+  auto c = d.check(30, 40, {{"LOCAL_MAP", 50}}, kReadsAll);
+  EXPECT_TRUE(c.complete());
+  EXPECT_EQ(c.limits.at("LOCAL_MAP"), 50);
+  d.on_ack("mapper", 40, {"LOCAL_MAP"}, {1});
+  EXPECT_FALSE(d.check(40, 50, {{"LOCAL_MAP", 50}}, kReadsAll).complete());
+  c = d.check(40, 50, {{"LOCAL_MAP", 51}}, kReadsAll);
+  EXPECT_TRUE(c.complete());
+  EXPECT_EQ(c.limits.at("LOCAL_MAP"), 51);
+}
+
 TEST(LockstepDelivery, UncountedChannels) {
   EXPECT_FALSE(lockstep_counted("LOCKSTEP"));
   EXPECT_FALSE(lockstep_counted("SIM_STATUS"));
