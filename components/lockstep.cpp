@@ -1,7 +1,6 @@
 // Lockstep bookkeeping (see lockstep.hpp).
 #include "components/lockstep.hpp"
 
-#include <algorithm>
 #include <numeric>
 #include <set>
 
@@ -87,19 +86,16 @@ LockstepDelivery::Check LockstepDelivery::check(int64_t prev_utime, int64_t utim
     for (const auto& [ch, n] : it->second)
       if (reads(ch)) {
         expected[ch] += n;
-        owner_[ch] = name;
+        p.channels.insert(ch);
         if (!p.seen) restart.insert(ch);
       }
+    // A channel it counted before and now leaves out: it has restarted and not published on it yet (a
+    // respawned mapper before its first map). Its count is 0, so the fall below is seen; without this,
+    // its next messages would be held back until the new count passed the old one.
+    for (const auto& ch : p.channels) expected.try_emplace(ch, 0);
     p.seen = true;
     steps.erase(steps.begin(), it);  // older steps are done with
   }
-  // A channel counted before whose publisher now acknowledges without it has restarted and not
-  // published on it yet (a respawned mapper before its first map): its count fell to 0. Without this,
-  // its next messages would be held back until the new count passed the old one.
-  for (const auto& [ch, owner] : owner_)
-    if (!expected.count(ch) && expected_.count(ch) && reads(ch) &&
-        std::find(c.waiting_for.begin(), c.waiting_for.end(), owner) == c.waiting_for.end())
-      expected[ch] = 0;
   for (const auto& [ch, n] : expected) {
     auto a = arrived.find(ch);
     const int64_t got = a == arrived.end() ? 0 : a->second;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -97,12 +98,12 @@ class LockstepDelivery {
   struct Peer {
     std::map<int64_t, Counts> by_step;
     bool seen = false;  // its counts were used in a check: what it published before is known
+    std::set<std::string> channels;  // every channel it has counted: one missing later counts 0 (a restart)
   };
   std::string self_;
   std::map<std::string, Peer> peers_;
   std::map<std::string, int64_t> base_;      // expected - arrived at the start (per channel)
   std::map<std::string, int64_t> expected_;  // per channel, the last count a check used
-  std::map<std::string, std::string> owner_;  // per channel, the peer whose acknowledgements count it
   int64_t lost_ = 0;
 };
 
