@@ -4,14 +4,17 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "supervisor/child_process.hpp"
 #include "supervisor/fault_suite.hpp"
+#include "supervisor/temp_dir_test.hpp"
 
 namespace detour::supervisor {
 namespace {
@@ -78,6 +81,35 @@ TEST(FaultPool, ANicedRunAndItsChildrenRunAtTheLowerPriority) {
 }
 
 TEST(FaultPool, NothingLeftStartsNothing) { EXPECT_EQ(starts(PoolCounts{}), ""); }
+
+// The suite's command line: a name --only does not know, or a speed that is not one, is an error that
+// says so (it once ran an unknown name as nothing, silently); nothing is flown.
+class FaultSuiteArgs : public TempDirTest {
+ protected:
+  std::string error_of(std::vector<std::string> args) {
+    args.insert(args.begin(), {"detour-supervisor", "faults", "--out", (dir_ / "out").string()});
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    const std::atomic<bool> stop{true};
+    try {
+      faults_main(static_cast<int>(argv.size()), argv.data(), stop);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "";
+  }
+};
+
+TEST_F(FaultSuiteArgs, AnUnknownFaultNameIsAnErrorThatListsTheKnownOnes) {
+  const std::string e = error_of({"--only", "kill_mapper,stale_map"});
+  EXPECT_NE(e.find("unknown fault 'stale_map'"), std::string::npos) << e;
+  EXPECT_NE(e.find("kill_mapper"), std::string::npos) << e;
+}
+
+TEST_F(FaultSuiteArgs, ASpeedThatIsNotANumberIsAnError) {
+  EXPECT_NE(error_of({"--speed", "fast"}).find("--speed must be"), std::string::npos);
+  EXPECT_NE(error_of({"--speed", "-2"}).find("--speed must be"), std::string::npos);
+}
 
 }  // namespace
 }  // namespace detour::supervisor

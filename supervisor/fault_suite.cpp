@@ -102,7 +102,13 @@ int faults_main(int argc, char** argv, const std::atomic<bool>& stop) {
     else if (a == "--jobs") {
       const std::string v = next();
       jobs = v == "auto" ? auto_jobs() : std::atoi(v.c_str());
-    } else if (a == "--speed") speed = std::atof(next().c_str());
+    } else if (a == "--speed") {
+      const std::string v = next();
+      char* end = nullptr;
+      speed = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(speed > 0.0 && speed <= 30.0))
+        throw config::Error("--speed must be a number above 0 and at most 30 m/s, got '" + v + "'");
+    }
     else if (a == "--only") only = split_list(next());
     else if (a == "--worlds") worlds = split_list(next());
     else throw config::Error("faults: unknown argument '" + a + "'");
@@ -124,6 +130,7 @@ int faults_main(int argc, char** argv, const std::atomic<bool>& stop) {
     std::vector<SweepRun> runs;
   };
   std::vector<Kind> kinds;
+  std::vector<std::string> known;  // every fault's name, for --only's check
   for (const auto& f : files) {
     config::Document doc = config::Document::load_file(f.string());
     for (const auto& k : doc.root().keys())
@@ -131,6 +138,7 @@ int faults_main(int argc, char** argv, const std::atomic<bool>& stop) {
     auto entry = config::load<faults::SuiteEntry>(doc, "fault");
     (void)config::load<faults::FaultOptions>(doc, "faults");
     if (entry.name.empty()) entry.name = f.stem().string();
+    known.push_back(entry.name);
     if (!only.empty() && std::find(only.begin(), only.end(), entry.name) == only.end()) continue;
     YAML::Emitter e;
     e << YAML::BeginMap << YAML::Key << "sweep" << YAML::Value << YAML::BeginMap;
@@ -155,6 +163,12 @@ int faults_main(int argc, char** argv, const std::atomic<bool>& stop) {
     k.runs = expand_sweep(k.spec, sweep_file, (root / k.name).string());
     kinds.push_back(std::move(k));
   }
+  for (const auto& name : only)
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      std::string list;
+      for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
+      throw config::Error("faults: --only names an unknown fault '" + name + "' (config/faults/ has: " + list + ")");
+    }
   if (kinds.empty()) throw config::Error("faults: no fault selected (see config/faults/)");
 
   // One pool for the whole suite rather than one sweep after another, so that no fault waits for the
