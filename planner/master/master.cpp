@@ -379,7 +379,9 @@ Master::Output Master::step(double t) {
   } else {
     if (auto* hold = std::get_if<ms::Holding>(&state_)) go(t, from_resume(std::move(hold->resume)), "inputs fresh again");
     if (inc_.empty()) build(pos());
-    if (mode() == Mode::kMission || mode() == Mode::kReturning) update_photos(dt);
+    // A detour that passes a pending photo within the tolerance takes it (refly: else it would be flown back to).
+    if (mode() == Mode::kMission || mode() == Mode::kReturning || (opts_.refly_missed && mode() == Mode::kAvoiding))
+      update_photos(dt);
     way_.clear();
     yaw_hold_.reset();
     sp = in_detour() ? detour_step(t) : mission_step(t);
