@@ -60,3 +60,6 @@ master:
   lateral_share: 0.6        # share of brake_accel / brake_jerk left to the arcs; the rest brakes and accelerates
   yaw_rate_dps: 45.0        # [deg/s] MPC_YAWRAUTO_MAX: an arc turns the heading no faster
   follow_lag_m: 1.0         # [m] the profile slows for a vehicle lagging more than this, stops at twice this
+  seen_range_m: 8.0         # [m] a corner sharper than look_before_turn_deg is rounded, not a stop, where the camera has
+                            #   looked along its way on (within this range and look_before_turn_deg of the heading, up to
+                            #   the first occupied cell; the stopping distance from the arc's speed); 0: always a stop

@@ -379,6 +379,7 @@ Master::Output Master::step(double t) {
   } else {
     if (auto* hold = std::get_if<ms::Holding>(&state_)) go(t, from_resume(std::move(hold->resume)), "inputs fresh again");
     if (inc_.empty()) build(pos());
+    if (opts_.speed_profile) note_seen();
     // A detour that passes a pending photo within the tolerance takes it (refly: else it would be flown back to).
     if (mode() == Mode::kMission || mode() == Mode::kReturning || (opts_.refly_missed && mode() == Mode::kAvoiding))
       update_photos(dt);
@@ -934,12 +935,18 @@ SetpointOut Master::detour_step(double t) {
 
   if (d->path) {
     FollowedPath& P = *d->path;
+    // The speed profile rounds a node (up to corner_cut_m inside it) or overshoots its stop by the lag.
+    const double accept = opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
     for (;;) {
       const double d = (P.nodes[P.cur] - p2).norm();
-      if (P.photo[P.cur] >= 0 && d <= opts_.photo_tolerance_m) take_photo_on_the_way(t, P, P.cur);
+      bool taken = false;
+      if (P.photo[P.cur] >= 0 && d <= opts_.photo_tolerance_m) {
+        take_photo_on_the_way(t, P, P.cur);
+        taken = true;  // the node's photo is what it was there for
+      }
       // A node counts as reached within acceptance_m only when the way on to the next one is free
       // from here: a path turning round a zone's corner is flown to the corner itself.
-      if (P.cur + 1 < P.nodes.size() && d <= opts_.acceptance_m && P.photo[P.cur] < 0 &&
+      if (P.cur + 1 < P.nodes.size() && (d <= accept || taken) && P.photo[P.cur] < 0 &&
           !escape_scan(p2, P.nodes[P.cur + 1]).blocked)
         ++P.cur;
       else break;
@@ -1428,10 +1435,44 @@ void Master::append_continuation(int j, std::vector<Eigen::Vector3d>* points) co
 RoundedPath Master::rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const {
   std::vector<Eigen::Vector2d> pts{pos2()};
   pts.insert(pts.end(), points.begin(), points.end());
-  return RoundedPath(pts, lim, [this](const Eigen::Vector2d& p) {
-    return map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.blocked_value;
-  });
+  RoundedPath::SeenFn looked;
+  if (opts_.seen_range_m > 0.0) looked = [this](const Eigen::Vector2d& p) { return seen(p); };
+  return RoundedPath(
+      pts, lim, [this](const Eigen::Vector2d& p) { return map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.blocked_value; },
+      looked);
 }
+
+namespace {
+constexpr double kSeenCell_m = 0.25;
+int64_t seen_key(const Eigen::Vector2d& p) {
+  const auto ix = static_cast<int64_t>(std::floor(p.x() / kSeenCell_m));
+  const auto iy = static_cast<int64_t>(std::floor(p.y() / kSeenCell_m));
+  return (ix << 32) | (iy & 0xffffffffLL);
+}
+}  // namespace
+
+void Master::note_seen() {
+  if (opts_.seen_range_m <= 0.0 || opts_.look_before_turn_deg <= 0.0 || !vehicle_ || !map_) return;
+  // Rays across the camera's middle (look_before_turn_deg each side of the heading), each up to seen_range_m
+  // or the first occupied (or unmapped) cell; cells the local map shows unknown are not counted seen.
+  const double half = opts_.look_before_turn_deg * M_PI / 180.0, range = opts_.seen_range_m;
+  const double step = 0.5 * std::min(kSeenCell_m, map_->resolution);
+  const int rays = static_cast<int>(std::ceil(2.0 * half * range / step));
+  const Eigen::Vector2d o = pos2();
+  for (int k = 0; k <= rays; ++k) {
+    const double a = vehicle_->yaw - half + 2.0 * half * k / rays;
+    const Eigen::Vector2d dir(std::cos(a), std::sin(a));
+    for (double u = 0.0; u <= range; u += step) {
+      const Eigen::Vector2d p = o + dir * u;
+      if (!map_->contains(p.x(), p.y())) break;
+      const int v = map_->value_at(p.x(), p.y(), cell::kOccupied);
+      if (v >= cell::kOccupied) break;
+      if (v != cell::kUnknown) seen_.insert(seen_key(p));
+    }
+  }
+}
+
+bool Master::seen(const Eigen::Vector2d& p) const { return seen_.count(seen_key(p)) > 0; }
 
 bool Master::way_flyable(const std::vector<Eigen::Vector2d>& points) const {
   if (!vehicle_) return true;

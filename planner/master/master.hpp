@@ -11,6 +11,7 @@
 #include <deque>
 #include <optional>
 #include <string>
+#include <unordered_set>
 #include <variant>
 #include <vector>
 
@@ -80,6 +81,9 @@ struct MasterOptions {
   double yaw_rate_dps = 45.0;        // MPC_YAWRAUTO_MAX: an arc turns the heading no faster
   double follow_lag_m = 1.0;         // the profile slows its clock for a vehicle further behind than this,
                                      // and stops it at twice this (PX4's MPC_XY_ERR_MAX time stretch)
+  double seen_range_m = 8.0;         // a corner sharper than look_before_turn_deg is rounded (no stop) where
+                                     // the camera has looked along its way on: within this range and
+                                     // look_before_turn_deg of the heading, up to the first occupied cell (0: always a stop)
 
   template <class V>
   void visit(V& v) {
@@ -141,6 +145,8 @@ struct MasterOptions {
     v.param("yaw_rate_dps", yaw_rate_dps, 1.0, 360.0, "deg/s", "speed_profile: heading rate limit on arcs (MPC_YAWRAUTO_MAX)");
     v.param("follow_lag_m", follow_lag_m, 0.1, 10.0, "m",
             "speed_profile: the profile waits for a vehicle this far behind (stops at twice this)");
+    v.param("seen_range_m", seen_range_m, 0.0, 100.0, "m",
+            "speed_profile: a sharp corner is rounded where the camera has looked along its way on within this range (0: a stop)");
   }
   std::string check() const;
 };
@@ -399,6 +405,10 @@ class Master {
   // way up to its first stop (a bend through a photo it cannot turn at is not taken).
   bool way_flyable(const std::vector<Eigen::Vector2d>& points) const;
   SpeedLimits speed_limits() const;
+  // The cells the camera has looked at (seen_range_m, look_before_turn_deg of the heading, up to the first
+  // occupied cell of the local map): marked each step; a sharp corner whose way on lies in them is rounded.
+  void note_seen();
+  bool seen(const Eigen::Vector2d& p) const;
   double lead_m() const;  // mission setpoint lead: setpoint_lead_m, or the profile's stopping distance from cruise
   double mission_yaw() const;
   double yaw_for(const Eigen::Vector3d& setpoint) const;
@@ -456,6 +466,7 @@ class Master {
   std::string way_key_;
   std::optional<SpeedProfile> profile_;
   std::string profile_key_;
+  std::unordered_set<int64_t> seen_;  // note_seen's cells (kSeenCell_m), x index << 32 | y index
 
   double last_yaw_ = 0.0;
   double last_step_t_ = -1.0;

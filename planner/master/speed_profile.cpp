@@ -30,7 +30,16 @@ double corner_speed(double radius, const SpeedLimits& lim) {
   return std::min({lim.cruise, by_accel, by_jerk, lim.yaw_rate * radius});
 }
 
-RoundedPath::RoundedPath(const std::vector<Eigen::Vector2d>& in, const SpeedLimits& lim, const FreeFn& free) {
+double stopping_distance(double v, const SpeedLimits& lim) {
+  const double a = lim.accel_t(), j = lim.jerk_t();
+  if (v <= 0.0) return 0.0;
+  // The deceleration ramps up to a at jerk j, holds and ramps down: v^2 / 2a + v a / 2j. Where a is not
+  // reached (v < a^2 / j) the stop takes v sqrt(v / j), which this bounds (AM-GM).
+  return v * v / (2.0 * a) + v * a / (2.0 * j);
+}
+
+RoundedPath::RoundedPath(const std::vector<Eigen::Vector2d>& in, const SpeedLimits& lim, const FreeFn& free,
+                         const SeenFn& seen) {
   for (const auto& p : in)
     if (points_.empty() || (p - points_.back()).norm() > 1e-6) points_.push_back(p);
   if (points_.empty()) points_.push_back(Eigen::Vector2d::Zero());
@@ -53,26 +62,35 @@ RoundedPath::RoundedPath(const std::vector<Eigen::Vector2d>& in, const SpeedLimi
     c.vertex = p;
     c.out_dir = d_out;
     c.deflection = theta;
-    c.stop = lim.look_first_rad > 0.0 && theta > lim.look_first_rad;
-    if (!c.stop && lim.corner_cut_m > 0.0) {
+    const bool look_first = lim.look_first_rad > 0.0 && theta > lim.look_first_rad;
+    if ((!look_first || seen) && lim.corner_cut_m > 0.0) {
       // An arc of radius r passes r (1/cos(theta/2) - 1) inside the vertex and touches the legs r tan(theta/2) from it.
       const double half = 0.5 * theta, tan_half = std::tan(half);
       const double lend = std::min(i == 1 ? len_in : 0.5 * len_in, 0.5 * len_out);
       const double r_cut = lim.corner_cut_m / (1.0 / std::cos(half) - 1.0);
       c.radius = std::min(r_cut, lend / tan_half);
       const double sign = d_in.x() * d_out.y() - d_in.y() * d_out.x() > 0.0 ? 1.0 : -1.0;
-      // The arc stays where the map is free: a smaller one (slower) where the corner hugs a blocked zone.
-      auto arc_free = [&](double r) {
-        if (!free) return true;
+      // Whether every point of the arc of radius r (every 0.1 m) passes `ok`.
+      auto arc_all = [&](double r, const FreeFn& ok) {
         const Eigen::Vector2d a = p - d_in * (r * tan_half), centre = a + perp(d_in) * sign * r;
         const int n = std::max(2, static_cast<int>(std::ceil(r * theta / 0.1)));
         for (int k = 0; k <= n; ++k)
-          if (!free(centre + rotate(a - centre, sign * theta * k / n))) return false;
+          if (!ok(centre + rotate(a - centre, sign * theta * k / n))) return false;
         return true;
       };
-      while (c.radius > 0.05 && !arc_free(c.radius)) c.radius *= 0.5;
+      // The arc stays where the map is free: a smaller one (slower) where the corner hugs a blocked zone.
+      while (c.radius > 0.05 && free && !arc_all(c.radius, free)) c.radius *= 0.5;
       if (c.radius <= 0.05) c.radius = 0.0;
+      if (look_first && c.radius > 0.0) {
+        // Seen: the arc, and the leg after it as far as the drone could need to stop from the arc's speed.
+        bool ok = arc_all(c.radius, seen);
+        const double t0 = c.radius * tan_half;
+        const double t1 = std::min(len_out, t0 + stopping_distance(corner_speed(c.radius, lim), lim) + 1.0);
+        for (double u = t0; u <= t1 + 1e-9 && ok; u += 0.1) ok = seen(p + d_out * std::min(u, t1));
+        if (!ok) c.radius = 0.0;
+      }
     }
+    c.stop = look_first && c.radius <= 0.0;
     if (c.radius > 0.0) {
       const double half = 0.5 * theta, tan_half = std::tan(half);
       const double sign = d_in.x() * d_out.y() - d_in.y() * d_out.x() > 0.0 ? 1.0 : -1.0;

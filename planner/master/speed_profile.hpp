@@ -37,6 +37,9 @@ struct Corner {
   double speed = 0.0;              // the highest speed through it (0 at a stop)
 };
 
+// The distance a jerk-limited stop from v takes at the tangential limits (an upper bound: from zero acceleration).
+double stopping_distance(double v, const SpeedLimits& lim);
+
 // The highest speed on an arc of radius r: centripetal acceleration and its jerk within the lateral share,
 // the heading's turn rate within yaw_rate, and never above cruise.
 double corner_speed(double radius, const SpeedLimits& lim);
@@ -53,11 +56,16 @@ class RoundedPath {
 
   // Where the drone may be (the master: below the map's blocked value); empty: anywhere.
   using FreeFn = std::function<bool(const Eigen::Vector2d&)>;
+  // Where the camera has already looked (the master: its seen cells); empty: nowhere.
+  using SeenFn = std::function<bool(const Eigen::Vector2d&)>;
 
   RoundedPath() = default;
   // An arc that would cross a point `free` rejects is halved until it does not (or the corner stays
-  // sharp, passed at rest).
-  RoundedPath(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim, const FreeFn& free = {});
+  // sharp, passed at rest). A corner sharper than look_first_rad is a stop unless `seen` holds along its arc
+  // and along the leg after it up to the stopping distance from the arc's speed (or the leg's end): the
+  // camera need not look first where it has looked already.
+  RoundedPath(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim, const FreeFn& free = {},
+              const SeenFn& seen = {});
   double length() const { return length_; }
   Pose at(double s) const;
   const std::vector<Corner>& corners() const { return corners_; }
