@@ -949,7 +949,16 @@ SetpointOut Master::detour_step(double t) {
       if (P.cur + 1 < P.nodes.size() && (d <= accept || taken) && P.photo[P.cur] < 0 &&
           !escape_scan(p2, P.nodes[P.cur + 1]).blocked)
         ++P.cur;
-      else break;
+      else {
+        // With the profile, a node the drone has passed (the path's start, behind it by the planner's
+        // latency) moves on along its segment instead of turning the drone back to it.
+        if (profile_ && P.cur + 1 < P.nodes.size() && d <= accept && P.photo[P.cur] < 0) {
+          const Eigen::Vector2d a = P.nodes[P.cur], seg = P.nodes[P.cur + 1] - a;
+          const double len = seg.norm(), along = len > 1e-9 ? (p2 - a).dot(seg) / len : 0.0;
+          if (along > 0.0 && along + opts_.acceptance_m < len) P.nodes[P.cur] = a + seg / len * (along + opts_.acceptance_m);
+        }
+        break;
+      }
     }
     P.cur = skip_nodes(P.nodes, P.cur, &P.photo);
     const PathCost c = path_cost(*map_, p2, P.nodes, P.cur, rules_);
@@ -1003,12 +1012,14 @@ void Master::consume_incoming() {
   PathCost incoming = smoothed_path_cost(*map_, pos2(), nodes, 0, rules_);
   PathCost current = d.path ? smoothed_path_cost(*map_, pos2(), d.path->nodes, d.path->cur, rules_) : PathCost{};
   FollowedPath in{std::move(nodes), 0, msg.plan_id};
+  // Bent from the node the drone flies to (never before the path's start, which lies behind it).
+  in.cur = skip_nodes(in.nodes, 0);
   bend_through_photos(&in);
   // Photos against metres: each photo a path takes on its way is worth photo_weight_m.
   if (incoming.valid) incoming.cost = photo_cost(incoming, in);
   if (current.valid) current.cost = photo_cost(current, *d.path);
   if (should_replace(current, incoming, opts_.hysteresis_m)) {
-    in.cur = skip_nodes(in.nodes, 0, &in.photo);
+    in.cur = skip_nodes(in.nodes, in.cur, &in.photo);
     d.path = std::move(in);
     ++paths_accepted_;
   } else {
@@ -1559,6 +1570,11 @@ bool Master::follow(double dt, SetpointOut* sp) {
   if (next < static_cast<int>(corners.size()) && corners[next].stop && profile_->s() >= corners[next].s_in - 0.3) {
     const Corner& c = corners[next];
     yaw = std::atan2(c.out_dir.y(), c.out_dir.x());
+    // A kept old way (its stop was due) turns toward the new way, not toward the old leg it will not fly.
+    if (way_key_ != profile_key_) {
+      const Eigen::Vector2d first = way_.front().head<2>() - pos2();
+      if (first.norm() > 1e-6) yaw = std::atan2(first.y(), first.x());
+    }
     const double err = std::abs(std::remainder(yaw - vehicle_->yaw, 2 * M_PI));
     if (err > lim.look_first_rad && profile_->s() >= c.s_in - 0.03) stretch = 0.0;
     activity_ += "; turning in place toward the next leg";
