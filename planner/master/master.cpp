@@ -1162,6 +1162,8 @@ void Master::update_photos(double dt) {
   for (std::size_t i = 0; i < photos_.size() && photos_[i].s <= s_limit; ++i) {
     const PhotoRecord& r = photos_[i];
     if (r.state != PhotoRecord::State::kPending || !reached(r.planned, opts_.photo_tolerance_m)) continue;
+    // While avoiding, only a photo whose position is free (one in an inflated zone is re-flown from beside it).
+    if (mode() == Mode::kAvoiding && map_->value_at(r.planned.x(), r.planned.y(), cell::kUnknown) >= rules_.rim_value) continue;
     // Trigger at the closest approach: when it falls within the next half step (or the drone hovers).
     const double ahead = (r.planned - pos()).dot(v) / std::max(speed, 1e-9);
     if (speed < kSlow || ahead <= 0.5 * speed * dt) take_photo(static_cast<int>(i), false);

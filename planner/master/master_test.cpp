@@ -415,6 +415,33 @@ TEST(MasterTest, BendsThroughAPhotoOnlyWhereItCanBrakeForTheBend) {
   }
 }
 
+// With refly on, a detour that passes a pending photo within photo_tolerance_m takes it on the way, whether or
+// not its path was bent through it (world 1: the detour round the first pillar passes photo 2 at (10, 0) 0.25 m
+// off, and the drone used to fly back to it from 14 m further on). The paper's master (refly off) does not.
+TEST(MasterTest, ADetourTakesAPhotoItPassesWithinTheTolerance) {
+  const Grid2D g = grid_with_box({16.5, 18.5, -0.5, 0.5});  // world 1's pillar 17.5/0
+  for (const bool refly : {true, false}) {
+    SCOPED_TRACE(refly ? "refly on" : "refly off");
+    MasterOptions o = paper_master();
+    o.refly_missed = refly;
+    o.photo_weight_m = 0.0;  // no bends: the pass alone takes it
+    Master m = flying_at(o, line_mission(), g, {8.0, 0, 5}, {4, 0, 0});
+    auto out = m.step(0.05);
+    ASSERT_EQ(out.status.mode, Mode::kAvoiding);
+    const std::vector<Eigen::Vector2d> below = {{8.0, 0}, {13.4, -3.6}, {22.0, -3.6}, out.status.target.head<2>()};
+    m.on_path({out.status.request_id, 1, below, testkit::polyline_length(below), 0});
+    out = m.step(0.1);
+    ASSERT_EQ(m.paths_accepted(), 1);
+    ASSERT_EQ(m.photos()[2].state, PhotoRecord::State::kPending);
+    // At the closest approach, 0.6 m from the photo, still following the path.
+    m.on_vehicle({0.15, {10.0, -0.6, 5}, {3.3, -2.2, 0}, -0.6});
+    m.on_local_map(g, 0.15);
+    out = m.step(0.2);
+    EXPECT_EQ(out.status.mode, Mode::kAvoiding);
+    EXPECT_EQ(m.photos()[2].state, refly ? PhotoRecord::State::kTaken : PhotoRecord::State::kPending);
+  }
+}
+
 TEST(MasterTest, BrakesWhenBlockedWithinBrakingDistanceAndNoPath) {
   const Grid2D g = grid_with_box({18, 20, -1, 1});
   // 6 m/s, 5 m from the rim: braking distance 7.35 m + 1 m reaches the safety zone.

@@ -153,6 +153,41 @@ TEST(SpeedProfile, CornersReachableFromTheCurrentSpeed) {
   EXPECT_TRUE(SpeedProfile(RoundedPath({{0, 0}, {2, 0}}, lim), lim, 5.8).corners_reachable());
 }
 
+// A corner too sharp for the camera is a stop only where the camera has not looked along its way on: seen
+// (the arc, and the leg after it up to the stopping distance from the arc's speed) it is rounded like a gentle
+// one, and the profile keeps the same bounds through it; one unseen point on that stretch keeps the stop.
+TEST(SpeedProfile, ASharpCornerWhoseWayOnWasSeenIsRounded) {
+  const SpeedLimits lim = limits(4.0);
+  const std::vector<Eigen::Vector2d> pts{{0, 0}, {10, 0}, {10 + 10 * std::cos(1.0), 10 * std::sin(1.0)},
+                                         {40, 10 * std::sin(1.0)}};  // a 57 deg bend, then 33 deg back
+  const RoundedPath unseen(pts, lim);
+  ASSERT_TRUE(unseen.corners().front().stop);
+  const RoundedPath seen(pts, lim, {}, [](const Eigen::Vector2d&) { return true; });
+  const Corner& c = seen.corners().front();
+  EXPECT_FALSE(c.stop);
+  EXPECT_GT(c.radius, 0.0);
+  EXPECT_NEAR(c.speed, corner_speed(c.radius, lim), 1e-12);
+  EXPECT_LE((seen.at(0.5 * (c.s_in + c.s_out)).position - c.vertex).norm(), lim.corner_cut_m + 1e-9);
+  // Seen only up to 1 m past the arc's end on the next leg: less than the stopping distance from its speed.
+  const Eigen::Vector2d d_out = (pts[2] - pts[1]).normalized();
+  const double reach = c.radius * std::tan(0.5 * c.deflection) + 1.0;
+  const RoundedPath partly(pts, lim, {}, [&](const Eigen::Vector2d& p) {
+    return (p - pts[1]).dot(d_out) <= reach || p.x() < pts[1].x();
+  });
+  EXPECT_TRUE(partly.corners().front().stop);
+  // Flown: within the arc's bound, above half of it, and the tangential limits kept.
+  SpeedProfile prof(seen, lim);
+  const Flight f = fly(prof);
+  ASSERT_TRUE(prof.finished());
+  EXPECT_LE(f.corner_speed_max[0], c.speed + 1e-6);
+  EXPECT_GT(f.corner_speed_max[0], 0.5 * c.speed);
+  EXPECT_LE(f.max_accel_t, lim.accel_t() + 1e-6);
+  EXPECT_LE(f.max_jerk_t, lim.jerk_t() + 1e-6);
+  EXPECT_LE(f.max_accel_n, lim.lateral_share * lim.accel + 1e-6);
+  EXPECT_LE(f.max_yaw_rate, lim.yaw_rate + 1e-6);
+  EXPECT_GT(stopping_distance(c.speed, lim), 1.0);
+}
+
 TEST(SpeedProfile, TimeStretchWaitsAndAStartAtSpeedContinues) {
   const SpeedLimits lim = limits(4.0);
   SpeedProfile prof(RoundedPath({{0, 0}, {100, 0}}, lim), lim, 3.0, 0.0);
