@@ -380,8 +380,10 @@ Master::Output Master::step(double t) {
     if (auto* hold = std::get_if<ms::Holding>(&state_)) go(t, from_resume(std::move(hold->resume)), "inputs fresh again");
     if (inc_.empty()) build(pos());
     if (opts_.speed_profile) note_seen();
-    // A detour that passes a pending photo within the tolerance takes it (refly: else it would be flown back to).
-    if (mode() == Mode::kMission || mode() == Mode::kReturning || (opts_.refly_missed && mode() == Mode::kAvoiding))
+    // With the profile (and refly), a detour that passes a pending photo within the tolerance takes it (else it
+    // would be flown back to).
+    const bool on_pass = opts_.speed_profile && opts_.refly_missed && mode() == Mode::kAvoiding;
+    if (mode() == Mode::kMission || mode() == Mode::kReturning || on_pass)
       update_photos(dt);
     way_.clear();
     yaw_hold_.reset();
@@ -942,7 +944,7 @@ SetpointOut Master::detour_step(double t) {
       bool taken = false;
       if (P.photo[P.cur] >= 0 && d <= opts_.photo_tolerance_m) {
         take_photo_on_the_way(t, P, P.cur);
-        taken = true;  // the node's photo is what it was there for
+        taken = opts_.speed_profile;  // the node's photo is what it was there for (the profile rounds it)
       }
       // A node counts as reached within acceptance_m only when the way on to the next one is free
       // from here: a path turning round a zone's corner is flown to the corner itself.
@@ -1012,8 +1014,9 @@ void Master::consume_incoming() {
   PathCost incoming = smoothed_path_cost(*map_, pos2(), nodes, 0, rules_);
   PathCost current = d.path ? smoothed_path_cost(*map_, pos2(), d.path->nodes, d.path->cur, rules_) : PathCost{};
   FollowedPath in{std::move(nodes), 0, msg.plan_id};
-  // Bent from the node the drone flies to (never before the path's start, which lies behind it).
-  in.cur = skip_nodes(in.nodes, 0);
+  // With the profile, bent from the node the drone flies to (never before the path's start, which lies behind
+  // it: a bend there turns the drone round).
+  if (opts_.speed_profile) in.cur = skip_nodes(in.nodes, 0);
   bend_through_photos(&in);
   // Photos against metres: each photo a path takes on its way is worth photo_weight_m.
   if (incoming.valid) incoming.cost = photo_cost(incoming, in);

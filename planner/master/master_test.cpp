@@ -415,14 +415,16 @@ TEST(MasterTest, BendsThroughAPhotoOnlyWhereItCanBrakeForTheBend) {
   }
 }
 
-// With refly on, a detour that passes a pending photo within photo_tolerance_m takes it on the way, whether or
-// not its path was bent through it (world 1: the detour round the first pillar passes photo 2 at (10, 0) 0.25 m
-// off, and the drone used to fly back to it from 14 m further on). The paper's master (refly off) does not.
+// With the speed profile and refly on, a detour that passes a pending photo within photo_tolerance_m takes it
+// on the way, whether or not its path was bent through it (world 1: the detour round the first pillar passes
+// photo 2 at (10, 0) 0.25 m off, and the drone used to fly back to it from 14 m further on). Refly off (the
+// paper's master) it does not, nor does the stop-at-setpoint master (unchanged).
 TEST(MasterTest, ADetourTakesAPhotoItPassesWithinTheTolerance) {
   const Grid2D g = grid_with_box({16.5, 18.5, -0.5, 0.5});  // world 1's pillar 17.5/0
-  for (const bool refly : {true, false}) {
-    SCOPED_TRACE(refly ? "refly on" : "refly off");
+  for (const auto& [refly, profile] : {std::pair{true, true}, std::pair{false, true}, std::pair{true, false}}) {
+    SCOPED_TRACE(std::string(refly ? "refly on" : "refly off") + (profile ? ", speed profile" : ", no speed profile"));
     MasterOptions o = paper_master();
+    o.speed_profile = profile;
     o.refly_missed = refly;
     o.photo_weight_m = 0.0;  // no bends: the pass alone takes it
     Master m = flying_at(o, line_mission(), g, {8.0, 0, 5}, {4, 0, 0});
@@ -438,7 +440,7 @@ TEST(MasterTest, ADetourTakesAPhotoItPassesWithinTheTolerance) {
     m.on_local_map(g, 0.15);
     out = m.step(0.2);
     EXPECT_EQ(out.status.mode, Mode::kAvoiding);
-    EXPECT_EQ(m.photos()[2].state, refly ? PhotoRecord::State::kTaken : PhotoRecord::State::kPending);
+    EXPECT_EQ(m.photos()[2].state, refly && profile ? PhotoRecord::State::kTaken : PhotoRecord::State::kPending);
   }
 }
 
