@@ -379,7 +379,12 @@ Master::Output Master::step(double t) {
   } else {
     if (auto* hold = std::get_if<ms::Holding>(&state_)) go(t, from_resume(std::move(hold->resume)), "inputs fresh again");
     if (inc_.empty()) build(pos());
-    if (mode() == Mode::kMission || mode() == Mode::kReturning) update_photos(dt);
+    if (opts_.speed_profile) note_seen();
+    // With the profile (and refly), a detour that passes a pending photo within the tolerance takes it (else it
+    // would be flown back to).
+    const bool on_pass = opts_.speed_profile && opts_.refly_missed && mode() == Mode::kAvoiding;
+    if (mode() == Mode::kMission || mode() == Mode::kReturning || on_pass)
+      update_photos(dt);
     way_.clear();
     yaw_hold_.reset();
     sp = in_detour() ? detour_step(t) : mission_step(t);
@@ -932,15 +937,30 @@ SetpointOut Master::detour_step(double t) {
 
   if (d->path) {
     FollowedPath& P = *d->path;
+    // The speed profile rounds a node (up to corner_cut_m inside it) or overshoots its stop by the lag.
+    const double accept = opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
     for (;;) {
       const double d = (P.nodes[P.cur] - p2).norm();
-      if (P.photo[P.cur] >= 0 && d <= opts_.photo_tolerance_m) take_photo_on_the_way(t, P, P.cur);
+      bool taken = false;
+      if (P.photo[P.cur] >= 0 && d <= opts_.photo_tolerance_m) {
+        take_photo_on_the_way(t, P, P.cur);
+        taken = opts_.speed_profile;  // the node's photo is what it was there for (the profile rounds it)
+      }
       // A node counts as reached within acceptance_m only when the way on to the next one is free
       // from here: a path turning round a zone's corner is flown to the corner itself.
-      if (P.cur + 1 < P.nodes.size() && d <= opts_.acceptance_m && P.photo[P.cur] < 0 &&
+      if (P.cur + 1 < P.nodes.size() && (d <= accept || taken) && P.photo[P.cur] < 0 &&
           !escape_scan(p2, P.nodes[P.cur + 1]).blocked)
         ++P.cur;
-      else break;
+      else {
+        // With the profile, a node the drone has passed (the path's start, behind it by the planner's
+        // latency) moves on along its segment instead of turning the drone back to it.
+        if (profile_ && P.cur + 1 < P.nodes.size() && d <= accept && P.photo[P.cur] < 0) {
+          const Eigen::Vector2d a = P.nodes[P.cur], seg = P.nodes[P.cur + 1] - a;
+          const double len = seg.norm(), along = len > 1e-9 ? (p2 - a).dot(seg) / len : 0.0;
+          if (along > 0.0 && along + opts_.acceptance_m < len) P.nodes[P.cur] = a + seg / len * (along + opts_.acceptance_m);
+        }
+        break;
+      }
     }
     P.cur = skip_nodes(P.nodes, P.cur, &P.photo);
     const PathCost c = path_cost(*map_, p2, P.nodes, P.cur, rules_);
@@ -994,12 +1014,15 @@ void Master::consume_incoming() {
   PathCost incoming = smoothed_path_cost(*map_, pos2(), nodes, 0, rules_);
   PathCost current = d.path ? smoothed_path_cost(*map_, pos2(), d.path->nodes, d.path->cur, rules_) : PathCost{};
   FollowedPath in{std::move(nodes), 0, msg.plan_id};
+  // With the profile, bent from the node the drone flies to (never before the path's start, which lies behind
+  // it: a bend there turns the drone round).
+  if (opts_.speed_profile) in.cur = skip_nodes(in.nodes, 0);
   bend_through_photos(&in);
   // Photos against metres: each photo a path takes on its way is worth photo_weight_m.
   if (incoming.valid) incoming.cost = photo_cost(incoming, in);
   if (current.valid) current.cost = photo_cost(current, *d.path);
   if (should_replace(current, incoming, opts_.hysteresis_m)) {
-    in.cur = skip_nodes(in.nodes, 0, &in.photo);
+    in.cur = skip_nodes(in.nodes, in.cur, &in.photo);
     d.path = std::move(in);
     ++paths_accepted_;
   } else {
@@ -1142,6 +1165,8 @@ void Master::update_photos(double dt) {
   for (std::size_t i = 0; i < photos_.size() && photos_[i].s <= s_limit; ++i) {
     const PhotoRecord& r = photos_[i];
     if (r.state != PhotoRecord::State::kPending || !reached(r.planned, opts_.photo_tolerance_m)) continue;
+    // While avoiding, only a photo whose position is free (one in an inflated zone is re-flown from beside it).
+    if (mode() == Mode::kAvoiding && map_->value_at(r.planned.x(), r.planned.y(), cell::kUnknown) >= rules_.rim_value) continue;
     // Trigger at the closest approach: when it falls within the next half step (or the drone hovers).
     const double ahead = (r.planned - pos()).dot(v) / std::max(speed, 1e-9);
     if (speed < kSlow || ahead <= 0.5 * speed * dt) take_photo(static_cast<int>(i), false);
@@ -1426,10 +1451,44 @@ void Master::append_continuation(int j, std::vector<Eigen::Vector3d>* points) co
 RoundedPath Master::rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const {
   std::vector<Eigen::Vector2d> pts{pos2()};
   pts.insert(pts.end(), points.begin(), points.end());
-  return RoundedPath(pts, lim, [this](const Eigen::Vector2d& p) {
-    return map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.blocked_value;
-  });
+  RoundedPath::SeenFn looked;
+  if (opts_.seen_range_m > 0.0) looked = [this](const Eigen::Vector2d& p) { return seen(p); };
+  return RoundedPath(
+      pts, lim, [this](const Eigen::Vector2d& p) { return map_->value_at(p.x(), p.y(), cell::kUnknown) < rules_.blocked_value; },
+      looked);
 }
+
+namespace {
+constexpr double kSeenCell_m = 0.25;
+int64_t seen_key(const Eigen::Vector2d& p) {
+  const auto ix = static_cast<int64_t>(std::floor(p.x() / kSeenCell_m));
+  const auto iy = static_cast<int64_t>(std::floor(p.y() / kSeenCell_m));
+  return (ix << 32) | (iy & 0xffffffffLL);
+}
+}  // namespace
+
+void Master::note_seen() {
+  if (opts_.seen_range_m <= 0.0 || opts_.look_before_turn_deg <= 0.0 || !vehicle_ || !map_) return;
+  // Rays across the camera's middle (look_before_turn_deg each side of the heading), each up to seen_range_m
+  // or the first occupied (or unmapped) cell; cells the local map shows unknown are not counted seen.
+  const double half = opts_.look_before_turn_deg * M_PI / 180.0, range = opts_.seen_range_m;
+  const double step = 0.5 * std::min(kSeenCell_m, map_->resolution);
+  const int rays = static_cast<int>(std::ceil(2.0 * half * range / step));
+  const Eigen::Vector2d o = pos2();
+  for (int k = 0; k <= rays; ++k) {
+    const double a = vehicle_->yaw - half + 2.0 * half * k / rays;
+    const Eigen::Vector2d dir(std::cos(a), std::sin(a));
+    for (double u = 0.0; u <= range; u += step) {
+      const Eigen::Vector2d p = o + dir * u;
+      if (!map_->contains(p.x(), p.y())) break;
+      const int v = map_->value_at(p.x(), p.y(), cell::kOccupied);
+      if (v >= cell::kOccupied) break;
+      if (v != cell::kUnknown) seen_.insert(seen_key(p));
+    }
+  }
+}
+
+bool Master::seen(const Eigen::Vector2d& p) const { return seen_.count(seen_key(p)) > 0; }
 
 bool Master::way_flyable(const std::vector<Eigen::Vector2d>& points) const {
   if (!vehicle_) return true;
@@ -1516,6 +1575,11 @@ bool Master::follow(double dt, SetpointOut* sp) {
   if (next < static_cast<int>(corners.size()) && corners[next].stop && profile_->s() >= corners[next].s_in - 0.3) {
     const Corner& c = corners[next];
     yaw = std::atan2(c.out_dir.y(), c.out_dir.x());
+    // A kept old way (its stop was due) turns toward the new way, not toward the old leg it will not fly.
+    if (way_key_ != profile_key_) {
+      const Eigen::Vector2d first = way_.front().head<2>() - pos2();
+      if (first.norm() > 1e-6) yaw = std::atan2(first.y(), first.x());
+    }
     const double err = std::abs(std::remainder(yaw - vehicle_->yaw, 2 * M_PI));
     if (err > lim.look_first_rad && profile_->s() >= c.s_in - 0.03) stretch = 0.0;
     activity_ += "; turning in place toward the next leg";
