@@ -35,12 +35,15 @@ master:
   refly_shift_cap_m: 5.0    # [m] survey: the shift never exceeds this, whatever the footprint (min(footprint*0.1, 5 m))
   # Substitute photo sets: a missed photo whose position is in an inflated zone is taken instead from up to
   # substitute_max_photos free positions (the leg's heading or across it) whose footprints together see its
-  # obstacle-free ground (greedy set cover on the local map); the drone turns to each one's heading before
-  # the trigger. A photo no such set sees is reported unreachable. 0 (default): the shift above, else a pair
-  # along the stripe. 6 raises coverage but lengthens the re-fly past the sweeps' time-outs (README).
-  substitute_max_photos: 0
+  # obstacle-free ground (greedy set cover on the local map, the most views per metre of way); every set
+  # position of a detour's missed photos is one stop of a single re-fly tour (nearest neighbour + 2-opt), taken
+  # in passing where the drone arrives with its heading, else after a turn. A photo no such set sees is reported
+  # unreachable. 0: the shift above, else a pair along the stripe (README, *Substitute photo sets*).
+  substitute_max_photos: 6
   substitute_min_share: 0.9   # share of the photo's obstacle-free ground (footprints less the margin) the set must see
-  substitute_margin_m: 0.5    # [m] every footprint counted this much smaller on each side (trigger offset)
+  substitute_margin_m: 0.5    # [m] every footprint counted this much smaller on each side (trigger offset; the
+                              #   trigger distance of a substitute, at most photo_tolerance_m)
+  substitute_stop_m: 5.0      # [m] the set choice: a position costs its way plus this (its stop) per views it adds
   request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never
   escape_max_m: 1.5         # [m] a straight segment may start with at most this much safety zone (leaving it)
   # The no-path ladder: a detour with no valid path for escalate_after_s (or no progress_m closer to its

@@ -803,13 +803,21 @@ bool Master::escalate_if_stuck(double t) {
 SetpointOut Master::detour_step(double t) {
   Detour* d = &active_detour();
   // A rounded corner at the target passes up to corner_cut_m inside it.
-  const double tol = d->target.photo >= 0 ? opts_.photo_tolerance_m
-                                        : opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
+  const bool tour_stop = d->target.photo >= 0 && !d->target.via;  // a stop of the re-fly tour (the queue's front)
+  if (tour_stop) {
+    // Further stops of the tour the drone passes now with their heading are taken on the way.
+    const std::string passing = stops_in_passing();
+    if (!passing.empty()) d->cause += (d->cause.empty() ? "" : "; ") + passing.substr(2) + ", still re-flying missed photo " +
+                                      std::to_string(d->target.photo);
+  }
+  const double tol = d->target.photo >= 0 ? (tour_stop ? stop_tolerance(d->target.photo) : opts_.photo_tolerance_m)
+                                          : opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
   if (reached(d->target.position, tol)) {
-    if (d->target.photo >= 0 && !d->target.via) {
+    if (tour_stop) {
       PhotoRecord& r = photos_[d->target.photo];
-      // A substitute was chosen with the leg's heading: turn to it there (the position is free) before the trigger.
-      // The footprint is the same facing either way: the nearer of the heading and its opposite.
+      // A substitute was chosen with the leg's heading: turn to it there (the position is free) before the trigger,
+      // unless the drone arrives so (then it is taken in passing, without a stop). The footprint is the same
+      // facing either way: the nearer of the heading and its opposite.
       const double want = std::remainder(vehicle_->yaw - r.substitute_yaw, M_PI);
       if (r.substitute && std::abs(want) > kSubstituteYawTol) {
         if (r.turn_since < 0.0) r.turn_since = t;
@@ -833,27 +841,24 @@ SetpointOut Master::detour_step(double t) {
     if (map_->value_at(p.x(), p.y(), cell::kUnknown) >= rules_.rim_value) {
       // More of the obstacle was seen and covers the re-fly position: the closest free one (or pair) again.
       const double limit = substitutes_on() ? 0.0 : refly_shift_limit_m();
-      std::optional<Eigen::Vector3d> to;
-      if (d->target.via) {
-        if (const auto q = reachable_photo_position(*map_, rules_.rim_value, r.planned.head<2>(), limit))
-          to = Eigen::Vector3d(q->x(), q->y(), r.planned.z());
-      } else if (const auto q = replacement_for(i)) {
-        // A new set (or position) afresh; the triggers already taken of the old one stay taken.
-        assign_replacement(i, *q, pos2());
-        to = r.refly_position;
+      if (!d->target.via) {
+        // The set is kept: this position is dropped and the set topped up (or, failing that, replaced).
+        deactivate_request();
+        const std::string where = "the re-fly position " + fmt_xy(p.head<2>()) + " of photo " + std::to_string(i);
+        std::string note;
+        if (const auto lost = replace_blocked_stop(&note))
+          return next_leg(t, give_up_photo(i, "its position is no longer free and " + *lost));
+        return next_leg(t, where + " is no longer free" + note);
       }
-      if (to) {
-        if (d->target.via) {
-          r.refly_position = *to;
-          r.refly_shift_m = (to->head<2>() - r.planned.head<2>()).norm();
-        }
-        d->target.position = *to;
+      if (const auto q = reachable_photo_position(*map_, rules_.rim_value, r.planned.head<2>(), limit)) {
+        r.refly_position = Eigen::Vector3d(q->x(), q->y(), r.planned.z());
+        r.refly_shift_m = (*q - r.planned.head<2>()).norm();
+        d->target.position = *r.refly_position;
         d->path.reset();
         d->incoming.reset();
         deactivate_request();
       } else {
-        why = "its position is no longer free and " + (d->target.via ? "no free cell lies within " + fmt(limit, 1) + " m of it"
-                                                                      : no_replacement_reason(i));
+        why = "its position is no longer free and no free cell lies within " + fmt(limit, 1) + " m of it";
       }
     }
     if (d->target.via) {
@@ -871,7 +876,7 @@ SetpointOut Master::detour_step(double t) {
       why = "re-fly timed out after " + fmt(opts_.refly_timeout_s, 0) + " s";
     }
     if (!why.empty()) {
-      refly_.pop_front();
+      drop_stops(i);
       deactivate_request();
       return next_leg(t, give_up_photo(i, why));
     }
@@ -1030,34 +1035,11 @@ SetpointOut Master::finish_detour(double t) {
     }
     return after_via(t, done, "photo " + std::to_string(done.photo) + " taken on the detour's way");
   }
-  PhotoRecord& r = photos_[done.photo];
-  const std::string n = std::to_string(done.photo);
-  if (r.state == PhotoRecord::State::kMissed) {
-    take_photo(done.photo, true);
-  } else {  // a further position of its set: the record keeps the last one
-    r.actual = pos();
-    triggers_out_.push_back({done.photo, r.planned, r.actual, true});
-  }
-  if (!r.refly_more.empty()) {
-    // A set: the same re-fly goes on to its next position.
-    const int k = r.refly_set_size - static_cast<int>(r.refly_more.size());
-    const std::string of = " of " + std::to_string(r.refly_set_size);
-    r.refly_position = r.refly_more.front();
-    r.refly_shift_m = (r.refly_position->head<2>() - r.planned.head<2>()).norm();
-    r.refly_more.erase(r.refly_more.begin());
-    if (!r.refly_more_yaw.empty()) {
-      r.substitute_yaw = r.refly_more_yaw.front();
-      r.refly_more_yaw.erase(r.refly_more_yaw.begin());
-    }
-    begin_detour(t, Target{*r.refly_position, -1, done.photo},
-                 "re-flown photo " + n + ", " + std::to_string(k) + of + "; re-flying missed photo " + n + ", " +
-                     std::to_string(k + 1) + of + (r.substitute ? " substitutes (" : " (") +
-                     fmt_xy(r.refly_position->head<2>()) + ")",
-                 false);
-    return detour_step(t);
-  }
+  DETOUR_DEMAND(!refly_.empty() && refly_.front().photo == done.photo);  // a re-fly flies the queue's front
+  const ReflyStop stop = refly_.front();
   refly_.pop_front();
-  return next_leg(t, "re-flown photo " + n);
+  std::string why = trigger_stop(stop);
+  return next_leg(t, why + stops_in_passing());
 }
 
 SetpointOut Master::after_via(double t, Target via, const std::string& why) {
@@ -1079,12 +1061,22 @@ SetpointOut Master::after_via(double t, Target via, const std::string& why) {
 
 SetpointOut Master::next_leg(double t, const std::string& why) {
   if (!refly_.empty()) {
-    const int i = refly_.front();
-    const PhotoRecord& r = photos_[i];
-    const std::string shifted =
-        r.refly_shift_m > 0.0 ? " from " + fmt(r.refly_shift_m, 1) + " m beside it (its position is in an inflated zone)" : "";
-    begin_detour(t, Target{r.refly_position.value_or(r.planned), -1, i},
-                 why + "; re-flying missed photo " + std::to_string(i) + shifted, false);
+    const ReflyStop& s = refly_.front();
+    const int i = s.photo;
+    PhotoRecord& r = photos_[i];
+    r.refly_position = s.position;
+    r.refly_shift_m = (s.position - r.planned).head<2>().norm();
+    r.substitute_yaw = s.yaw;
+    r.turn_since = -1.0;
+    std::string what = "; re-flying missed photo " + std::to_string(i);
+    if (r.refly_set_size > 0 || r.substitute) {
+      const int k = static_cast<int>(r.set_taken.size()) + 1;
+      what += ", " + std::to_string(k) + " of " + std::to_string(std::max(r.refly_set_size, 1)) +
+              (r.substitute ? " substitutes " : " ") + fmt_xy(s.position.head<2>());
+    } else if (r.refly_shift_m > 0.0) {
+      what += " from " + fmt(r.refly_shift_m, 1) + " m beside it (its position is in an inflated zone)";
+    }
+    begin_detour(t, Target{s.position, -1, i}, why + what, false);
     return detour_step(t);
   }
   go(t, ms::Mission{}, why + "; back on the mission line");
@@ -1153,7 +1145,7 @@ std::string Master::queue_refly(bool all) {
   if (all) {
     for (std::size_t i = 0; i < photos_.size(); ++i)
       if (photos_[i].state == PhotoRecord::State::kMissed && !photos_[i].refly_failed &&
-          std::find(refly_.begin(), refly_.end(), static_cast<int>(i)) == refly_.end())
+          stops_queued(static_cast<int>(i)) == 0)
         candidates.push_back(static_cast<int>(i));
   } else {
     for (std::size_t m = missed_mark_; m < missed_order_.size(); ++m)
@@ -1161,11 +1153,10 @@ std::string Master::queue_refly(bool all) {
   }
   missed_mark_ = missed_order_.size();
   std::string notes;
-  std::vector<int> queue;
+  std::vector<ReflyStop> stops;
   std::vector<Eigen::Vector2d> points{pos2()};
   for (int i : candidates) {
-    PhotoRecord& r = photos_[i];
-    const Eigen::Vector2d planned = r.planned.head<2>();
+    const Eigen::Vector2d planned = photos_[i].planned.head<2>();
     const auto q = replacement_for(i);
     if (!q) {
       notes += "; " + give_up_photo(i, "its position " + fmt_xy(planned) + " is in an inflated zone (cell " +
@@ -1173,18 +1164,108 @@ std::string Master::queue_refly(bool all) {
                                            ") and " + no_replacement_reason(i));
       continue;
     }
-    assign_replacement(i, *q, pos2());
-    queue.push_back(i);
-    points.push_back(r.refly_position->head<2>());
+    for (const ReflyStop& s : assign_replacement(i, *q)) {
+      stops.push_back(s);
+      points.push_back(s.position.head<2>());
+    }
   }
-  if (queue.empty()) return notes;
-  // After a detour the tour ends where the mission resumes; at the end of the mission it is open.
+  if (stops.empty()) return notes;
+  // One tour over every position of every set. After a detour it ends where the mission resumes; at the
+  // end of the mission it is open.
   const int n = static_cast<int>(inc_.size());
   const bool has_end = !all && k_ < n;
   if (has_end) points.push_back(inc_[k_].position.head<2>());
   const LegMatrix legs = refly_legs(*map_, rules_, points);
-  for (int k : refly_order(legs, static_cast<int>(queue.size()), has_end)) refly_.push_back(queue[k]);
+  for (int k : refly_order(legs, static_cast<int>(stops.size()), has_end)) refly_.push_back(stops[k]);
   return notes;
+}
+
+int Master::stops_queued(int photo) const {
+  return static_cast<int>(std::count_if(refly_.begin(), refly_.end(), [&](const ReflyStop& s) { return s.photo == photo; }));
+}
+
+void Master::drop_stops(int photo) {
+  refly_.erase(std::remove_if(refly_.begin(), refly_.end(), [&](const ReflyStop& s) { return s.photo == photo; }),
+               refly_.end());
+}
+
+double Master::stop_tolerance(int photo) const {
+  // A substitute's footprint was counted substitute_margin_m smaller: it is triggered no farther off.
+  return photos_[photo].substitute ? std::min(opts_.photo_tolerance_m, std::max(0.05, opts_.substitute_margin_m))
+                                   : opts_.photo_tolerance_m;
+}
+
+bool Master::heading_fits(const ReflyStop& s) const {
+  return !photos_[s.photo].substitute || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kSubstituteYawTol;
+}
+
+std::string Master::trigger_stop(const ReflyStop& s) {
+  PhotoRecord& r = photos_[s.photo];
+  const std::string n = std::to_string(s.photo);
+  r.refly_position = s.position;
+  r.refly_shift_m = (s.position - r.planned).head<2>().norm();
+  r.turn_since = -1.0;
+  if (r.state == PhotoRecord::State::kMissed) {
+    take_photo(s.photo, true);
+  } else {  // a further position of its set: the record keeps the last one
+    r.actual = pos();
+    triggers_out_.push_back({s.photo, r.planned, r.actual, true});
+  }
+  r.set_taken.emplace_back(s.position, s.yaw);
+  std::string why = "re-flown photo " + n;
+  if (r.refly_set_size > 0 || r.substitute)
+    why += ", " + std::to_string(r.set_taken.size()) + " of " + std::to_string(std::max(r.refly_set_size, 1));
+  // (The sweep's photo figures count a photo whose set is complete as taken: supervisor/metrics.cpp.)
+  if (r.substitute && stops_queued(s.photo) == 0)
+    why += " (photo " + n + " replaced by " + std::to_string(r.set_taken.size()) + " substitutes)";
+  return why;
+}
+
+std::string Master::stops_in_passing() {
+  std::string out;
+  for (std::size_t k = 1; k < refly_.size();) {
+    const ReflyStop s = refly_[k];
+    if (reached(s.position, stop_tolerance(s.photo)) && heading_fits(s)) {
+      refly_.erase(refly_.begin() + static_cast<std::ptrdiff_t>(k));
+      out += "; " + trigger_stop(s) + " in passing";
+    } else {
+      ++k;
+    }
+  }
+  return out;
+}
+
+std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
+  const ReflyStop lost = refly_.front();
+  refly_.pop_front();
+  const int i = lost.photo;
+  PhotoRecord& r = photos_[i];
+  if (r.substitute) {
+    // What the rest of the set (taken, or still queued) sees counts: only what it leaves short is sought.
+    std::vector<std::pair<Eigen::Vector3d, double>> rest = r.set_taken;
+    for (const ReflyStop& s : refly_)
+      if (s.photo == i) rest.emplace_back(s.position, s.yaw);
+    const SubstituteSet top = substitutes_for(i, rest);
+    if (top.ground_cells == 0 || top.share >= opts_.substitute_min_share) {
+      r.refly_set_size = std::max(1, r.refly_set_size) - 1 + static_cast<int>(top.positions.size());
+      std::vector<ReflyStop> add;
+      for (std::size_t k = 0; k < top.positions.size(); ++k)
+        add.push_back({i, Eigen::Vector3d(top.positions[k].x(), top.positions[k].y(), r.planned.z()), top.yaws[k]});
+      push_front_tour(add);
+      *note = "; its set kept, " + std::to_string(add.size()) + " position(s) added";
+      if (stops_queued(i) == 0 && !r.set_taken.empty())
+        *note += " (photo " + std::to_string(i) + " replaced by " + std::to_string(r.set_taken.size()) + " substitutes)";
+      return std::nullopt;
+    }
+  }
+  // A new set (or position) afresh; the triggers already taken of the old one stay taken.
+  drop_stops(i);
+  const auto q = replacement_for(i);
+  if (!q) return no_replacement_reason(i);
+  r.set_taken.clear();
+  push_front_tour(assign_replacement(i, *q));
+  *note = "; a new set";
+  return std::nullopt;
 }
 
 std::string Master::give_up_photo(int i, const std::string& why) {
@@ -1209,7 +1290,7 @@ bool Master::substitutes_on() const {
   return opts_.substitute_max_photos > 0 && mission_.footprint_front_per_m > 0.0 && mission_.footprint_side_per_m > 0.0;
 }
 
-SubstituteSet Master::substitutes_for(int i) const {
+SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also) const {
   const PhotoRecord& r = photos_[i];
   const double z = r.planned.z();
   // Only positions the drone reaches by a short way on the local map (outside the safety zone): at most
@@ -1243,6 +1324,9 @@ SubstituteSet Master::substitutes_for(int i) const {
     others.push_back({c, {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * h - opts_.substitute_margin_m,
                       0.5 * mission_.footprint_side_per_m * h - opts_.substitute_margin_m});
   }
+  for (const auto& [c, yaw] : also)
+    others.push_back({c.head<2>(), {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * z - opts_.substitute_margin_m,
+                      0.5 * mission_.footprint_side_per_m * z - opts_.substitute_margin_m});
   auto needed = [&](const Eigen::Vector2d& p) {
     int views = 0;
     for (const Other& o : others) {
@@ -1251,10 +1335,18 @@ SubstituteSet Master::substitutes_for(int i) const {
     }
     return std::max(0, required - views);
   };
+  // Marginal gain per metre: a position costs its way from the drone (over the map), or from a position
+  // chosen before it (straight, kBlockedLegFactor times where blocked), plus substitute_stop_m.
+  SubstituteReach cost;
+  cost.from = [&](const Eigen::Vector2d& p) { return way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))]; };
+  cost.leg = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (scan_segment(*map_, a, b, rules_).blocked ? kBlockedLegFactor : 1.0) * (b - a).norm();
+  };
+  cost.stop_m = opts_.substitute_stop_m;
   return substitute_photo_set(*map_, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
                               mission_.footprint_front_per_m * z, mission_.footprint_side_per_m * z,
                               opts_.substitute_margin_m, opts_.substitute_max_photos, opts_.substitute_min_share,
-                              opts_.yaw_mode != "mission", usable, needed);
+                              opts_.yaw_mode != "mission", usable, needed, &cost);
 }
 
 std::optional<Master::Replacement> Master::replacement_for(int i) const {
@@ -1278,34 +1370,24 @@ std::optional<Master::Replacement> Master::replacement_for(int i) const {
   return std::nullopt;
 }
 
-void Master::assign_replacement(int i, Replacement q, const Eigen::Vector2d& from) {
+std::vector<Master::ReflyStop> Master::assign_replacement(int i, const Replacement& q) {
   PhotoRecord& r = photos_[i];
-  // Nearest first from `from`, then from each in turn.
-  std::vector<Eigen::Vector3d> rest = std::move(q.more);
-  rest.insert(rest.begin(), q.first);
-  std::vector<double> rest_yaw = q.yaws;
-  rest_yaw.resize(rest.size(), 0.0);
-  std::vector<Eigen::Vector3d> order;
-  std::vector<double> order_yaw;
-  Eigen::Vector2d at = from;
-  while (!rest.empty()) {
-    const auto k = std::min_element(rest.begin(), rest.end(), [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-      return (a.head<2>() - at).norm() < (b.head<2>() - at).norm();
-    }) - rest.begin();
-    at = rest[k].head<2>();
-    order.push_back(rest[k]);
-    order_yaw.push_back(rest_yaw[k]);
-    rest.erase(rest.begin() + k);
-    rest_yaw.erase(rest_yaw.begin() + k);
-  }
-  r.refly_position = order.front();
-  r.refly_shift_m = (order.front().head<2>() - r.planned.head<2>()).norm();
-  r.refly_more.assign(order.begin() + 1, order.end());
-  r.refly_set_size = order.size() > 1 ? static_cast<int>(order.size()) : 0;
+  std::vector<ReflyStop> out{{i, q.first, q.yaws.empty() ? 0.0 : q.yaws[0]}};
+  for (std::size_t k = 0; k < q.more.size(); ++k) out.push_back({i, q.more[k], k + 1 < q.yaws.size() ? q.yaws[k + 1] : 0.0});
+  r.refly_position = q.first;
+  r.refly_shift_m = (q.first - r.planned).head<2>().norm();
+  r.refly_set_size = out.size() > 1 ? static_cast<int>(out.size()) : 0;
   r.substitute = q.substitute;
-  r.substitute_yaw = order_yaw.front();
-  r.refly_more_yaw.assign(order_yaw.begin() + 1, order_yaw.end());
+  r.substitute_yaw = out.front().yaw;
   r.turn_since = -1.0;
+  return out;
+}
+
+void Master::push_front_tour(const std::vector<ReflyStop>& add) {
+  std::vector<Eigen::Vector2d> points{pos2()};
+  for (const ReflyStop& s : add) points.push_back(s.position.head<2>());
+  const std::vector<int> order = refly_order(refly_legs(*map_, rules_, points), static_cast<int>(add.size()), false);
+  for (auto it = order.rbegin(); it != order.rend(); ++it) refly_.push_front(add[*it]);
 }
 
 std::string Master::no_replacement_reason(int i) const {

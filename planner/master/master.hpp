@@ -57,11 +57,12 @@ struct MasterOptions {
   double refly_shift_cap_m = 5.0;    // survey: shift at most min(footprint * (1 - refly_overlap_min), this)
   // A missed photo whose position is in an inflated zone is replaced by a set of up to this many free
   // positions whose footprints together see its obstacle-free ground (substitute_photo_set); 0: the old
-  // rule (the closest free position within the shift limit, else a pair along the stripe). Off by default:
-  // with 6 the re-fly takes so long that runs exceed their sweep cell's time-out (README, *Substitute photo sets*).
-  int substitute_max_photos = 0;
+  // rule (the closest free position within the shift limit, else a pair along the stripe). Every detour's
+  // set positions are flown as one tour (README, *Substitute photo sets*).
+  int substitute_max_photos = 6;
   double substitute_min_share = 0.9;   // the set must see this share of the photo's obstacle-free ground (less the margin)
   double substitute_margin_m = 0.5;    // every footprint counted this much smaller on each side (trigger offset)
+  double substitute_stop_m = 5.0;      // the set choice weighs a substitute's way plus this (its stop) against its views
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
   double escape_max_m = 1.5;         // a straight segment may start with at most this much safety zone
@@ -121,6 +122,8 @@ struct MasterOptions {
             "share of the photo's obstacle-free ground the substitutes must see, else it is unreachable");
     v.param("substitute_margin_m", substitute_margin_m, 0.0, 50.0, "m",
             "substitutes: every footprint is counted this much smaller on each side (the trigger may be that far off)");
+    v.param("substitute_stop_m", substitute_stop_m, 0.0, 1000.0, "m",
+            "substitutes: the set choice takes the most views per metre of way, each position costing this much more (its stop)");
     v.param("request_resend_s", request_resend_s, 0.0, 60.0, "s", "repeat the active plan request (0: never)");
     v.param("escape_max_m", escape_max_m, 0.0, 100.0, "m",
             "straight segments from inside the safety zone: longest run of safety cells allowed before leaving it");
@@ -224,17 +227,17 @@ struct PhotoRecord {
   std::optional<Eigen::Vector3d> refly_position;
   double refly_shift_m = 0.0;
   // A photo in a zone is replaced by several positions whose footprints together see its ground (the
-  // substitutes of substitute_photo_set, or the old rule's pair along its stripe): refly_position is the
-  // one flown to now, these the rest, each flown to right after the one before; every trigger carries the
-  // photo's index. refly_set_size counts them all (0: a single position).
-  std::vector<Eigen::Vector3d> refly_more;
+  // substitutes of substitute_photo_set, or the old rule's pair along its stripe): each is a stop of the
+  // re-fly tour (Master::ReflyStop), refly_position the one flown to now or last, and every trigger carries
+  // the photo's index. refly_set_size counts the set's positions (0: a single position); set_taken holds
+  // those triggered so far (position, heading), which still count when a blocked one is replaced.
   int refly_set_size = 0;
-  // Substitutes are chosen with a heading (the leg's or across it; substitute_yaw for refly_position,
-  // refly_more_yaw for the rest): at each the drone turns to it (or its opposite, the same footprint) before
-  // the trigger, for at most kSubstituteTurnS from turn_since.
+  std::vector<std::pair<Eigen::Vector3d, double>> set_taken;
+  // Substitutes are chosen with a heading (the leg's or across it; substitute_yaw for refly_position): at
+  // each the drone turns to it (or its opposite, the same footprint) before the trigger, unless it arrives
+  // so, for at most kSubstituteTurnS from turn_since.
   bool substitute = false;
   double substitute_yaw = 0.0;
-  std::vector<double> refly_more_yaw;
   double turn_since = -1.0;
 };
 
@@ -364,9 +367,15 @@ class Master {
   void pass_inc(int j);
   void update_photos(double dt);
   void take_photo(int i, bool reflown);
-  // Queues missed photos for a re-fly in the order of refly_order(): with all, every missed photo
-  // never tried (end of mission), else the current detour's. Returns "; photo N unreachable: ..."
-  // for each one that cannot be reached.
+  // One position of the re-fly tour: a missed photo's own (or shifted) position, or one of its set's.
+  struct ReflyStop {
+    int photo = -1;
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+    double yaw = 0.0;  // a substitute's heading (or its opposite)
+  };
+  // Queues missed photos for a re-fly: every position of every set, as one tour in the order of
+  // refly_order() over them all. With all, every missed photo never tried (end of mission), else the current
+  // detour's. Returns "; photo N unreachable: ..." for each one that cannot be reached.
   std::string queue_refly(bool all);
   // Where missed photo i can be re-flown from: the planned position when free, else the closest free one
   // within the shift limit, else a pair either side along its stripe (second set); none when neither.
@@ -378,11 +387,27 @@ class Master {
   };
   // The stripe's direction at photo i: that of the incremental waypoint nearest it along the mission.
   double photo_leg_yaw(int i) const;
-  // Puts replacement q into photo i's record (its positions flown nearest first from `from`).
-  void assign_replacement(int i, Replacement q, const Eigen::Vector2d& from);
+  // Puts replacement q into photo i's record and returns its stops (unordered).
+  std::vector<ReflyStop> assign_replacement(int i, const Replacement& q);
   std::optional<Replacement> replacement_for(int i) const;
   bool substitutes_on() const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
-  SubstituteSet substitutes_for(int i) const;  // photo i's substitute set on the local map
+  // Photo i's substitute set on the local map; `also` are footprints (position, heading) counted as views
+  // already given (its set's positions taken or still queued, when one of them is replaced).
+  SubstituteSet substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also = {}) const;
+  // The stop at the queue's front can no longer be flown to (its cell is in a zone now): it is dropped and
+  // its photo's set topped up with the positions that see what the rest of the set leaves short (the set
+  // is kept), or, failing that, replaced whole.
+  // Returns why the photo is given up, or none (note: what was done).
+  std::optional<std::string> replace_blocked_stop(std::string* note);
+  void push_front_tour(const std::vector<ReflyStop>& add);  // stops put at the queue's front, nearest first from the drone
+  // Triggers stop s (popped from the queue): "re-flown photo N[, k of M][ ...replaced by M substitutes]".
+  std::string trigger_stop(const ReflyStop& s);
+  // Queued stops (not the front) the drone is at now with their heading: triggered in passing.
+  std::string stops_in_passing();
+  int stops_queued(int photo) const;
+  void drop_stops(int photo);
+  double stop_tolerance(int photo) const;
+  bool heading_fits(const ReflyStop& s) const;
   // Why replacement_for(i) found none, for the unreachable report.
   std::string no_replacement_reason(int i) const;
   // Marks photo i unreachable and returns "photo i unreachable: why".
@@ -446,7 +471,7 @@ class Master {
   double request_begin_t_ = 0.0;  // requests have been out since (without a pause)
   double last_path_t_ = -1.0;     // a SAFE_PATH (of any request) last arrived (step time)
   double deactivated_t_ = -1.0;   // step time a request was last withdrawn
-  std::deque<int> refly_;
+  std::deque<ReflyStop> refly_;
   std::vector<int> via_dropped_;  // photos whose via was given up (no path soon): not tried as a via again
   int paths_accepted_ = 0, paths_rejected_ = 0, paths_ignored_ = 0;
   std::vector<SkippedSegment> skipped_;

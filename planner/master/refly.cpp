@@ -124,7 +124,7 @@ std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> replacement_pair(cons
 SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::Vector2d& planned, double yaw,
                                    double front_m, double side_m, double margin_m, int max_photos, double min_share,
                                    bool allow_across, const std::function<bool(const Eigen::Vector2d&)>& usable,
-                                   const std::function<int(const Eigen::Vector2d&)>& needed) {
+                                   const std::function<int(const Eigen::Vector2d&)>& needed, const SubstituteReach* reach) {
   SubstituteSet out;
   // Everything in the photo's frame: a along its heading, c across; every footprint is then the same
   // axis-aligned rectangle, half sizes hf x hs, and the ground a grid of n_a x n_c cells centred on the photo.
@@ -180,31 +180,59 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
         cands.push_back({p, across ? yaw + M_PI / 2 : yaw, i0, i1, j0, j1, std::hypot(a, c) + (across ? 1e-3 : 0.0)});
       }
   }
+  // Each candidate's reach cost (SubstituteReach): its way from the tour's own points, then from the positions chosen.
+  const bool costed = reach && reach->from;
+  std::vector<double> reach_m(cands.size(), 0.0);
+  if (costed)
+    for (std::size_t k = 0; k < cands.size(); ++k) reach_m[k] = reach->from(cands[k].at);
+  // Marginal: beyond the way to the nearest candidate, which the re-fly flies whichever is chosen.
+  if (costed && !cands.empty()) {
+    const double least = *std::min_element(reach_m.begin(), reach_m.end());
+    for (double& m : reach_m) m -= least;
+  }
+  const std::vector<int> need0 = need;
+  const long wanted = static_cast<long>(std::ceil(min_share * demand - 1e-9));
   // Greedy: prefix sums of the ground still unseen give each candidate's gain in O(1).
   std::vector<int> sum(static_cast<std::size_t>(na + 1) * (nc + 1), 0);
   auto S = [&](int i, int j) -> int& { return sum[static_cast<std::size_t>(j) * (na + 1) + i]; };
-  long seen = 0;
-  const long wanted = static_cast<long>(std::ceil(min_share * demand - 1e-9));
-  while (static_cast<int>(out.positions.size()) < max_photos && seen < wanted) {
-    for (int j = 0; j < nc; ++j)
-      for (int i = 0; i < na; ++i) S(i + 1, j + 1) = (need[j * na + i] > 0) + S(i, j + 1) + S(i + 1, j) - S(i, j);
-    int best = -1, best_gain = 0;
-    for (std::size_t k = 0; k < cands.size(); ++k) {
-      const Cand& q = cands[k];
-      const int gain = S(q.i1 + 1, q.j1 + 1) - S(q.i0, q.j1 + 1) - S(q.i1 + 1, q.j0) + S(q.i0, q.j0);
-      if (gain > best_gain || (gain == best_gain && gain > 0 && q.dist < cands[best].dist - 1e-9))
-        best = static_cast<int>(k), best_gain = gain;
+  auto greedy = [&](bool per_metre) {
+    SubstituteSet s = out;
+    need = need0;
+    std::vector<double> r = reach_m;
+    long seen = 0;
+    while (static_cast<int>(s.positions.size()) < max_photos && seen < wanted) {
+      for (int j = 0; j < nc; ++j)
+        for (int i = 0; i < na; ++i) S(i + 1, j + 1) = (need[j * na + i] > 0) + S(i, j + 1) + S(i + 1, j) - S(i, j);
+      int best = -1, best_gain = 0;
+      double best_score = 0.0;
+      for (std::size_t k = 0; k < cands.size(); ++k) {
+        const Cand& q = cands[k];
+        const int gain = S(q.i1 + 1, q.j1 + 1) - S(q.i0, q.j1 + 1) - S(q.i1 + 1, q.j0) + S(q.i0, q.j0);
+        if (gain <= 0) continue;
+        const double score = per_metre ? gain / (reach->stop_m + r[k] + 1e-6) : gain;
+        if (best < 0 || score > best_score * (1 + 1e-9) ||
+            (score >= best_score * (1 - 1e-9) && q.dist < cands[best].dist - 1e-9))
+          best = static_cast<int>(k), best_gain = gain, best_score = score;
+      }
+      if (best < 0) break;  // no position sees any more of it
+      const Cand& q = cands[best];
+      for (int j = q.j0; j <= q.j1; ++j)
+        for (int i = q.i0; i <= q.i1; ++i) need[j * na + i] = std::max(0, need[j * na + i] - 1);
+      seen += best_gain;
+      s.positions.push_back(q.at);
+      s.yaws.push_back(std::remainder(q.yaw, 2 * M_PI));
+      if (per_metre)
+        for (std::size_t k = 0; k < cands.size(); ++k)
+          r[k] = std::min(r[k], reach->leg ? reach->leg(q.at, cands[k].at) : (cands[k].at - q.at).norm());
     }
-    if (best < 0) break;  // no position sees any more of it
-    const Cand& q = cands[best];
-    for (int j = q.j0; j <= q.j1; ++j)
-      for (int i = q.i0; i <= q.i1; ++i) need[j * na + i] = std::max(0, need[j * na + i] - 1);
-    seen += best_gain;
-    out.positions.push_back(q.at);
-    out.yaws.push_back(std::remainder(q.yaw, 2 * M_PI));
-  }
-  out.share = static_cast<double>(seen) / demand;
-  return out;
+    s.share = static_cast<double>(seen) / demand;
+    return s;
+  };
+  if (!costed) return greedy(false);
+  SubstituteSet cheap = greedy(true);
+  if (cheap.share >= min_share - 1e-12) return cheap;
+  SubstituteSet most = greedy(false);
+  return most.share > cheap.share ? most : cheap;
 }
 
 std::vector<double> way_lengths(const Grid2D& g, int pass_value, const Eigen::Vector2d& from) {

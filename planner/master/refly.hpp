@@ -74,13 +74,26 @@ struct SubstituteSet {
   int ground_cells = 0;  // cells of the raster that are ground (0: all obstacle, or seen enough by the others)
   double res_m = 0.0;   // the raster's cell size
 };
+// What a substitute costs to fly to, for the greedy choice: marginal gain per metre. A candidate costs stop_m
+// (its stop: braking, a turn) plus its way from the nearest point the tour passes anyway: from(p) (e.g. the
+// way over the map from the drone) beyond the least from() of all candidates, or leg(q, p) from a position q
+// chosen before it. The greedy then takes
+// the candidate with the most views still missing per metre of that cost; when that set falls short of
+// min_share, the plain greedy's (most views first) is taken instead if it does better.
+struct SubstituteReach {
+  std::function<double(const Eigen::Vector2d&)> from;
+  std::function<double(const Eigen::Vector2d&, const Eigen::Vector2d&)> leg;  // none: the straight line
+  double stop_m = 5.0;
+};
 // across: also positions turned 90 degrees (false: the photo's heading only, e.g. yaw_mode mission);
-// usable: when given, only positions it accepts are candidates (e.g. those the drone reaches by a short way).
+// usable: when given, only positions it accepts are candidates (e.g. those the drone reaches by a short way);
+// reach: when given (with `from`), the choice weighs each candidate's cost as SubstituteReach says.
 SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::Vector2d& planned, double yaw,
                                    double front_m, double side_m, double margin_m, int max_photos, double min_share,
                                    bool across = true,
                                    const std::function<bool(const Eigen::Vector2d&)>& usable = nullptr,
-                                   const std::function<int(const Eigen::Vector2d&)>& needed = nullptr);
+                                   const std::function<int(const Eigen::Vector2d&)>& needed = nullptr,
+                                   const SubstituteReach* reach = nullptr);
 
 // Length of the shortest 8-connected way from `from` to every cell over cells below pass_value (unknown
 // cells pass), in metres; infinity where none (or off the map). Row-major like the grid.

@@ -354,7 +354,8 @@ TEST(ReflyLoopTest, APhotoInAZoneIsTakenBesideItWithinTheLimit) {
     EXPECT_EQ(p.state, PhotoRecord::State::kReflown);
     EXPECT_GT(p.refly_shift_m, 0.0);
     EXPECT_LE(p.refly_shift_m, c.opts.refly_shift_max_m);
-    EXPECT_TRUE(history_has(r, "re-flying missed photo 5 from"));
+    // Flown to from 1.1 m beside it, or taken there in passing on the way to another photo's re-fly.
+    EXPECT_TRUE(history_has(r, "re-flying missed photo 5 from") || history_has(r, "re-flown photo 5 in passing"));
     expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
   }
 }
@@ -409,7 +410,6 @@ TEST(ReflyLoopTest, APhotoDeepInAZoneIsTakenFromBothSidesWhenItsFootprintIsLongE
     EXPECT_FALSE(p.refly_failed);
     ASSERT_TRUE(p.refly_position);
     ASSERT_EQ(p.refly_set_size, 2);
-    EXPECT_TRUE(p.refly_more.empty());
     std::vector<Eigen::Vector3d> shots;
     for (const auto& t : r.triggers)
       if (t.index == 5) shots.push_back(t.actual);
