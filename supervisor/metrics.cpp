@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <stdexcept>
 
@@ -458,6 +459,12 @@ void compute(LogRecords& r, const sim::World& world, const MetricsOptions& o, Ru
     int unreachable = 0;
     for (const auto& s : r.statuses) unreachable = std::max(unreachable, s.photos_unreachable);
     m.photos_unreachable = unreachable;
+    std::set<int> substituted;
+    static const std::regex kReplaced("photo ([0-9]+) replaced by [0-9]+ substitutes");
+    for (const auto& s : r.statuses)
+      for (std::sregex_iterator it(s.reason.begin(), s.reason.end(), kReplaced), end; it != end; ++it)
+        if (const int i = std::stoi((*it)[1].str()); !on_target.count(i)) substituted.insert(i);
+    m.photos_substituted = static_cast<int>(substituted.size());
     double dist = 0, time = 0;
     bool any = false;
     std::size_t k = 0;
@@ -685,6 +692,7 @@ std::string metrics_json(const RunMetrics& m) {
       .add("photo_error_max_m", json_number(m.photo_error_max_m))
       .add("photos_within_1m", std::to_string(m.photos_within_1m))
       .add("photos_unreachable", json_int(m.photos_unreachable))
+      .add("photos_substituted", json_int(m.photos_substituted))
       .add("coverage_pct", json_number(m.coverage_pct))
       .add("overlap_ok_pct", json_number(m.overlap_ok_pct))
       .add("overlap_vs_plan_pct", json_number(m.overlap_vs_plan_pct))
@@ -788,7 +796,8 @@ RunMetrics read_metrics_json(const std::string& path) {
       DETOUR_FIELD(camera_triggers), DETOUR_FIELD(photos_within_1m), DETOUR_FIELD(safe_paths),
       DETOUR_FIELD(safe_paths_avoiding), DETOUR_FIELD(safe_paths_planning), DETOUR_FIELD(paths_found_planning)};
   static const std::pair<const char*, std::optional<int> RunMetrics::*> kOptionalCounts[] = {
-      DETOUR_FIELD(photos_planned), DETOUR_FIELD(photos_missed), DETOUR_FIELD(photos_unreachable)};
+      DETOUR_FIELD(photos_planned), DETOUR_FIELD(photos_missed), DETOUR_FIELD(photos_unreachable),
+      DETOUR_FIELD(photos_substituted)};
 #undef DETOUR_FIELD
   for (const auto& [key, field] : kNumbers) m.*field = num(j[key]);
   for (const auto& [key, field] : kCounts) m.*field = integer(j[key]).value_or(0);

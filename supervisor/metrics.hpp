@@ -120,6 +120,10 @@ struct RunMetrics {
   int photos_within_1m = 0;                 // distinct photo indices triggered within 1 m of their planned position
   // Photogrammetry outcome (README "Photogrammetry outcome"); null when the log or mission lacks the data.
   std::optional<int> photos_unreachable;    // photos the master gave up re-flying (MASTER_STATUS reasons)
+  // Photos not triggered within 1 m whose substitute set the master flew whole ("photo N replaced by M
+  // substitutes" in MASTER_STATUS reasons): they count as taken for the photo target (README, *Substitute
+  // photo sets*); null without MASTER_STATUS.
+  std::optional<int> photos_substituted;
   std::optional<double> coverage_pct;       // share of the coverage area seen by >= 1 photo footprint
   std::optional<double> overlap_ok_pct;     // share seen by >= required_views() photos
   // Of the obstacle-free cells where the planned photos themselves reach required_views() (each planned

@@ -137,6 +137,7 @@ std::string summary_markdown(const RunMetrics& m, const RunInfo& info) {
       {"obstacle-free area with the planned overlap, photos exactly as planned", opt(m.obstacle_free_overlap_ok_plan_pct, "%.1f"), "%"},
       {"the same, photos taken as if exactly where planned", opt(m.obstacle_free_overlap_ok_taken_as_planned_pct, "%.1f"), "%"},
       {"photos within 1 m of their position", std::to_string(m.photos_within_1m), ""},
+      {"photos replaced by their substitute set", opt(m.photos_substituted), ""},
       {"largest uncovered region", opt(m.largest_gap_m2, "%.2f"), "m²"},
       {"re-fly distance", opt(m.refly_extra_m, "%.1f"), "m"},
       {"re-fly time", opt(m.refly_extra_s, "%.1f"), "s"},
@@ -294,7 +295,7 @@ std::string photo_table(const std::vector<RunRow>& rows) {
   std::sort(keys.begin(), keys.end());
   std::ostringstream o;
   // Runs that never flew (no MISSION on the bus: a fault before the start) have no photo figures.
-  o << "| world | cruise | runs flown | photos taken / planned | within 1 m / reachable | shifted | unreachable | re-flown "
+  o << "| world | cruise | runs flown | photos taken / planned | within 1 m or substituted / reachable | shifted | unreachable | re-flown "
        "| coverage % | overlap ok % | overlap vs plan %, mean | min | obstacle-free overlap ok %, mean | min "
        "| as planned | taken, as planned | refly extra (m) | refly extra (s) | D_trv (m) "
        "| mission time (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -307,7 +308,7 @@ std::string photo_table(const std::vector<RunRow>& rows) {
       const RunMetrics& m = r.metrics;
       planned += m.photos_planned.value_or(0);
       taken += m.photos_taken;
-      within += m.photos_within_1m;
+      within += m.photos_within_1m + m.photos_substituted.value_or(0);  // a set flown whole counts as the photo
       unreachable += m.photos_unreachable.value_or(0);
       reflown += m.photos_reflown;
     }

@@ -75,8 +75,8 @@ std::string kind_table(const std::vector<RunRow>& rows);
 
 // The photogrammetry table: one row per (kind, mission, cruise) over the runs that flew (photos_planned
 // known) with photos taken / planned, photos within
-// 1 m of their position / reachable ones (planned − reported unreachable − taken from beside an inflated
-// zone), shifted, unreachable, re-flown (sums over the runs), coverage_pct, overlap_ok_pct and
+// 1 m of their position or replaced by their whole substitute set (photos_substituted) / reachable ones
+// (planned − reported unreachable − taken from beside an inflated zone), shifted (taken, neither), unreachable, re-flown (sums over the runs), coverage_pct, overlap_ok_pct and
 // overlap_vs_plan_pct (mean, min), refly_extra_m / _s, D_trv and mission time (mean ± σ).
 std::string photo_table(const std::vector<RunRow>& rows);
 

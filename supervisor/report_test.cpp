@@ -137,6 +137,23 @@ TEST(PhotoTable, SumsPhotosAndAveragesCoverage) {
       << lines[2];
 }
 
+TEST(PhotoTable, APhotoReplacedByItsWholeSubstituteSetCountsAsTakenInPlace) {
+  // 11 planned, 9 taken: 7 within 1 m, 1 replaced by its substitute set (its triggers all off its
+  // position), 1 shifted; 2 unreachable. Reachable: 11 - 2 - 1 shifted = 8, of which 8 taken (7 + 1).
+  RunMetrics m = run(3.3, 1.8, 50, 60, true);
+  m.photos_planned = 11, m.photos_taken = 9, m.photos_within_1m = 7;
+  m.photos_substituted = 1, m.photos_unreachable = 2, m.photos_reflown = 3;
+  RunRow a{"world1", 4, 1, m};
+  a.kind = "world1";
+  a.mission = "waypoints";
+  std::istringstream in(photo_table({a}));
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_NE(lines[0].find("within 1 m or substituted / reachable"), std::string::npos) << lines[0];
+  EXPECT_EQ(lines[2].rfind("| world1 waypoints | 4 m/s | 1 | 9 / 11 | 8 / 8 | 1 | 2 | 3 |", 0), 0u) << lines[2];
+}
+
 TEST(Summary, TableWithUnitsOutcomeAndPlots) {
   RunMetrics m = run(3.81, std::nullopt, 0, 86.6, true);
   m.mission_time_s = 20.25;

@@ -406,15 +406,20 @@ Master::Output Master::step(double t) {
   st.path_cost = path_cost_;
   st.request_id = active_request_id();
   st.reason = reason_;
+  // What this step did that a later change in the same step would hide from MASTER_STATUS (the sweep counts
+  // substituted photos from it) is appended to the published reason.
+  for (const std::string& n : step_notes_)
+    if (st.reason.find(n) == std::string::npos) st.reason += "; " + n;
+  step_notes_.clear();
   st.activity = activity_;
   st.escalation = d ? d->escalation : Escalation::kNone;
   st.segments_skipped = static_cast<int>(skipped_.size());
   st.photos_skipped = photos_given_up_;
   st.photos_unreachable = photos_unreachable();
-  out.status_changed = first_status_ || st.mode != last_status_mode_ || reason_ != last_status_reason_;
+  out.status_changed = first_status_ || st.mode != last_status_mode_ || st.reason != last_status_reason_;
   first_status_ = false;
   last_status_mode_ = st.mode;
-  last_status_reason_ = reason_;
+  last_status_reason_ = st.reason;
   return out;
 }
 
@@ -1216,8 +1221,10 @@ std::string Master::trigger_stop(const ReflyStop& s) {
   if (r.refly_set_size > 0 || r.substitute)
     why += ", " + std::to_string(r.set_taken.size()) + " of " + std::to_string(std::max(r.refly_set_size, 1));
   // (The sweep's photo figures count a photo whose set is complete as taken: supervisor/metrics.cpp.)
-  if (r.substitute && stops_queued(s.photo) == 0)
-    why += " (photo " + n + " replaced by " + std::to_string(r.set_taken.size()) + " substitutes)";
+  if (r.substitute && stops_queued(s.photo) == 0) {
+    step_notes_.push_back("photo " + n + " replaced by " + std::to_string(r.set_taken.size()) + " substitutes");
+    why += " (" + step_notes_.back() + ")";
+  }
   return why;
 }
 
@@ -1253,8 +1260,10 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
         add.push_back({i, Eigen::Vector3d(top.positions[k].x(), top.positions[k].y(), r.planned.z()), top.yaws[k]});
       push_front_tour(add);
       *note = "; its set kept, " + std::to_string(add.size()) + " position(s) added";
-      if (stops_queued(i) == 0 && !r.set_taken.empty())
-        *note += " (photo " + std::to_string(i) + " replaced by " + std::to_string(r.set_taken.size()) + " substitutes)";
+      if (stops_queued(i) == 0 && !r.set_taken.empty()) {
+        step_notes_.push_back("photo " + std::to_string(i) + " replaced by " + std::to_string(r.set_taken.size()) + " substitutes");
+        *note += " (" + step_notes_.back() + ")";
+      }
       return std::nullopt;
     }
   }

@@ -487,7 +487,8 @@ class Master {
   double path_cost_ = 0.0;
   std::vector<PlanRequestOut> requests_out_;
   std::vector<TriggerOut> triggers_out_;
-  std::string last_status_reason_;
+  std::string last_status_reason_;  // as published (with the step's notes)
+  std::vector<std::string> step_notes_;  // "photo N replaced by M substitutes" this step (see step())
   Mode last_status_mode_ = Mode::kIdle;
   bool first_status_ = true;
 };
