@@ -37,6 +37,11 @@ constexpr double kTurnInPlaceSpeed = 0.1;  // [m/s] speed limit while turning in
 // kSubstituteTurnS (a vehicle that never turns there is triggered anyway).
 constexpr double kSubstituteYawTol = 3.0 * M_PI / 180.0;
 constexpr double kSubstituteTurnS = 8.0;
+// A stop of the re-fly tour is flown through: the setpoint lies kStopLeadM beyond it (where free), and within
+// kSubstituteAlignM of a substitute the drone turns to its heading on the way (the straight way there free).
+constexpr double kStopLeadM = 2.0;
+constexpr double kSubstituteAlignM = 3.0;
+constexpr double kStopLeadYawTol = 15.0 * M_PI / 180.0;  // flown through only with the heading this close
 constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 
@@ -935,7 +940,7 @@ SetpointOut Master::detour_step(double t) {
     std::vector<Eigen::Vector3d> way{d->target.position};
     append_continuation(d->target.inc, &way);
     set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo), way);
-    return setpoint_at(d->target.position);
+    return tour_stop ? stop_setpoint() : setpoint_at(d->target.position);
   }
   if (!d->request) send_request(t, true);
   else if (opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s) send_request(t, false);
@@ -1204,6 +1209,21 @@ bool Master::heading_fits(const ReflyStop& s) const {
   return !photos_[s.photo].substitute || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kSubstituteYawTol;
 }
 
+SetpointOut Master::stop_setpoint() {
+  const ReflyStop& s = refly_.front();
+  const Eigen::Vector2d p2 = pos2(), t2 = s.position.head<2>();
+  const double dist = (t2 - p2).norm();
+  const bool sub = photos_[s.photo].substitute;
+  // The nearer of the heading and its opposite (the same footprint).
+  if (sub && dist <= kSubstituteAlignM) yaw_hold_ = vehicle_->yaw - std::remainder(vehicle_->yaw - s.yaw, M_PI);
+  Eigen::Vector3d at = s.position;
+  if (dist > 1e-3 && (!sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol)) {
+    const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * kStopLeadM;
+    if (!escape_scan(p2, beyond).blocked) at.head<2>() = beyond;
+  }
+  return setpoint_at(at);
+}
+
 std::string Master::trigger_stop(const ReflyStop& s) {
   PhotoRecord& r = photos_[s.photo];
   const std::string n = std::to_string(s.photo);
@@ -1248,18 +1268,25 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   const int i = lost.photo;
   PhotoRecord& r = photos_[i];
   if (r.substitute) {
-    // What the rest of the set (taken, or still queued) sees counts: only what it leaves short is sought.
-    std::vector<std::pair<Eigen::Vector3d, double>> rest = r.set_taken;
-    for (const ReflyStop& s : refly_)
-      if (s.photo == i) rest.emplace_back(s.position, s.yaw);
-    const SubstituteSet top = substitutes_for(i, rest);
-    if (top.ground_cells == 0 || top.share >= opts_.substitute_min_share) {
-      r.refly_set_size = std::max(1, r.refly_set_size) - 1 + static_cast<int>(top.positions.size());
+    // What the rest of the set sees counts: only what it leaves short is sought, first with the positions
+    // still queued kept, then with only those taken. The whole set must still see substitute_min_share of
+    // the photo's ground (of the views it needs with none of the set taken).
+    const long all = substitutes_for(i, {}, 0).views_needed;
+    for (const bool keep_queued : {true, false}) {
+      std::vector<std::pair<Eigen::Vector3d, double>> rest = r.set_taken;
+      for (const ReflyStop& s : refly_)
+        if (s.photo == i && keep_queued) rest.emplace_back(s.position, s.yaw);
+      const SubstituteSet top = substitutes_for(i, rest);
+      const double seen = static_cast<double>(all - top.views_needed) + top.share * top.views_needed;
+      if (all > 0 && seen < opts_.substitute_min_share * all - 1e-9) continue;
+      if (!keep_queued) drop_stops(i);
+      r.refly_set_size = static_cast<int>(r.set_taken.size()) + stops_queued(i) + static_cast<int>(top.positions.size());
       std::vector<ReflyStop> add;
       for (std::size_t k = 0; k < top.positions.size(); ++k)
         add.push_back({i, Eigen::Vector3d(top.positions[k].x(), top.positions[k].y(), r.planned.z()), top.yaws[k]});
       push_front_tour(add);
-      *note = "; its set kept, " + std::to_string(add.size()) + " position(s) added";
+      *note = "; its set kept" + std::string(keep_queued ? "" : " (the positions taken)") + ", " +
+              std::to_string(add.size()) + " position(s) added";
       if (stops_queued(i) == 0 && !r.set_taken.empty()) {
         step_notes_.push_back("photo " + std::to_string(i) + " replaced by " + std::to_string(r.set_taken.size()) + " substitutes");
         *note += " (" + step_notes_.back() + ")";
@@ -1299,7 +1326,8 @@ bool Master::substitutes_on() const {
   return opts_.substitute_max_photos > 0 && mission_.footprint_front_per_m > 0.0 && mission_.footprint_side_per_m > 0.0;
 }
 
-SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also) const {
+SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also,
+                                     int max_photos) const {
   const PhotoRecord& r = photos_[i];
   const double z = r.planned.z();
   // Only positions the drone reaches by a short way on the local map (outside the safety zone): at most
@@ -1308,6 +1336,8 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   // trap it had needed 75 s to leave, and the run timed out.)
   const std::vector<double> way = way_lengths(*map_, rules_.blocked_value, pos2());
   const Eigen::Vector2d from = pos2();
+  // (A rule keeping positions one cell clear of the zones, so that none is swallowed when the map sees more of
+  // the obstacle, cost world 1 two photos: the ground beside a pillar is seen only from the zone's very edge.)
   auto usable = [&](const Eigen::Vector2d& p) {
     if (!map_->contains(p.x(), p.y())) return false;
     const double w = way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))];
@@ -1354,8 +1384,8 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   cost.stop_m = opts_.substitute_stop_m;
   return substitute_photo_set(*map_, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
                               mission_.footprint_front_per_m * z, mission_.footprint_side_per_m * z,
-                              opts_.substitute_margin_m, opts_.substitute_max_photos, opts_.substitute_min_share,
-                              opts_.yaw_mode != "mission", usable, needed, &cost);
+                              opts_.substitute_margin_m, max_photos < 0 ? opts_.substitute_max_photos : max_photos,
+                              opts_.substitute_min_share, opts_.yaw_mode != "mission", usable, needed, &cost);
 }
 
 std::optional<Master::Replacement> Master::replacement_for(int i) const {

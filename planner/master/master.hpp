@@ -393,7 +393,9 @@ class Master {
   bool substitutes_on() const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
   // Photo i's substitute set on the local map; `also` are footprints (position, heading) counted as views
   // already given (its set's positions taken or still queued, when one of them is replaced).
-  SubstituteSet substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also = {}) const;
+  // max_photos: substitute_max_photos when < 0 (0: the ground and the views it needs only).
+  SubstituteSet substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also = {},
+                                int max_photos = -1) const;
   // The stop at the queue's front can no longer be flown to (its cell is in a zone now): it is dropped and
   // its photo's set topped up with the positions that see what the rest of the set leaves short (the set
   // is kept), or, failing that, replaced whole.
@@ -404,6 +406,9 @@ class Master {
   std::string trigger_stop(const ReflyStop& s);
   // Queued stops (not the front) the drone is at now with their heading: triggered in passing.
   std::string stops_in_passing();
+  // The setpoint toward the queue's front stop on a free straight way: kStopLeadM beyond it (flown through,
+  // not to, once the heading fits), and a substitute's heading held from kSubstituteAlignM before it.
+  SetpointOut stop_setpoint();
   int stops_queued(int photo) const;
   void drop_stops(int photo);
   double stop_tolerance(int photo) const;

@@ -129,7 +129,7 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
   // Everything in the photo's frame: a along its heading, c across; every footprint is then the same
   // axis-aligned rectangle, half sizes hf x hs, and the ground a grid of n_a x n_c cells centred on the photo.
   const double hf = 0.5 * front_m - margin_m, hs = 0.5 * side_m - margin_m;
-  if (!(hf > 0.0) || !(hs > 0.0) || max_photos <= 0) return out;
+  if (!(hf > 0.0) || !(hs > 0.0)) return out;
   const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
   const double res = std::max(0.1, std::min(hf, hs) / 20.0);
   out.res_m = res;
@@ -147,10 +147,12 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
       if (v <= 0) continue;
       need[j * na + i] = v, demand += v, ++out.ground_cells;
     }
+  out.views_needed = demand;
   if (out.ground_cells == 0) {
     out.share = 1.0;
     return out;
   }
+  if (max_photos <= 0) return out;  // the ground only
   // Candidates: lattice positions (two cells apart) on known free cells whose footprint meets the ground,
   // with the photo's heading or across it (turned 90 degrees: the footprint's sides swap).
   struct Cand {

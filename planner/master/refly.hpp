@@ -73,6 +73,7 @@ struct SubstituteSet {
   double share = 0.0;   // of the ground's views the positions give (1 when there is no ground)
   int ground_cells = 0;  // cells of the raster that are ground (0: all obstacle, or seen enough by the others)
   double res_m = 0.0;   // the raster's cell size
+  long views_needed = 0;  // the views the ground needs (share is of these); max_photos 0: this and ground_cells only
 };
 // What a substitute costs to fly to, for the greedy choice: marginal gain per metre. A candidate costs stop_m
 // (its stop: braking, a turn) plus its way from the nearest point the tour passes anyway: from(p) (e.g. the

@@ -250,6 +250,48 @@ TEST(SubstituteSetTest, GroundNoFreePositionSeesLeavesTheSetShort) {
   EXPECT_TRUE(substitute_photo_set(g, rules.rim_value, {25, 0}, 0.0, 5.0, 7.5, 3.0, 6, 0.99).positions.empty());
 }
 
+// The re-fly tour over a set's positions from `from`, and its length with `stop_m` per position.
+double set_tour_m(const Grid2D& g, const SubstituteSet& set, const Eigen::Vector2d& from, double stop_m) {
+  std::vector<Eigen::Vector2d> points{from};
+  points.insert(points.end(), set.positions.begin(), set.positions.end());
+  const LegMatrix d = refly_legs(g, MapRules{}, points);
+  const int n = static_cast<int>(set.positions.size());
+  return tour_length(d, refly_order(d, n, false), false) + stop_m * n;
+}
+
+TEST(SubstituteSetTest, ThePositionsReachCostIsWeighedAgainstTheViewsTheyAdd) {
+  // The line's photo on a box (as above), the drone 13 m west of it (before the box) after its detour. Weighing each
+  // position's way (from the drone over the map, then from the positions chosen before) against the views it
+  // adds gives a set that still sees the required share, with a shorter tour than the plain greedy's
+  // (most views first, wherever they are).
+  Grid2D g = free_grid();
+  testkit::paint_box(g, {24, 26, -1, 1}, 3.0, 0.6);
+  MapRules rules;
+  const Eigen::Vector2d drone(12, 0);
+  const std::vector<double> way = way_lengths(g, rules.blocked_value, drone);
+  SubstituteReach reach;
+  reach.from = [&](const Eigen::Vector2d& p) { return way[g.index(g.cell_x(p.x()), g.cell_y(p.y()))]; };
+  reach.leg = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (scan_segment(g, a, b, rules).blocked ? kBlockedLegFactor : 1.0) * (b - a).norm();
+  };
+  reach.stop_m = 5.0;
+  const auto plain = substitute_photo_set(g, rules.rim_value, {25, 0}, 0.0, 5.0, 7.5, 0.5, 6, 0.9);
+  const auto costed = substitute_photo_set(g, rules.rim_value, {25, 0}, 0.0, 5.0, 7.5, 0.5, 6, 0.9, true, nullptr,
+                                           nullptr, &reach);
+  ASSERT_GE(plain.share, 0.9);
+  EXPECT_GE(costed.share, 0.9);
+  EXPECT_GE(ground_seen(g, {25, 0}, 0.0, 5.0, 7.5, 0.5, costed), 0.9);
+  for (const auto& q : costed.positions) EXPECT_LT(g.value_at(q.x(), q.y()), rules.rim_value) << q.transpose();
+  const double plain_m = set_tour_m(g, plain, drone, reach.stop_m), costed_m = set_tour_m(g, costed, drone, reach.stop_m);
+  std::printf("photo on a box, drone 13 m west: plain greedy %zu positions, tour %.1f m; per metre %zu, %.1f m\n",
+              plain.positions.size(), plain_m, costed.positions.size(), costed_m);
+  EXPECT_LT(costed_m, plain_m);
+  // The position turned across the line, which sees the ground beside the box along the line, is taken on
+  // the drone's side (west of the zone) by the weighed choice; the plain one takes the first of equal gains.
+  for (std::size_t k = 0; k < costed.positions.size(); ++k)
+    if (std::abs(std::remainder(costed.yaws[k], M_PI)) > 1.0) EXPECT_LT(costed.positions[k].x(), 24.0);
+}
+
 TEST(ReflyShiftTest, TheLimitComesFromTheFootprint) {
   EXPECT_DOUBLE_EQ(refly_shift_limit(0.0, 0.9, 5.0, 1.5), 1.5);   // a line: no footprint
   EXPECT_NEAR(refly_shift_limit(20.0, 0.9, 5.0, 1.5), 2.0, 1e-9);  // 20 m altitude, 1" camera
