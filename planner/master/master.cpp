@@ -940,6 +940,7 @@ SetpointOut Master::detour_step(double t) {
     std::vector<Eigen::Vector3d> way{d->target.position};
     append_continuation(d->target.inc, &way);
     set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo), way);
+    if (d->target.via && substitutes_on()) hold_photo_heading(photo_leg_yaw(d->target.photo), t2);
     return tour_stop ? stop_setpoint() : setpoint_at(d->target.position);
   }
   if (!d->request) send_request(t, true);
@@ -971,6 +972,8 @@ SetpointOut Master::detour_step(double t) {
         way.emplace_back(P.nodes[k].x(), P.nodes[k].y(), d->target.position.z());
       append_continuation(d->target.inc, &way);
       set_way("path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur), way);
+      // A photo on the way is taken with its leg's heading, like the others of its stripe (not across a wedge).
+      if (P.photo[P.cur] >= 0 && substitutes_on()) hold_photo_heading(photo_leg_yaw(P.photo[P.cur]), P.nodes[P.cur]);
       return setpoint_at(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), d->target.position.z()));
     }
     d->path.reset();
@@ -1214,14 +1217,29 @@ SetpointOut Master::stop_setpoint() {
   const Eigen::Vector2d p2 = pos2(), t2 = s.position.head<2>();
   const double dist = (t2 - p2).norm();
   const bool sub = photos_[s.photo].substitute;
-  // The nearer of the heading and its opposite (the same footprint).
-  if (sub && dist <= kSubstituteAlignM) yaw_hold_ = vehicle_->yaw - std::remainder(vehicle_->yaw - s.yaw, M_PI);
+  if (sub) hold_photo_heading(s.yaw, t2);
   Eigen::Vector3d at = s.position;
   if (dist > 1e-3 && (!sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol)) {
     const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * kStopLeadM;
-    if (!escape_scan(p2, beyond).blocked) at.head<2>() = beyond;
+    if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) at.head<2>() = beyond;
   }
   return setpoint_at(at);
+}
+
+bool Master::known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
+  const double len = (b - a).norm(), step = 0.25 * map_->resolution;
+  for (double u = 0.0; u <= len + 1e-9; u += step) {
+    const Eigen::Vector2d q = len > 1e-9 ? Eigen::Vector2d(a + (b - a) * (u / len)) : a;
+    if (map_->value_at(q.x(), q.y(), cell::kUnknown) < cell::kFree) return false;
+  }
+  return true;
+}
+
+void Master::hold_photo_heading(double yaw, const Eigen::Vector2d& at) {
+  // The nearer of the heading and its opposite (the same footprint); only over known cells, since the
+  // camera then looks across the way (no flying blind).
+  if (opts_.yaw_mode != "flight_direction" || (at - pos2()).norm() > kSubstituteAlignM || !known_way(pos2(), at)) return;
+  yaw_hold_ = vehicle_->yaw - std::remainder(vehicle_->yaw - yaw, M_PI);
 }
 
 std::string Master::trigger_stop(const ReflyStop& s) {

@@ -409,6 +409,11 @@ class Master {
   // The setpoint toward the queue's front stop on a free straight way: kStopLeadM beyond it (flown through,
   // not to, once the heading fits), and a substitute's heading held from kSubstituteAlignM before it.
   SetpointOut stop_setpoint();
+  // Every cell from a to b known on the local map (free or not).
+  bool known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
+  // flight_direction: within kSubstituteAlignM of a photo position `at`, over known cells, the heading is
+  // held at yaw (or its opposite, whichever is nearer), so the photo is taken with it.
+  void hold_photo_heading(double yaw, const Eigen::Vector2d& at);
   int stops_queued(int photo) const;
   void drop_stops(int photo);
   double stop_tolerance(int photo) const;
