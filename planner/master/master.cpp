@@ -42,7 +42,9 @@ constexpr double kSubstituteTurnS = 8.0;
 constexpr double kStopLeadM = 2.0;
 constexpr double kSubstituteAlignM = 3.0;
 constexpr double kStopLeadYawTol = 15.0 * M_PI / 180.0;  // flown through only with the heading this close
-constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight
+constexpr double kSubstituteDetourM = 10.0;
+constexpr double kSamePositionM = 0.3;
+constexpr double kPlanWaitM = 20.0;  // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way  // [m] a top-up's position this close to one of the set's is the same picture  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 
 std::string fmt(double v, int precision = 2) {
@@ -1289,12 +1291,23 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
     // What the rest of the set sees counts: only what it leaves short is sought, first with the positions
     // still queued kept, then with only those taken. The whole set must still see substitute_min_share of
     // the photo's ground (of the views it needs with none of the set taken).
+    // At most twice substitute_max_photos positions in all: a zone that keeps swallowing them gives the photo up.
+    const int flown = static_cast<int>(r.set_taken.size()) + stops_queued(i);
+    if (flown >= 2 * opts_.substitute_max_photos) {
+      drop_stops(i);
+      return "its set lost positions to the growing zone until " + std::to_string(flown) + " were taken or queued";
+    }
     const long all = substitutes_for(i, {}, 0).views_needed;
     for (const bool keep_queued : {true, false}) {
       std::vector<std::pair<Eigen::Vector3d, double>> rest = r.set_taken;
       for (const ReflyStop& s : refly_)
         if (s.photo == i && keep_queued) rest.emplace_back(s.position, s.yaw);
-      const SubstituteSet top = substitutes_for(i, rest);
+      // Only the shortfall: what the whole set needs to see substitute_min_share of the photo's ground.
+      const long short_views = substitutes_for(i, rest, 0).views_needed;
+      const double want = short_views > 0 ? (opts_.substitute_min_share * all - (all - short_views)) / short_views : 0.0;
+      SubstituteSet top;
+      if (want > 0.0) top = substitutes_for(i, rest, -1, std::min(1.0, want));
+      else top.share = 1.0, top.views_needed = short_views;
       const double seen = static_cast<double>(all - top.views_needed) + top.share * top.views_needed;
       if (all > 0 && seen < opts_.substitute_min_share * all - 1e-9) continue;
       if (!keep_queued) drop_stops(i);
@@ -1345,7 +1358,7 @@ bool Master::substitutes_on() const {
 }
 
 SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also,
-                                     int max_photos) const {
+                                     int max_photos, double min_share) const {
   const PhotoRecord& r = photos_[i];
   const double z = r.planned.z();
   // Only positions the drone reaches by a short way on the local map (outside the safety zone): at most
@@ -1356,8 +1369,11 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   const Eigen::Vector2d from = pos2();
   // (A rule keeping positions one cell clear of the zones, so that none is swallowed when the map sees more of
   // the obstacle, cost world 1 two photos: the ground beside a pillar is seen only from the zone's very edge.)
+  // Not again where the set has a position (the same picture).
   auto usable = [&](const Eigen::Vector2d& p) {
     if (!map_->contains(p.x(), p.y())) return false;
+    for (const auto& a : also)
+      if ((a.first.head<2>() - p).norm() < kSamePositionM) return false;
     const double w = way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))];
     return w <= kBlockedLegFactor * (p - from).norm() + kSubstituteDetourM;
   };
@@ -1393,17 +1409,22 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
     return std::max(0, required - views);
   };
   // Marginal gain per metre: a position costs its way from the drone (over the map), or from a position
-  // chosen before it (straight, kBlockedLegFactor times where blocked), plus substitute_stop_m.
+  // chosen before it (straight, kBlockedLegFactor times where blocked), plus substitute_stop_m; a way the
+  // straight line does not give needs a plan, worth kPlanWaitM more (walls lines: 13-16 s per crossing).
   SubstituteReach cost;
-  cost.from = [&](const Eigen::Vector2d& p) { return way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))]; };
+  cost.from = [&](const Eigen::Vector2d& p) {
+    return way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))] +
+           (scan_segment(*map_, from, p, rules_).blocked ? kPlanWaitM : 0.0);
+  };
   cost.leg = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (scan_segment(*map_, a, b, rules_).blocked ? kBlockedLegFactor : 1.0) * (b - a).norm();
+    return scan_segment(*map_, a, b, rules_).blocked ? kBlockedLegFactor * (b - a).norm() + kPlanWaitM : (b - a).norm();
   };
   cost.stop_m = opts_.substitute_stop_m;
   return substitute_photo_set(*map_, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
                               mission_.footprint_front_per_m * z, mission_.footprint_side_per_m * z,
                               opts_.substitute_margin_m, max_photos < 0 ? opts_.substitute_max_photos : max_photos,
-                              opts_.substitute_min_share, opts_.yaw_mode != "mission", usable, needed, &cost);
+                              min_share < 0.0 ? opts_.substitute_min_share : min_share, opts_.yaw_mode != "mission",
+                              usable, needed, &cost);
 }
 
 std::optional<Master::Replacement> Master::replacement_for(int i) const {

@@ -393,9 +393,10 @@ class Master {
   bool substitutes_on() const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
   // Photo i's substitute set on the local map; `also` are footprints (position, heading) counted as views
   // already given (its set's positions taken or still queued, when one of them is replaced).
-  // max_photos: substitute_max_photos when < 0 (0: the ground and the views it needs only).
+  // max_photos: substitute_max_photos when < 0 (0: the ground and the views it needs only); min_share:
+  // substitute_min_share when < 0. Positions within kSamePositionM of one in `also` are not chosen.
   SubstituteSet substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also = {},
-                                int max_photos = -1) const;
+                                int max_photos = -1, double min_share = -1.0) const;
   // The stop at the queue's front can no longer be flown to (its cell is in a zone now): it is dropped and
   // its photo's set topped up with the positions that see what the rest of the set leaves short (the set
   // is kept), or, failing that, replaced whole.

@@ -201,6 +201,7 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
     SubstituteSet s = out;
     need = need0;
     std::vector<double> r = reach_m;
+    std::vector<bool> used(cands.size(), false);  // a position and heading once: twice is the same picture
     long seen = 0;
     while (static_cast<int>(s.positions.size()) < max_photos && seen < wanted) {
       for (int j = 0; j < nc; ++j)
@@ -210,7 +211,7 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
       for (std::size_t k = 0; k < cands.size(); ++k) {
         const Cand& q = cands[k];
         const int gain = S(q.i1 + 1, q.j1 + 1) - S(q.i0, q.j1 + 1) - S(q.i1 + 1, q.j0) + S(q.i0, q.j0);
-        if (gain <= 0) continue;
+        if (gain <= 0 || used[k]) continue;
         const double score = per_metre ? gain / (reach->stop_m + r[k] + 1e-6) : gain;
         if (best < 0 || score > best_score * (1 + 1e-9) ||
             (score >= best_score * (1 - 1e-9) && q.dist < cands[best].dist - 1e-9))
@@ -218,6 +219,7 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
       }
       if (best < 0) break;  // no position sees any more of it
       const Cand& q = cands[best];
+      used[best] = true;
       for (int j = q.j0; j <= q.j1; ++j)
         for (int i = q.i0; i <= q.i1; ++i) need[j * na + i] = std::max(0, need[j * na + i] - 1);
       seen += best_gain;
