@@ -130,7 +130,7 @@ inline constexpr StateTransition kStateTransitions[] = {
     {StateKind::kDetour, StateKind::kMission, "target reached, or a photo on the way given up"},
     {StateKind::kDetour, StateKind::kHolding, "inputs stale"},
     {StateKind::kDetour, StateKind::kAborted, "the no-path ladder found nothing of the mission left to fly"},
-    {StateKind::kRefly, StateKind::kRefly, "photo re-flown or given up; the next in the queue, or the second of a pair"},
+    {StateKind::kRefly, StateKind::kRefly, "stop triggered, photo given up, or stop no longer free; the tour's next stop"},
     {StateKind::kRefly, StateKind::kMission, "photo re-flown or given up; the queue is empty"},
     {StateKind::kRefly, StateKind::kHolding, "inputs stale"},
     {StateKind::kHolding, StateKind::kMission, "inputs fresh again"},
