@@ -20,14 +20,20 @@ sweep:
     - kinds: [forest, walls, buildings, utrap, poles, mixed]
       mission: line
       world_seeds: [11, 12, 13, 14]
-      set: [supervisor.timeout_s=150]
+      set: [supervisor.timeout_s=240]   # substitute sets re-flown (README): the poles lines took 172-185 s
     # Surveys of the 40 × 30 m field with tall and low obstacles on the stripes.
     - kinds: [field]
       mission: survey
-      altitudes: [10, 20, 40]
+      altitudes: [20, 40]
       world_seeds: [11, 12, 13, 14]
       speeds: [4]
-      set: [supervisor.timeout_s=360]   # surveys cover the polygon (mission.cover_edges): 10 m ones take ~265 s
+      set: [supervisor.timeout_s=360]   # 20 and 40 m: up to 218 s with the substitute sets re-flown
+    - kinds: [field]
+      mission: survey
+      altitudes: [10]
+      world_seeds: [11, 12, 13, 14]
+      speeds: [4]
+      set: [supervisor.timeout_s=600]   # with the substitute sets re-flown the 10 m surveys took 433-442 s (README)
   speeds: [4, 6]
   seeds: 1
   jobs: 2
