@@ -20,7 +20,7 @@ sweep:
     - kinds: [forest, walls, buildings, utrap, poles, mixed]
       mission: line
       world_seeds: [11, 12, 13, 14]
-      set: [supervisor.timeout_s=240]   # substitute sets re-flown (README): the poles lines took 172-185 s
+      set: [supervisor.timeout_s=150]
     # Surveys of the 40 × 30 m field with tall and low obstacles on the stripes.
     - kinds: [field]
       mission: survey

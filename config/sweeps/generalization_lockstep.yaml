@@ -7,7 +7,7 @@ sweep:
     - kinds: [forest, walls, buildings, utrap, poles, mixed]
       mission: line
       world_seeds: [11, 12, 13, 14]
-      set: [supervisor.timeout_s=240]   # substitute sets re-flown (README): the poles lines took 172-185 s
+      set: [supervisor.timeout_s=150]
     - kinds: [field]
       mission: survey
       altitudes: [20, 40]

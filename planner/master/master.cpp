@@ -1379,7 +1379,8 @@ double Master::photo_leg_yaw(int i) const {
 }
 
 bool Master::substitutes_on() const {
-  return opts_.substitute_max_photos > 0 && mission_.footprint_front_per_m > 0.0 && mission_.footprint_side_per_m > 0.0;
+  return opts_.substitute_max_photos > 0 && mission_.footprint_front_per_m > 0.0 && mission_.footprint_side_per_m > 0.0 &&
+         (mission_.footprint_m > 0.0 || opts_.substitute_lines);
 }
 
 SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also,

@@ -64,6 +64,9 @@ struct MasterOptions {
   double substitute_min_share = 0.9;   // the set must see this share of the photo's obstacle-free ground (less the margin)
   double substitute_margin_m = 0.5;    // every footprint counted this much smaller on each side (trigger offset)
   double substitute_stop_m = 5.0;      // the set choice weighs a substitute's way plus this (its stop) against its views
+  // Substitute sets on waypoint lines too (a mission without a survey footprint, as the paper's worlds): off by
+  // default, since a line's photos barely overlap and the sets there cost minutes of re-fly (README).
+  bool substitute_lines = false;
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
   double escape_max_m = 1.5;         // a straight segment may start with at most this much safety zone
@@ -128,6 +131,8 @@ struct MasterOptions {
             "substitutes: every footprint is counted this much smaller on each side (the trigger may be that far off)");
     v.param("substitute_stop_m", substitute_stop_m, 0.0, 1000.0, "m",
             "substitutes: the set choice takes the most views per metre of way, each position costing this much more (its stop)");
+    v.param("substitute_lines", substitute_lines,
+            "substitute sets on waypoint lines as well as on surveys (false: lines keep the shift rule)");
     v.param("request_resend_s", request_resend_s, 0.0, 60.0, "s", "repeat the active plan request (0: never)");
     v.param("escape_max_m", escape_max_m, 0.0, 100.0, "m",
             "straight segments from inside the safety zone: longest run of safety cells allowed before leaving it");

@@ -733,6 +733,7 @@ TEST(MasterLoopTest, ReflysMissedPhotosWhereReachable) {
   auto c = box_world(4.0);
   c.opts.refly_missed = true;
   c.opts.substitute_max_photos = 6;
+  c.opts.substitute_lines = true;  // a line: substitutes only when asked for (off by default, README)
   c.opts.photo_weight_m = 0.0;  // flying back (ADetourTakesAPhotoOnItsWay... in refly_test: taking it on the way)
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done);
@@ -752,12 +753,18 @@ TEST(MasterLoopTest, ReflysMissedPhotosWhereReachable) {
   int reflown_triggers = 0;
   for (const auto& t : r.triggers) reflown_triggers += t.reflown;
   EXPECT_EQ(reflown_triggers, reflown + r.photos[5].refly_set_size);
-  // With the old rule (no substitutes) it is missed for good.
-  c.opts.substitute_max_photos = 0;
-  const auto old = testkit::run_loop(c);
-  ASSERT_TRUE(old.done);
-  EXPECT_EQ(old.photos[5].state, PhotoRecord::State::kMissed);
-  EXPECT_TRUE(old.photos[5].refly_failed);
+  // With the old rule (no substitutes) it is missed for good: so it is on a line by default
+  // (substitute_lines false), whatever substitute_max_photos says.
+  for (const bool lines_off : {false, true}) {
+    SCOPED_TRACE(lines_off ? "substitute_lines false" : "substitute_max_photos 0");
+    c.opts.substitute_max_photos = lines_off ? 6 : 0;
+    c.opts.substitute_lines = !lines_off;
+    const auto old = testkit::run_loop(c);
+    ASSERT_TRUE(old.done);
+    EXPECT_EQ(old.photos[5].state, PhotoRecord::State::kMissed);
+    EXPECT_TRUE(old.photos[5].refly_failed);
+    EXPECT_FALSE(old.photos[5].substitute);
+  }
 }
 
 TEST(MasterLoopTest, GustPushesOffCourseAndItReturns) {

@@ -350,6 +350,7 @@ TEST(ReflyLoopTest, BoxWorldTakesEveryReachablePhotoWithRefly) {
     testkit::LoopConfig c;
     c.opts.refly_missed = true;
     c.opts.substitute_max_photos = subs;
+    c.opts.substitute_lines = true;  // a line mission
     c.mission = line_mission();
     c.boxes = {{24, 26, -1, 1}};
     c.fov_deg = fov;
@@ -476,6 +477,7 @@ TEST(ReflyLoopTest, APhotoNoSubstituteSetSeesIsReportedUnreachable) {
     c.opts.refly_missed = true;
     c.opts.refly_when = when;
     c.opts.substitute_max_photos = 1;
+    c.opts.substitute_lines = true;
     c.mission = line_mission();
     c.boxes = {{24, 26, -1, 1}};
     const auto r = testkit::run_loop(c);
