@@ -418,7 +418,9 @@ bool RrtStar::begin(const Grid2D& grid, const Vec& start, const Vec& goal, uint6
     // No (whole) warm path: the shortest path there is, up to the corner offset, when the map's
     // corners are few enough; the tree grows round it.
     if (nodes_[1].parent < 0 && opt_.visibility_max_corners > 0 &&
-        visibility_.solve(check_, start_, goal_, opt_.visibility_max_corners, visibility_path_).found) {
+        visibility_.solve(check_, start_, goal_, opt_.visibility_max_corners, visibility_path_,
+                          VisibilityPlanner::kCornerOffsetM, /*straight_blocked=*/true)
+            .found) {
       inject_chain(visibility_path_, true, nodes_.size() > 2);  // rewire only round a warm prefix
       visibility_used_ = true;
     }

@@ -184,6 +184,29 @@ void sure_cells(double s0, double t0, double s1, double t1, int k, int& lo, int&
 }  // namespace
 
 bool VisibilityPlanner::surely_blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Witness& w) {
+  // Each run is a rectangle of blocked cells. A segment through a point kEps or more inside it
+  // passes through the open interior of one of its cells over a length of at least ~kEps (it
+  // leaves the rectangle on both sides, or starts in it), unless it runs along a grid line inside
+  // it: axis-parallel segments go cell by cell (sure_cells). Otherwise the exact segment-box test
+  // (bounding boxes overlap, and the box's corners are not all on one side of the line), without
+  // a division: this runs for every offered edge into a witnessed vertex.
+  const double dx = b.x() - a.x(), dy = b.y() - a.y();
+  if (dx != 0.0 && dy != 0.0) {
+    const double ax = a.x(), ay = a.y(), lx = std::min(ax, b.x()), hx = std::max(ax, b.x());
+    const double ly = std::min(ay, b.y()), hy = std::max(ay, b.y());
+    auto crosses = [&](double x0, double y0, double x1, double y1) {
+      x0 += kEps;
+      y0 += kEps;
+      x1 -= kEps;
+      y1 -= kEps;
+      if ((hx < x0) | (lx > x1) | (hy < y0) | (ly > y1)) return false;
+      const double f00 = dx * (y0 - ay) - dy * (x0 - ax), f10 = dx * (y0 - ay) - dy * (x1 - ax);
+      const double f01 = dx * (y1 - ay) - dy * (x0 - ax), f11 = dx * (y1 - ay) - dy * (x1 - ax);
+      return !(((f00 > 0.0) & (f10 > 0.0) & (f01 > 0.0) & (f11 > 0.0)) |
+               ((f00 < 0.0) & (f10 < 0.0) & (f01 < 0.0) & (f11 < 0.0)));
+    };
+    return crosses(w.c0, w.iy, w.c1 + 1.0, w.iy + 1.0) || crosses(w.ix, w.r0, w.ix + 1.0, w.r1 + 1.0);
+  }
   int lo, hi;
   sure_cells(a.x(), a.y(), b.x(), b.y(), w.iy, lo, hi);
   if (std::max(lo, w.c0) <= std::min(hi, w.c1)) return true;
@@ -280,15 +303,17 @@ bool VisibilityPlanner::segment_free(const GridChecker& check, const Eigen::Vect
 
 VisibilityPlanner::Result VisibilityPlanner::solve(const GridChecker& check, const Eigen::Vector2d& start,
                                                    const Eigen::Vector2d& goal, int max_corners,
-                                                   std::vector<Eigen::Vector2d>& path, double offset_m) {
+                                                   std::vector<Eigen::Vector2d>& path, double offset_m,
+                                                   bool straight_blocked) {
   Result r;
   path.clear();
   p_.assign({start, goal});
   sign_.assign(2, 0);
   block_.assign(2, Eigen::Vector2d::Zero());
   const bool few = bitmap_and_corners(check, max_corners, offset_m);
-  ++r.segment_checks;
-  if (few ? segment_free(check, start, goal) : check.segment_free(start, goal)) {  // (the bitmap is part-built)
+  r.segment_checks += !straight_blocked;
+  if (!straight_blocked &&
+      (few ? segment_free(check, start, goal) : check.segment_free(start, goal))) {  // (the bitmap is part-built)
     r.found = true;
     path = {start, goal};
     return r;
@@ -356,11 +381,14 @@ VisibilityPlanner::Result VisibilityPlanner::solve(const GridChecker& check, con
     }
     const double ux = px_[u], uy = py_[u], gu = g_[u], su = sgn_[u], ix = inx_[u], iy = iny_[u], side = side_[u];
     for (int v = 1; v < n; ++v) {
-      const double dx = px_[v] - ux, dy = py_[v] - uy, s = dx * dy;
-      const double c = gu + std::sqrt(dx * dx + dy * dy);
+      const double dx = px_[v] - ux, dy = py_[v] - uy, s = dx * dy, d2 = dx * dx + dy * dy, room = tent_[v] - gu;
+      // The cost test without the square root first (a superset of c < tent_[v]; most vertices
+      // fail here), then exactly.
       const bool ok = (su * s <= 0.0) & (sgn_[v] * s <= 0.0) & ((ix * dy - iy * dx) * side >= 0.0) &
-                      (state_[v] != kClosed) & (c < tent_[v]);
-      if (!ok || (witness_count_[v] != 0 && witnessed(u, v))) continue;
+                      (state_[v] != kClosed) & (room > 0.0) & (d2 <= room * room * (1.0 + 1e-9));
+      if (!ok) continue;
+      const double c = gu + std::sqrt(d2);
+      if (!(c < tent_[v]) || (witness_count_[v] != 0 && witnessed(u, v))) continue;
       tent_[v] = c;
       par_[v] = u;
       state_[v] = kTentative;
@@ -395,11 +423,12 @@ VisibilityPlanner::Result VisibilityPlanner::solve(const GridChecker& check, con
         const double vx = px_[v], vy = py_[v], sv = sgn_[v];
         for (int u : closed_list_) {
           const double dx = vx - px_[u], dy = vy - py_[u], s = dx * dy;
-          const double c = g_[u] + std::sqrt(dx * dx + dy * dy);
           const bool ok = (sgn_[u] * s <= 0.0) & (sv * s <= 0.0) & ((inx_[u] * dy - iny_[u] * dx) * side_[u] >= 0.0);
+          if (!ok) continue;
+          const double c = g_[u] + std::sqrt(dx * dx + dy * dy);
           // After the failed (tc, tu) and before the best so far, in (cost, vertex) order.
           const bool next = ((c > tc) | ((c == tc) & (u > tu))) & ((c < tent_[v]) | ((c == tent_[v]) & (u <= par_[v])));
-          if (!(ok & next) || witnessed(u, v)) continue;
+          if (!next || witnessed(u, v)) continue;
           tent_[v] = c;
           par_[v] = u;
         }

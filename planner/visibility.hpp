@@ -33,8 +33,10 @@ class VisibilityPlanner {
   // cells a (along x) and b (along y), blocked cells beyond a (along x) and beyond b (along y)
   // force the segment on a's side to be at least as steep as 45° and the one on b's side at most as
   // steep, so a path through the corner cannot bend round c there.
+  // straight_blocked: the caller has found check.segment_free(start, goal) false (not checked again).
   Result solve(const GridChecker& check, const Eigen::Vector2d& start, const Eigen::Vector2d& goal, int max_corners,
-               std::vector<Eigen::Vector2d>& path, double offset_m = 1e-4);
+               std::vector<Eigen::Vector2d>& path, double offset_m = kCornerOffsetM, bool straight_blocked = false);
+  static constexpr double kCornerOffsetM = 1e-4;
 
   // Reads check's grid into the bitmap (solve() does this itself); segment_free() then answers
   // for that grid until the next call.
