@@ -42,9 +42,9 @@ constexpr double kSubstituteTurnS = 8.0;
 constexpr double kStopLeadM = 2.0;
 constexpr double kSubstituteAlignM = 3.0;
 constexpr double kStopLeadYawTol = 15.0 * M_PI / 180.0;  // flown through only with the heading this close
-constexpr double kSubstituteDetourM = 10.0;
-constexpr double kSamePositionM = 0.3;
-constexpr double kPlanWaitM = 20.0;  // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way  // [m] a top-up's position this close to one of the set's is the same picture  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight
+constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight
+constexpr double kSamePositionM = 0.3;       // [m] a top-up's position this close to one of the set's is the same picture
+constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 
 std::string fmt(double v, int precision = 2) {
@@ -827,8 +827,9 @@ SetpointOut Master::detour_step(double t) {
     if (!passing.empty()) d->cause += (d->cause.empty() ? "" : "; ") + passing.substr(2) + ", still re-flying missed photo " +
                                       std::to_string(d->target.photo);
   }
-  const double tol = d->target.photo >= 0 ? (tour_stop ? stop_tolerance(d->target.photo) : opts_.photo_tolerance_m)
-                                          : opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
+  // The speed profile rounds a node (up to corner_cut_m inside it) or overshoots its stop by the lag.
+  const double accept = opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
+  const double tol = d->target.photo >= 0 ? (tour_stop ? stop_tolerance(d->target.photo) : opts_.photo_tolerance_m) : accept;
   if (reached(d->target.position, tol)) {
     if (tour_stop) {
       PhotoRecord& r = photos_[d->target.photo];
@@ -955,8 +956,6 @@ SetpointOut Master::detour_step(double t) {
 
   if (d->path) {
     FollowedPath& P = *d->path;
-    // The speed profile rounds a node (up to corner_cut_m inside it) or overshoots its stop by the lag.
-    const double accept = opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
     for (;;) {
       const double d = (P.nodes[P.cur] - p2).norm();
       bool taken = false;
@@ -1102,10 +1101,8 @@ SetpointOut Master::next_leg(double t, const std::string& why) {
     const ReflyStop& s = refly_.front();
     const int i = s.photo;
     PhotoRecord& r = photos_[i];
-    r.refly_position = s.position;
-    r.refly_shift_m = (s.position - r.planned).head<2>().norm();
+    at_stop(s);
     r.substitute_yaw = s.yaw;
-    r.turn_since = -1.0;
     std::string what = "; re-flying missed photo " + std::to_string(i);
     if (r.refly_set_size > 0 || r.substitute) {
       const int k = static_cast<int>(r.set_taken.size()) + 1;
@@ -1220,6 +1217,13 @@ std::string Master::queue_refly(bool all) {
   return notes;
 }
 
+void Master::at_stop(const ReflyStop& s) {
+  PhotoRecord& r = photos_[s.photo];
+  r.refly_position = s.position;
+  r.refly_shift_m = (s.position - r.planned).head<2>().norm();
+  r.turn_since = -1.0;
+}
+
 int Master::stops_queued(int photo) const {
   return static_cast<int>(std::count_if(refly_.begin(), refly_.end(), [&](const ReflyStop& s) { return s.photo == photo; }));
 }
@@ -1272,9 +1276,7 @@ void Master::hold_photo_heading(double yaw, const Eigen::Vector2d& at) {
 std::string Master::trigger_stop(const ReflyStop& s) {
   PhotoRecord& r = photos_[s.photo];
   const std::string n = std::to_string(s.photo);
-  r.refly_position = s.position;
-  r.refly_shift_m = (s.position - r.planned).head<2>().norm();
-  r.turn_since = -1.0;
+  at_stop(s);
   if (r.state == PhotoRecord::State::kMissed) {
     take_photo(s.photo, true);
   } else {  // a further position of its set: the record keeps the last one

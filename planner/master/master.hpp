@@ -426,6 +426,8 @@ class Master {
   // flight_direction: within kSubstituteAlignM of a photo position `at`, over known cells, the heading is
   // held at yaw (or its opposite, whichever is nearer), so the photo is taken with it.
   void hold_photo_heading(double yaw, const Eigen::Vector2d& at);
+  // Points the photo's record at a tour stop (its re-fly position and shift; a new turn to make).
+  void at_stop(const ReflyStop& s);
   int stops_queued(int photo) const;
   void drop_stops(int photo);
   double stop_tolerance(int photo) const;
