@@ -1217,6 +1217,12 @@ std::string Master::queue_refly(bool all) {
   return notes;
 }
 
+const std::string& Master::note_substituted(int photo) {
+  step_notes_.push_back("photo " + std::to_string(photo) + " replaced by " + std::to_string(photos_[photo].set_taken.size()) +
+                        " substitutes");
+  return step_notes_.back();
+}
+
 void Master::at_stop(const ReflyStop& s) {
   PhotoRecord& r = photos_[s.photo];
   r.refly_position = s.position;
@@ -1288,10 +1294,7 @@ std::string Master::trigger_stop(const ReflyStop& s) {
   if (r.refly_set_size > 0 || r.substitute)
     why += ", " + std::to_string(r.set_taken.size()) + " of " + std::to_string(std::max(r.refly_set_size, 1));
   // (The sweep's photo figures count a photo whose set is complete as taken: supervisor/metrics.cpp.)
-  if (r.substitute && stops_queued(s.photo) == 0) {
-    step_notes_.push_back("photo " + n + " replaced by " + std::to_string(r.set_taken.size()) + " substitutes");
-    why += " (" + step_notes_.back() + ")";
-  }
+  if (r.substitute && stops_queued(s.photo) == 0) why += " (" + note_substituted(s.photo) + ")";
   return why;
 }
 
@@ -1345,10 +1348,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
       push_front_tour(add);
       *note = "; its set kept" + std::string(keep_queued ? "" : " (the positions taken)") + ", " +
               std::to_string(add.size()) + " position(s) added";
-      if (stops_queued(i) == 0 && !r.set_taken.empty()) {
-        step_notes_.push_back("photo " + std::to_string(i) + " replaced by " + std::to_string(r.set_taken.size()) + " substitutes");
-        *note += " (" + step_notes_.back() + ")";
-      }
+      if (stops_queued(i) == 0 && !r.set_taken.empty()) *note += " (" + note_substituted(i) + ")";
       return std::nullopt;
     }
   }

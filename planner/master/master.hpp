@@ -428,6 +428,8 @@ class Master {
   void hold_photo_heading(double yaw, const Eigen::Vector2d& at);
   // Points the photo's record at a tour stop (its re-fly position and shift; a new turn to make).
   void at_stop(const ReflyStop& s);
+  // Notes in this step's published reason that the photo's whole set was flown (the sweep counts it); returns the note.
+  const std::string& note_substituted(int photo);
   int stops_queued(int photo) const;
   void drop_stops(int photo);
   double stop_tolerance(int photo) const;
