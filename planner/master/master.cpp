@@ -1205,7 +1205,9 @@ std::string Master::queue_refly(bool all) {
       stops.push_back(s);
       points.push_back(s.position.head<2>());
     }
+    assigning_ = stops;  // the next photo's set chooses none of these positions (substitutes_for)
   }
+  assigning_.clear();
   if (stops.empty()) return notes;
   // One tour over every position of every set. After a detour it ends where the mission resumes; at the
   // end of the mission it is open.
@@ -1398,10 +1400,24 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   // (A rule keeping positions one cell clear of the zones, so that none is swallowed when the map sees more of
   // the obstacle, cost world 1 two photos: the ground beside a pillar is seen only from the zone's very edge.)
   // Not again where the set has a position (the same picture).
+  // Nor where another photo's set has one, taken or queued: the sets of neighbours in one zone each give their
+  // own view, and a second picture from the same place is no view.
+  std::vector<Eigen::Vector2d> elsewhere;
+  for (std::size_t j = 0; j < photos_.size(); ++j)
+    if (static_cast<int>(j) != i && photos_[j].substitute)
+      for (const auto& a : photos_[j].set_taken) elsewhere.push_back(a.first.head<2>());
+  auto add_stops = [&](const auto& stops) {
+    for (const ReflyStop& s : stops)
+      if (s.photo != i && photos_[s.photo].substitute) elsewhere.push_back(s.position.head<2>());
+  };
+  add_stops(refly_);
+  add_stops(assigning_);
   auto usable = [&](const Eigen::Vector2d& p) {
     if (!map_->contains(p.x(), p.y())) return false;
     for (const auto& a : also)
       if ((a.first.head<2>() - p).norm() < kSamePositionM) return false;
+    for (const auto& q : elsewhere)
+      if ((q - p).norm() < kSamePositionM) return false;
     const double w = way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))];
     return w <= kBlockedLegFactor * (p - from).norm() + kSubstituteDetourM;
   };
@@ -1428,13 +1444,16 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   for (const auto& [c, yaw] : also)
     others.push_back({c.head<2>(), {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * z - opts_.substitute_margin_m,
                       0.5 * mission_.footprint_side_per_m * z - opts_.substitute_margin_m});
+  // At most one view from this set per cell: its photo's own share of the planned overlap. Where neighbours in
+  // zones are missing too, their own sets give theirs (world seed 22's 10 m survey: clusters of 2-3 photos in a
+  // zone each asked their set for every missing view, no set of 6 saw 90 % of that, and 11 were given up).
   auto needed = [&](const Eigen::Vector2d& p) {
     int views = 0;
     for (const Other& o : others) {
       const Eigen::Vector2d d = p - o.c;
       views += std::abs(d.dot(o.u)) <= o.hf && std::abs(o.u.x() * d.y() - o.u.y() * d.x()) <= o.hs;
     }
-    return std::max(0, required - views);
+    return std::min(1, std::max(0, required - views));
   };
   // Marginal gain per metre: a position costs its way from the drone (over the map), or from a position
   // chosen before it (straight, kBlockedLegFactor times where blocked), plus substitute_stop_m; a way the

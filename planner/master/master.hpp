@@ -403,7 +403,10 @@ class Master {
   std::optional<Replacement> replacement_for(int i) const;
   bool substitutes_on() const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
   // Photo i's substitute set on the local map; `also` are footprints (position, heading) counted as views
-  // already given (its set's positions taken or still queued, when one of them is replaced).
+  // already given (its set's positions taken or still queued, when one of them is replaced). Each ground cell
+  // needs at most one view from this set (its photo's own share; neighbours missing too give theirs with their
+  // own sets), and no position is chosen where another photo's set has one (taken, queued, or chosen earlier in
+  // the same queue_refly).
   // max_photos: substitute_max_photos when < 0 (0: the ground and the views it needs only); min_share:
   // substitute_min_share when < 0. Positions within kSamePositionM of one in `also` are not chosen.
   SubstituteSet substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also = {},
@@ -502,6 +505,7 @@ class Master {
   double last_path_t_ = -1.0;     // a SAFE_PATH (of any request) last arrived (step time)
   double deactivated_t_ = -1.0;   // step time a request was last withdrawn
   std::deque<ReflyStop> refly_;
+  std::vector<ReflyStop> assigning_;  // queue_refly: the stops chosen so far in this call, not yet in refly_
   std::vector<int> via_dropped_;  // photos whose via was given up (no path soon): not tried as a via again
   int paths_accepted_ = 0, paths_rejected_ = 0, paths_ignored_ = 0;
   std::vector<SkippedSegment> skipped_;

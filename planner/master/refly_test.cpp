@@ -593,5 +593,35 @@ TEST(ReflyLoopTest, ReflyModesCompared) {
   }
 }
 
+TEST(ReflyLoopTest, NeighbourPhotosInOneZoneEachGetTheirOwnSet) {
+  // A 10 m survey (footprint 10 m along x 15 m across, photos every 2 m): one box's zone holds several
+  // photos of a stripe in a row. Each photo's set gives only its own view of each ground cell, the sets of
+  // its neighbours in the zone giving theirs; asked for every missing view (up to one per missing photo), no set
+  // of 6 saw 90 % of it and the photos were given up.
+  MissionSpec spec;
+  spec.type = "survey";
+  spec.polygon = {{0, -6}, {40, -6}, {40, 6}, {0, 6}};
+  spec.altitude = 10.0;
+  spec.cruise_speed = 4.0;
+  testkit::LoopConfig c;
+  c.mission = build_mission(spec);
+  c.start = c.mission.waypoints.front();
+  c.opts.refly_missed = true;
+  c.opts.substitute_max_photos = 6;
+  c.boxes = {{18, 22, -2, 2}};
+  c.t_max = 600.0;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  int substituted = 0, unreachable = 0;
+  for (std::size_t i = 0; i < r.photos.size(); ++i) {
+    substituted += r.photos[i].substitute && !r.photos[i].refly_failed;
+    unreachable += r.photos[i].refly_failed;
+    if (r.photos[i].refly_failed) ADD_FAILURE() << "photo " << i << ": " << r.photos[i].unreachable_reason;
+  }
+  EXPECT_EQ(substituted, 5);  // photos 32-36, at x = 24 ... 16 on the middle stripe (before: 1, 4 given up)
+  EXPECT_EQ(unreachable, 0);
+  expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+}
+
 }  // namespace
 }  // namespace detour
