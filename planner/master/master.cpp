@@ -1402,13 +1402,14 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   // Not again where the set has a position (the same picture).
   // Nor where another photo's set has one, taken or queued: the sets of neighbours in one zone each give their
   // own view, and a second picture from the same place is no view.
-  std::vector<Eigen::Vector2d> elsewhere;
+  // Their views count (below).
+  std::vector<std::pair<Eigen::Vector3d, double>> elsewhere;
   for (std::size_t j = 0; j < photos_.size(); ++j)
     if (static_cast<int>(j) != i && photos_[j].substitute)
-      for (const auto& a : photos_[j].set_taken) elsewhere.push_back(a.first.head<2>());
+      elsewhere.insert(elsewhere.end(), photos_[j].set_taken.begin(), photos_[j].set_taken.end());
   auto add_stops = [&](const auto& stops) {
     for (const ReflyStop& s : stops)
-      if (s.photo != i && photos_[s.photo].substitute) elsewhere.push_back(s.position.head<2>());
+      if (s.photo != i && photos_[s.photo].substitute) elsewhere.emplace_back(s.position, s.yaw);
   };
   add_stops(refly_);
   add_stops(assigning_);
@@ -1417,7 +1418,7 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
     for (const auto& a : also)
       if ((a.first.head<2>() - p).norm() < kSamePositionM) return false;
     for (const auto& q : elsewhere)
-      if ((q - p).norm() < kSamePositionM) return false;
+      if ((q.first.head<2>() - p).norm() < kSamePositionM) return false;
     const double w = way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))];
     return w <= kBlockedLegFactor * (p - from).norm() + kSubstituteDetourM;
   };
@@ -1441,12 +1442,20 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
     others.push_back({c, {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * h - opts_.substitute_margin_m,
                       0.5 * mission_.footprint_side_per_m * h - opts_.substitute_margin_m});
   }
-  for (const auto& [c, yaw] : also)
-    others.push_back({c.head<2>(), {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * z - opts_.substitute_margin_m,
-                      0.5 * mission_.footprint_side_per_m * z - opts_.substitute_margin_m});
+  // The set's own positions already given (`also`) and the other photos' substitutes see this ground too.
+  const std::vector<std::pair<Eigen::Vector3d, double>>& taken_elsewhere = elsewhere;
+  for (const auto* list : {&also, &taken_elsewhere})
+    for (const auto& [c, yaw] : *list)
+      if ((c.head<2>() - r.planned.head<2>()).norm() <= reach)
+        others.push_back({c.head<2>(), {std::cos(yaw), std::sin(yaw)},
+                          0.5 * mission_.footprint_front_per_m * z - opts_.substitute_margin_m,
+                          0.5 * mission_.footprint_side_per_m * z - opts_.substitute_margin_m});
   // At most one view from this set per cell: its photo's own share of the planned overlap. Where neighbours in
-  // zones are missing too, their own sets give theirs (world seed 22's 10 m survey: clusters of 2-3 photos in a
+  // zones are missing too, their sets give theirs (world seed 22's 10 m survey: clusters of 2-3 photos in a
   // zone each asked their set for every missing view, no set of 6 saw 90 % of that, and 11 were given up).
+  // Counting the other sets' views shortens the re-fly (the 10 m surveys of world seeds 13, 14, 21, 22:
+  // 399-537 s with each set on its own, 401-489 s counted) ; a photo whose whole ground they see is reported
+  // unreachable with "nothing to substitute" (its ground is judged by the coverage metric).
   auto needed = [&](const Eigen::Vector2d& p) {
     int views = 0;
     for (const Other& o : others) {
@@ -1525,7 +1534,7 @@ std::string Master::no_replacement_reason(int i) const {
   if (substitutes_on()) {
     const SubstituteSet set = substitutes_for(i);
     if (set.ground_cells == 0)
-      return "nothing to substitute: its footprint sees only obstacle, or the photos beside it see its ground with the planned overlap";
+      return "nothing to substitute: its footprint sees only obstacle, or the photos beside it (and their substitute sets) see its ground with the planned overlap";
     return "no set of up to " + std::to_string(opts_.substitute_max_photos) +
            " free positions sees " + fmt(100.0 * opts_.substitute_min_share, 0) +
            " % of its obstacle-free ground (the best set found sees " + fmt(100.0 * set.share, 1) + " % with " +

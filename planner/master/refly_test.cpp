@@ -596,8 +596,8 @@ TEST(ReflyLoopTest, ReflyModesCompared) {
 TEST(ReflyLoopTest, NeighbourPhotosInOneZoneEachGetTheirOwnSet) {
   // A 10 m survey (footprint 10 m along x 15 m across, photos every 2 m): one box's zone holds several
   // photos of a stripe in a row. Each photo's set gives only its own view of each ground cell, the sets of
-  // its neighbours in the zone giving theirs; asked for every missing view (up to one per missing photo), no set
-  // of 6 saw 90 % of it and the photos were given up.
+  // its neighbours in the zone giving theirs (and counting for it); asked for every missing view (up to one per
+  // missing photo), no set of 6 saw 90 % of it and the photos were given up.
   MissionSpec spec;
   spec.type = "survey";
   spec.polygon = {{0, -6}, {40, -6}, {40, 6}, {0, 6}};
@@ -612,14 +612,17 @@ TEST(ReflyLoopTest, NeighbourPhotosInOneZoneEachGetTheirOwnSet) {
   c.t_max = 600.0;
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
-  int substituted = 0, unreachable = 0;
+  // Photos 32-36 (x = 24 ... 16 on the middle stripe) are in the zone. Before: 1 substituted, 4 given up for want
+  // of a set. Now each gets a set, or the sets before it see its whole ground already ("nothing to substitute").
+  int substituted = 0, covered = 0;
   for (std::size_t i = 0; i < r.photos.size(); ++i) {
     substituted += r.photos[i].substitute && !r.photos[i].refly_failed;
-    unreachable += r.photos[i].refly_failed;
-    if (r.photos[i].refly_failed) ADD_FAILURE() << "photo " << i << ": " << r.photos[i].unreachable_reason;
+    if (!r.photos[i].refly_failed) continue;
+    if (r.photos[i].unreachable_reason.find("nothing to substitute") != std::string::npos) ++covered;
+    else ADD_FAILURE() << "photo " << i << ": " << r.photos[i].unreachable_reason;
   }
-  EXPECT_EQ(substituted, 5);  // photos 32-36, at x = 24 ... 16 on the middle stripe (before: 1, 4 given up)
-  EXPECT_EQ(unreachable, 0);
+  EXPECT_GE(substituted, 3);
+  EXPECT_EQ(substituted + covered, 5);
   expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
 }
 
