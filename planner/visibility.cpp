@@ -356,43 +356,139 @@ VisibilityPlanner::Result VisibilityPlanner::solve(const GridChecker& check, con
   };
   // Whether u → v can be an edge of a shortest path: the line stays tangent at both corners
   // (sign · dx · dy <= 0; start and goal have sign 0), and the path bends round u's blocked cell,
-  // not away from it (taut: turn · side >= 0, side 0 where there is no bend). Computed without
-  // branches over structure-of-arrays copies: the loops below run over every vertex at every
-  // close and failed edge, and cold branch predictors made them the A*'s main cost.
-  px_.resize(n);
-  py_.resize(n);
-  sgn_.resize(n);
-  inx_.assign(n, 0.0);
-  iny_.assign(n, 0.0);
-  side_.assign(n, 0.0);
+  // not away from it (taut: turn · side >= 0, side 0 where there is no bend). The loops below run
+  // over every vertex at every close and over every closed vertex at every failed edge; cold
+  // branch predictors made them the A*'s main cost, so the tests run two vertices at a time
+  // without branches over structure-of-arrays copies (padded to an even count), into bit masks
+  // of the few vertices that pass.
+  const int np = (n + 1) & ~1;
+  px_.assign(np, 0.0);
+  py_.assign(np, 0.0);
+  sgn_.assign(np, 0.0);
+  lim_.assign(np, -kInf);  // tent_ while a vertex is open; -inf once closed (and for the padding)
   for (int v = 0; v < n; ++v) {
     px_[v] = p_[v].x();
     py_[v] = p_[v].y();
     sgn_[v] = sign_[v];
+    lim_[v] = v == 0 ? -kInf : kInf;
   }
+  // The closed vertices in closing order: position, cost, sign, incoming edge, taut-test side
+  // (0: none) and index (as a double, for the vector compares); one slot of padding.
+  closed_.assign(static_cast<std::size_t>(kClosedFields) * (np + 2), 0.0);
+  int nc = 0;
+  auto cf = [&](int field) { return &closed_[static_cast<std::size_t>(field) * (np + 2)]; };
+  double *cx = cf(0), *cy = cf(1), *cg = cf(2), *csg = cf(3), *cix = cf(4), *ciy = cf(5), *cside = cf(6),
+         *cid = cf(7), *cand = cf(8);
   // Closes u and offers every vertex a tentative edge from it (checked only when popped).
   auto close = [&](int u) {
     state_[u] = kClosed;
+    lim_[u] = -kInf;
     closed_list_.push_back(u);
+    double ix = 0.0, iy = 0.0, side = 0.0;
     if (u >= 2 && par_[u] >= 0) {
-      inx_[u] = px_[u] - px_[par_[u]];
-      iny_[u] = py_[u] - py_[par_[u]];
-      side_[u] = inx_[u] * block_[u].y() - iny_[u] * block_[u].x();
+      ix = px_[u] - px_[par_[u]];
+      iy = py_[u] - py_[par_[u]];
+      side = ix * block_[u].y() - iy * block_[u].x();
     }
-    const double ux = px_[u], uy = py_[u], gu = g_[u], su = sgn_[u], ix = inx_[u], iy = iny_[u], side = side_[u];
-    for (int v = 1; v < n; ++v) {
-      const double dx = px_[v] - ux, dy = py_[v] - uy, s = dx * dy, d2 = dx * dx + dy * dy, room = tent_[v] - gu;
-      // The cost test without the square root first (a superset of c < tent_[v]; most vertices
-      // fail here), then exactly.
-      const bool ok = (su * s <= 0.0) & (sgn_[v] * s <= 0.0) & ((ix * dy - iy * dx) * side >= 0.0) &
-                      (state_[v] != kClosed) & (room > 0.0) & (d2 <= room * room * (1.0 + 1e-9));
-      if (!ok) continue;
-      const double c = gu + std::sqrt(d2);
-      if (!(c < tent_[v]) || (witness_count_[v] != 0 && witnessed(u, v))) continue;
-      tent_[v] = c;
+    const double ux = px_[u], uy = py_[u], gu = g_[u], su = sgn_[u];
+    cx[nc] = ux;
+    cy[nc] = uy;
+    cg[nc] = gu;
+    csg[nc] = su;
+    cix[nc] = ix;
+    ciy[nc] = iy;
+    cside[nc] = side;
+    cid[nc] = u;
+    ++nc;
+    for (int base = 0; base < np; base += 64) {
+      // Bit k: vertex base + k passes the tangent and taut tests, is open, and the cost test
+      // without the square root (a superset of gu + |uv| < tent_[v]; most vertices fail here).
+      uint64_t m = 0;
+      const int end = std::min(np, base + 64);
+#if defined(__SSE2__)
+      const __m128d vux = _mm_set1_pd(ux), vuy = _mm_set1_pd(uy), vgu = _mm_set1_pd(gu), vsu = _mm_set1_pd(su);
+      const __m128d vix = _mm_set1_pd(ix), viy = _mm_set1_pd(iy), vside = _mm_set1_pd(side);
+      const __m128d zero = _mm_setzero_pd(), slack = _mm_set1_pd(1.0 + 1e-9);
+      for (int v = base; v < end; v += 2) {
+        const __m128d dx = _mm_sub_pd(_mm_loadu_pd(&px_[v]), vux), dy = _mm_sub_pd(_mm_loadu_pd(&py_[v]), vuy);
+        const __m128d s = _mm_mul_pd(dx, dy), d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+        const __m128d room = _mm_sub_pd(_mm_loadu_pd(&lim_[v]), vgu);
+        __m128d ok = _mm_and_pd(_mm_cmple_pd(_mm_mul_pd(vsu, s), zero),
+                                _mm_cmple_pd(_mm_mul_pd(_mm_loadu_pd(&sgn_[v]), s), zero));
+        ok = _mm_and_pd(ok, _mm_cmpge_pd(_mm_mul_pd(_mm_sub_pd(_mm_mul_pd(vix, dy), _mm_mul_pd(viy, dx)), vside), zero));
+        ok = _mm_and_pd(ok, _mm_cmpgt_pd(room, zero));
+        ok = _mm_and_pd(ok, _mm_cmple_pd(d2, _mm_mul_pd(_mm_mul_pd(room, room), slack)));
+        m |= static_cast<uint64_t>(_mm_movemask_pd(ok)) << (v - base);
+      }
+#else
+      for (int v = base; v < end; ++v) {
+        const double dx = px_[v] - ux, dy = py_[v] - uy, s = dx * dy, d2 = dx * dx + dy * dy, room = lim_[v] - gu;
+        const bool ok = (su * s <= 0.0) & (sgn_[v] * s <= 0.0) & ((ix * dy - iy * dx) * side >= 0.0) & (room > 0.0) &
+                        (d2 <= room * room * (1.0 + 1e-9));
+        m |= static_cast<uint64_t>(ok) << (v - base);
+      }
+#endif
+      while (m != 0) {
+        const int v = base + std::countr_zero(m);
+        m &= m - 1;
+        const double dx = px_[v] - ux, dy = py_[v] - uy;
+        const double c = gu + std::sqrt(dx * dx + dy * dy);
+        if (!(c < tent_[v]) || (witness_count_[v] != 0 && witnessed(u, v))) continue;
+        tent_[v] = lim_[v] = c;
+        par_[v] = u;
+        state_[v] = kTentative;
+        push(v);
+      }
+    }
+  };
+  // After the failed edge (tc, tu) into v: the next cheapest closed vertex in (cost, vertex) order
+  // whose edge is tangent, taut and not witnessed becomes v's tentative parent (none: -1).
+  auto next_parent = [&](int v, double tc, int tu) {
+    const double vx = px_[v], vy = py_[v], sv = sgn_[v];
+    // cand[k]: the cost through closed vertex k where it passes the tests and comes after (tc, tu).
+#if defined(__SSE2__)
+    const __m128d vvx = _mm_set1_pd(vx), vvy = _mm_set1_pd(vy), vsv = _mm_set1_pd(sv), zero = _mm_setzero_pd();
+    const __m128d vtc = _mm_set1_pd(tc), vtu = _mm_set1_pd(tu), inf = _mm_set1_pd(kInf);
+    for (int k = 0; k < nc; k += 2) {
+      const __m128d dx = _mm_sub_pd(vvx, _mm_loadu_pd(&cx[k])), dy = _mm_sub_pd(vvy, _mm_loadu_pd(&cy[k]));
+      const __m128d s = _mm_mul_pd(dx, dy);
+      __m128d ok = _mm_and_pd(_mm_cmple_pd(_mm_mul_pd(_mm_loadu_pd(&csg[k]), s), zero), _mm_cmple_pd(_mm_mul_pd(vsv, s), zero));
+      ok = _mm_and_pd(ok, _mm_cmpge_pd(_mm_mul_pd(_mm_sub_pd(_mm_mul_pd(_mm_loadu_pd(&cix[k]), dy),
+                                                              _mm_mul_pd(_mm_loadu_pd(&ciy[k]), dx)),
+                                                   _mm_loadu_pd(&cside[k])),
+                                        zero));
+      const __m128d c = _mm_add_pd(_mm_loadu_pd(&cg[k]), _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy))));
+      ok = _mm_and_pd(ok, _mm_or_pd(_mm_cmpgt_pd(c, vtc),
+                                    _mm_and_pd(_mm_cmpeq_pd(c, vtc), _mm_cmpgt_pd(_mm_loadu_pd(&cid[k]), vtu))));
+      _mm_storeu_pd(&cand[k], _mm_or_pd(_mm_and_pd(ok, c), _mm_andnot_pd(ok, inf)));
+    }
+#else
+    for (int k = 0; k < nc; ++k) {
+      const double dx = vx - cx[k], dy = vy - cy[k], s = dx * dy;
+      const double c = cg[k] + std::sqrt(dx * dx + dy * dy);
+      const bool ok = (csg[k] * s <= 0.0) & (sv * s <= 0.0) & ((cix[k] * dy - ciy[k] * dx) * cside[k] >= 0.0) &
+                      ((c > tc) | ((c == tc) & (cid[k] > tu)));
+      cand[k] = ok ? c : kInf;
+    }
+#endif
+    for (;;) {  // the least candidate; a witnessed one drops out and the next is taken
+      int best = -1;
+      double bc = kInf, bu = kInf;
+      for (int k = 0; k < nc; ++k) {
+        const bool better = (cand[k] < bc) | ((cand[k] == bc) & (cid[k] < bu) & (cand[k] < kInf));
+        bc = better ? cand[k] : bc;
+        bu = better ? cid[k] : bu;
+        best = better ? k : best;
+      }
+      if (best < 0) return;
+      const int u = static_cast<int>(bu);
+      if (witnessed(u, v)) {
+        cand[best] = kInf;
+        continue;
+      }
+      tent_[v] = lim_[v] = bc;
       par_[v] = u;
-      state_[v] = kTentative;
-      push(v);
+      return;
     }
   };
   g_[0] = 0.0;
@@ -417,21 +513,10 @@ VisibilityPlanner::Result VisibilityPlanner::solve(const GridChecker& check, con
         // if v comes up again (most hidden corners never do: their f grows past the goal's).
         const double tc = tent_[v];
         const int tu = par_[v];
-        tent_[v] = kInf;
+        tent_[v] = lim_[v] = kInf;
         par_[v] = -1;
         state_[v] = kUnseen;
-        const double vx = px_[v], vy = py_[v], sv = sgn_[v];
-        for (int u : closed_list_) {
-          const double dx = vx - px_[u], dy = vy - py_[u], s = dx * dy;
-          const bool ok = (sgn_[u] * s <= 0.0) & (sv * s <= 0.0) & ((inx_[u] * dy - iny_[u] * dx) * side_[u] >= 0.0);
-          if (!ok) continue;
-          const double c = g_[u] + std::sqrt(dx * dx + dy * dy);
-          // After the failed (tc, tu) and before the best so far, in (cost, vertex) order.
-          const bool next = ((c > tc) | ((c == tc) & (u > tu))) & ((c < tent_[v]) | ((c == tent_[v]) & (u <= par_[v])));
-          if (!next || witnessed(u, v)) continue;
-          tent_[v] = c;
-          par_[v] = u;
-        }
+        next_parent(v, tc, tu);
         if (par_[v] >= 0) {
           state_[v] = kTentative;
           push(v);

@@ -89,8 +89,9 @@ class VisibilityPlanner {
   // counts all): a candidate edge that surely crosses one is rejected without a grid check.
   static constexpr int kWitnesses = 4;
   std::vector<Eigen::Vector2d> pc_;  // the vertices in cell units
-  std::vector<double> px_, py_, sgn_;       // the vertices and sign_, as arrays for the A*'s loops
-  std::vector<double> inx_, iny_, side_;    // closed corners: incoming edge and taut-test side (0: none)
+  std::vector<double> px_, py_, sgn_, lim_;  // the vertices, sign_ and open tent_, as arrays for the A*'s loops
+  static constexpr int kClosedFields = 9;
+  std::vector<double> closed_;  // the closed vertices' fields for the A*'s loops (solve())
   std::vector<Witness> witnesses_;
   std::vector<uint32_t> witness_count_;
 };
