@@ -104,7 +104,9 @@ bool VisibilityPlanner::window_corners(const GridChecker& check, int j, int max_
   {
     const uint64_t* lo = &bits_[static_cast<std::size_t>(j - 1) * words_];
     const uint64_t* hi = &bits_[static_cast<std::size_t>(j) * words_];
-    if (std::equal(lo, lo + words_, hi)) return true;  // most rows: no change from the row below
+    uint64_t change = 0;  // (a loop, not std::equal: that calls memcmp for a few words, on every row)
+    for (int k = 0; k < words_; ++k) change |= lo[k] ^ hi[k];
+    if (change == 0) return true;  // most rows: no change from the row below
     uint64_t carry_lo = 0, carry_hi = 0;
     for (int k = 0; k < words_; ++k) {
       const uint64_t b10 = lo[k], b11 = hi[k];
@@ -235,16 +237,21 @@ VisibilityPlanner::Witness VisibilityPlanner::witness_at(int ix, int iy) const {
 
 bool VisibilityPlanner::segment_free(const GridChecker& check, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                                      Witness* witness) const {
-  // In cell units. The supercover walk (grid_line.hpp) visits every cell whose open interior the
+  const Grid2D& g = check.grid();
+  return segment_free(check, a, b, {(a.x() - g.origin_x) / g.resolution, (a.y() - g.origin_y) / g.resolution},
+                      {(b.x() - g.origin_x) / g.resolution, (b.y() - g.origin_y) / g.resolution}, witness);
+}
+
+bool VisibilityPlanner::segment_free(const GridChecker& check, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                                     const Eigen::Vector2d& ca, const Eigen::Vector2d& cb, Witness* witness) const {
+  // In cell units (ca, cb). The supercover walk (grid_line.hpp) visits every cell whose open interior the
   // segment passes through and, when its end b does not lie on a grid line, no cell farther than
   // its 1e-12 tolerance from the segment. Row by row, with [x_lo, x_hi] the segment's x-range
   // over the row's strip: cells [floor(x_lo - grow), floor(x_hi + grow)] hold every cell it may
   // visit; sure_cells() those it surely visits. Rows are taken from b's end, so that a witness is
   // the blocked cell nearest b.
   if (witness) witness->iy = -1;
-  const Grid2D& g = check.grid();
-  const double fx0 = (a.x() - g.origin_x) / g.resolution, fy0 = (a.y() - g.origin_y) / g.resolution;
-  const double fx1 = (b.x() - g.origin_x) / g.resolution, fy1 = (b.y() - g.origin_y) / g.resolution;
+  const double fx0 = ca.x(), fy0 = ca.y(), fx1 = cb.x(), fy1 = cb.y();
   const double dx = fx1 - fx0, dy = fy1 - fy0;
   if (dy != 0.0 && std::abs(dy) < 1e-3) return check.segment_free(a, b);  // x(y) ill-conditioned
   // An end on a grid line: the walk may not meet its end cell exactly there and then runs a step or
@@ -502,7 +509,7 @@ VisibilityPlanner::Result VisibilityPlanner::solve(const GridChecker& check, con
     if (state_[v] == kTentative) {
       ++r.segment_checks;
       Witness w;
-      const bool free = segment_free(check, p_[par_[v]], p_[v], &w);
+      const bool free = segment_free(check, p_[par_[v]], p_[v], pc_[par_[v]], pc_[v], &w);
       DETOUR_ASSERT(free == check.segment_free(p_[par_[v]], p_[v]));
       if (free) {
         state_[v] = kVerified;
