@@ -62,7 +62,10 @@ class VisibilityPlanner {
   Witness witness_at(int ix, int iy) const;
 
  private:
-  void start_bitmap(const GridChecker& check);   // sizes the bitmap for check's grid
+  // segment_free() with a and b also in cell units (ca, cb), as the A* keeps its vertices.
+  bool segment_free(const GridChecker& check, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                    const Eigen::Vector2d& ca, const Eigen::Vector2d& cb, Witness* witness) const;
+    void start_bitmap(const GridChecker& check);   // sizes the bitmap for check's grid
   void build_row(const GridChecker& check, int iy);  // row iy of the bitmap (and its band)
   // Builds the bitmap and collects the corners; false (bitmap part-built) when there are more than
   // max_corners.
@@ -89,8 +92,9 @@ class VisibilityPlanner {
   // counts all): a candidate edge that surely crosses one is rejected without a grid check.
   static constexpr int kWitnesses = 4;
   std::vector<Eigen::Vector2d> pc_;  // the vertices in cell units
-  std::vector<double> px_, py_, sgn_;       // the vertices and sign_, as arrays for the A*'s loops
-  std::vector<double> inx_, iny_, side_;    // closed corners: incoming edge and taut-test side (0: none)
+  std::vector<double> px_, py_, sgn_, lim_;  // the vertices, sign_ and open tent_, as arrays for the A*'s loops
+  static constexpr int kClosedFields = 9;
+  std::vector<double> closed_;  // the closed vertices' fields for the A*'s loops (solve())
   std::vector<Witness> witnesses_;
   std::vector<uint32_t> witness_count_;
 };
