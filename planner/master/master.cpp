@@ -926,8 +926,10 @@ SetpointOut Master::detour_step(double t) {
   consume_incoming();
 
   const SegmentScan direct = escape_scan(p2, t2);
-  // (Not while off course: a gust's way back to the line is its own business.)
-  if (!direct.blocked && d->target.inc >= 0 && project().distance <= opts_.off_course_m) {
+  // (Not while off course: a gust's way back to the line is its own business. With the speed profile also
+  // then: the way back from round a zone is off course until it meets the line, and a photo it passes just
+  // beyond the zone's corner, missed by a few centimetres, cost a U-turn back to it: world 1's photo 8.)
+  if (!direct.blocked && d->target.inc >= 0 && (opts_.speed_profile || project().distance <= opts_.off_course_m)) {
     if (const auto via = via_photo()) {
       // A photo just beside the free way to the target: through it first (the mission goes on from there).
       const std::string why = (d->cause.empty() ? "" : d->cause + "; ") + "through photo " + std::to_string(via->photo) +
@@ -946,7 +948,7 @@ SetpointOut Master::detour_step(double t) {
     if (d->request && opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s)
       send_request(t, false);
     std::vector<Eigen::Vector3d> way{d->target.position};
-    append_continuation(d->target.inc, &way);
+    append_way_on(d->target, &way);
     set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo), way);
     if (d->target.via && substitutes_on()) hold_photo_heading(photo_leg_yaw(d->target.photo), t2);
     return tour_stop ? stop_setpoint() : setpoint_at(d->target.position);
@@ -991,7 +993,7 @@ SetpointOut Master::detour_step(double t) {
       std::vector<Eigen::Vector3d> way;
       for (std::size_t k = P.cur; k < P.nodes.size(); ++k)
         way.emplace_back(P.nodes[k].x(), P.nodes[k].y(), d->target.position.z());
-      append_continuation(d->target.inc, &way);
+      append_way_on(d->target, &way);
       set_way("path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur), way);
       // A photo on the way is taken with its leg's heading, like the others of its stripe (not across a wedge).
       if (P.photo[P.cur] >= 0 && substitutes_on()) hold_photo_heading(photo_leg_yaw(P.photo[P.cur]), P.nodes[P.cur]);
@@ -1615,6 +1617,13 @@ void Master::append_continuation(int j, std::vector<Eigen::Vector3d>* points) co
     if (std::abs(inc_[q].position.z() - inc_[j].position.z()) > 1e-6) break;  // a vertical leg: the way ends
     points->push_back(inc_[q].position);
   }
+}
+
+void Master::append_way_on(const Target& target, std::vector<Eigen::Vector3d>* points) const {
+  if (!target.via || target.then_inc < 0) return append_continuation(target.inc, points);
+  // A photo on the detour's way is flown through toward the detour's target, not stopped at.
+  points->push_back(inc_[target.then_inc].position);
+  append_continuation(target.then_inc, points);
 }
 
 RoundedPath Master::rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const {

@@ -443,6 +443,9 @@ class Master {
   void set_way(const std::string& key, std::vector<Eigen::Vector3d> points);
   // The mission line beyond incremental waypoint j, up to lead_m() further (the way on after a detour).
   void append_continuation(int j, std::vector<Eigen::Vector3d>* points) const;
+  // The way on after a detour's target: the continuation beyond it, or, for a photo on the way (via), the
+  // detour's target incremental waypoint and the continuation beyond that.
+  void append_way_on(const Target& target, std::vector<Eigen::Vector3d>* points) const;
   bool follow(double dt, SetpointOut* sp);
   // The way from the drone (pos2, then points) with its corners rounded where the map lets them be.
   RoundedPath rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const;
