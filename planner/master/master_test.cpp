@@ -444,6 +444,85 @@ TEST(MasterTest, ADetourTakesAPhotoItPassesWithinTheTolerance) {
   }
 }
 
+// With the speed profile, the way back from round a zone bends through a pending photo it passes even while it
+// is still off course (world 1: photo 8 at (40, 0), just beyond the second pillar's zone, was passed 1.05 m off
+// on the arc back onto the line and re-flown with two U-turns, ~11 s). The stop-at-setpoint master does not.
+// A master that flew the line (obstacle-free) up to x = `to`, the vehicle on its setpoints; *t: the time then.
+Master flown_along_line_to(const MasterOptions& o, double to, double* t) {
+  Master m = flying_at(o, line_mission(), free_grid(), {0, 0, 5});
+  *t = 0.05;
+  Eigen::Vector3d p(0, 0, 5), v = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 20000 && p.x() < to; ++k) {
+    m.on_vehicle({*t, p, v, 0.0});
+    m.on_local_map(free_grid(), *t);
+    const auto out = m.step(*t);
+    if (!out.setpoint) break;
+    *t += 0.02;
+    v = out.setpoint->has_velocity ? out.setpoint->velocity : Eigen::Vector3d::Zero();
+    p = out.setpoint->has_velocity ? out.setpoint->position : p;
+  }
+  return m;
+}
+
+// The master's steps at a vehicle state (the same map each time); the last step's output.
+Master::Output steps_at(Master& m, const Grid2D& g, double* t, const VehicleIn& at, int n) {
+  Master::Output out;
+  for (int k = 0; k < n; ++k) {
+    *t += 0.02;
+    m.on_vehicle({*t, at.position, at.velocity, at.yaw});
+    m.on_local_map(g, *t);
+    out = m.step(*t);
+  }
+  return out;
+}
+
+TEST(MasterTest, TheWayBackFromRoundAZoneBendsThroughAPhotoWhileOffCourse) {
+  const Grid2D g = grid_with_box({34.5, 36.5, -0.5, 0.5});  // world 1's pillar 35.5/0: zone to x 39.5, rim to 40.1
+  for (const bool profile : {true, false}) {
+    SCOPED_TRACE(profile ? "speed profile" : "no speed profile");
+    MasterOptions o = paper_master();
+    o.speed_profile = profile;
+    double t = 0.0;
+    Master m = flown_along_line_to(o, 26.0, &t);
+    // Round the zone's top (the detour there left out: only its way back matters), then past its corner.
+    steps_at(m, g, &t, {0, {33.0, 4.4, 5}, {0.5, 0, 0}, 0.0}, 3);
+    const auto out = steps_at(m, g, &t, {0, {39.9, 4.4, 5}, {0.3, -0.3, 0}, -M_PI / 4}, 3);
+    ASSERT_GT(out.status.deviation, o.off_course_m);
+    ASSERT_EQ(out.status.mode, Mode::kReturning) << out.status.reason;
+    // Photo 8 at (40, 0) lies in the rim: taken from the closest free cell beside it.
+    const bool via = (out.status.target.head<2>() - Eigen::Vector2d(40, 0)).norm() < o.refly_shift_max_m;
+    EXPECT_EQ(via, profile) << out.status.reason << "; target " << out.status.target.transpose();
+    EXPECT_EQ(out.status.reason.find("through photo 8") != std::string::npos, profile) << out.status.reason;
+  }
+}
+
+// The way through a photo on the way goes on to the detour's target and the line beyond, so the profile rounds
+// the photo's corner (the camera has looked along it) instead of braking to a stop at the photo.
+TEST(MasterTest, AWayThroughAPhotoGoesOnToTheDetoursTarget) {
+  MasterOptions o = paper_master();
+  o.speed_profile = true;
+  o.photo_tolerance_m = 0.3;  // the arc passes 0.21 m inside the photo's corner; a stop there is made 0.3 m short
+  const double yaw = -M_PI / 4;
+  double t = 0.0;
+  Master m = flown_along_line_to(o, 36.0, &t);
+  auto out = steps_at(m, free_grid(), &t, {0, {38.5, 1.6, 5}, {1.4, -1.4, 0}, yaw}, 2);
+  ASSERT_THAT(out.status.reason, HasSubstr("through photo 8"));
+  // The vehicle on the streamed reference, until the photo is taken.
+  double speed_at_photo = -1.0;
+  for (int k = 0; k < 400 && speed_at_photo < 0.0; ++k) {
+    ASSERT_TRUE(out.setpoint && out.setpoint->has_velocity);
+    t += 0.02;
+    const Eigen::Vector3d v = out.setpoint->velocity;
+    m.on_vehicle({t, out.setpoint->position, v, v.head<2>().norm() > 0.1 ? std::atan2(v.y(), v.x()) : yaw});
+    m.on_local_map(free_grid(), t);
+    out = m.step(t);
+    if (m.photos()[8].state != PhotoRecord::State::kPending) speed_at_photo = v.head<2>().norm();
+  }
+  ASSERT_GE(speed_at_photo, 0.0) << "photo 8 never taken";
+  EXPECT_EQ(m.photos()[8].state, PhotoRecord::State::kTaken);
+  EXPECT_GT(speed_at_photo, 1.5) << "braked for the photo as for the way's end";
+}
+
 TEST(MasterTest, BrakesWhenBlockedWithinBrakingDistanceAndNoPath) {
   const Grid2D g = grid_with_box({18, 20, -1, 1});
   // 6 m/s, 5 m from the rim: braking distance 7.35 m + 1 m reaches the safety zone.
