@@ -660,6 +660,12 @@ void Master::bend_through_photos(FollowedPath* P) const {
   }
 }
 
+bool Master::photo_ahead(const FollowedPath& P) const {
+  for (std::size_t k = P.cur; k < P.photo.size(); ++k)
+    if (P.photo[k] >= 0 && photos_[P.photo[k]].state == PhotoRecord::State::kPending) return true;
+  return false;
+}
+
 double Master::photo_cost(const PathCost& c, const FollowedPath& P) const {
   return c.cost + P.via_extra_m - opts_.photo_weight_m * P.vias;
 }
@@ -939,7 +945,12 @@ SetpointOut Master::detour_step(double t) {
       return detour_step(t);
     }
   }
-  if (!direct.blocked) {
+  // With the speed profile, a followed path bent through a pending photo ahead is kept while the direct way
+  // (free now) would pass the photo by: world 1 at 6 m/s left the bend through photo 8 for the direct way and
+  // flew back to the photo, two U-turns.
+  const bool keep_bend = opts_.speed_profile && d->path && photo_ahead(*d->path) &&
+                         path_cost(*map_, p2, d->path->nodes, d->path->cur, rules_).valid;
+  if (!direct.blocked && !keep_bend) {
     set_mode(t, Mode::kReturning, reason("direct way to the target is free"), !d->cause.empty());
     d->cause.clear();
     activity_ = "flying directly to the target";

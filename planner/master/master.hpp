@@ -349,6 +349,8 @@ class Master {
   void bend_through_photos(FollowedPath* P) const;
   // Its cost for the choice between paths: C (path_cost) + the bends' metres − photo_weight_m per photo.
   double photo_cost(const PathCost& c, const FollowedPath& P) const;
+  // Whether P (from P.cur) still bends through a pending photo.
+  bool photo_ahead(const FollowedPath& P) const;
   // The same on the straight way to the target when it is free: a pending photo worth flying through, with
   // both legs free (pos -> photo -> target); none when none.
   std::optional<Target> via_photo() const;

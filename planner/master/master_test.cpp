@@ -415,6 +415,37 @@ TEST(MasterTest, BendsThroughAPhotoOnlyWhereItCanBrakeForTheBend) {
   }
 }
 
+// With the speed profile, a followed path bent through a pending photo is kept when the direct way to the target
+// becomes free (world 1 at 6 m/s: the direct way passed photo 8 by and the drone flew back to it, two U-turns);
+// the stop-at-setpoint master takes the direct way, as before.
+TEST(MasterTest, APathBentThroughAPhotoIsKeptWhenTheDirectWayFrees) {
+  // World 1's pillar 35.5/0 (safety zone to x 38.9 and y 2.9, rim to 39.5 and 3.5); photo 8 at (40, 0) beyond it.
+  const Grid2D g = grid_with_box({34.5, 36.5, -0.5, 0.5});
+  for (const bool profile : {true, false}) {
+    SCOPED_TRACE(profile ? "speed profile" : "no speed profile");
+    MasterOptions o = paper_master();
+    o.speed_profile = profile;
+    Master m = flying_at(o, line_mission(), g, {30.0, 0, 5}, {1.0, 0, 0});
+    auto out = m.step(0.05);
+    ASSERT_EQ(out.status.mode, Mode::kAvoiding);
+    ASSERT_LT((out.status.target.head<2>() - Eigen::Vector2d(42, 0)).norm(), 1e-6);
+    const std::vector<Eigen::Vector2d> above = {{30.0, 0}, {31.4, 4.2}, {39.6, 4.2}, {42, 0}};
+    m.on_path({out.status.request_id, 1, above, testkit::polyline_length(above), 0});
+    out = m.step(0.1);
+    ASSERT_EQ(m.paths_accepted(), 1);
+    const auto path = m.current_path();
+    ASSERT_TRUE(std::any_of(path.begin(), path.end(), [](const Eigen::Vector2d& n) { return (n - Eigen::Vector2d(40, 0)).norm() < 0.3; }))
+        << "bent through photo 8";
+    // Past the zone's top corner: the direct way to (42, 0) is free, the straight way to the photo is not.
+    m.on_vehicle({0.15, {38.6, 3.2, 5}, {1.0, 0, 0}, 0.0});
+    m.on_local_map(g, 0.15);
+    out = m.step(0.15);
+    ASSERT_EQ(m.photos()[8].state, PhotoRecord::State::kPending);
+    EXPECT_EQ(out.status.mode, profile ? Mode::kAvoiding : Mode::kReturning) << out.status.reason;
+    EXPECT_EQ(out.status.reason.find("direct way to the target is free") == std::string::npos, profile) << out.status.reason;
+  }
+}
+
 // With the speed profile and refly on, a detour that passes a pending photo within photo_tolerance_m takes it
 // on the way, whether or not its path was bent through it (world 1: the detour round the first pillar passes
 // photo 2 at (10, 0) 0.25 m off, and the drone used to fly back to it from 14 m further on). Refly off (the
