@@ -69,3 +69,5 @@ master:
   seen_range_m: 8.0         # [m] a corner sharper than look_before_turn_deg is rounded, not a stop, where the camera has
                             #   looked along its way on (within this range and look_before_turn_deg of the heading, up to
                             #   the first occupied cell; the stopping distance from the arc's speed); 0: always a stop
+  seen_half_angle_deg: 43.0 # [deg] the cells counted seen span this each side of the heading: the camera's half horizontal
+                            #   field of view (87 deg, config/camera.yaml) less a margin (was look_before_turn_deg, 35)

@@ -46,6 +46,9 @@ constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be th
 constexpr double kSamePositionM = 0.3;       // [m] a top-up's position this close to one of the set's is the same picture
 constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
+// Speed profile: before a stop corner (the camera must look first) the heading leads the way toward the leg after
+// it by up to this share of look_before_turn_deg.
+constexpr double kLookLeadShare = 0.8;
 
 std::string fmt(double v, int precision = 2) {
   std::ostringstream o;
@@ -1658,9 +1661,9 @@ int64_t seen_key(const Eigen::Vector2d& p) {
 
 void Master::note_seen() {
   if (opts_.seen_range_m <= 0.0 || opts_.look_before_turn_deg <= 0.0 || !vehicle_ || !map_) return;
-  // Rays across the camera's middle (look_before_turn_deg each side of the heading), each up to seen_range_m
+  // Rays across the camera's view (seen_half_angle_deg each side of the heading), each up to seen_range_m
   // or the first occupied (or unmapped) cell; cells the local map shows unknown are not counted seen.
-  const double half = opts_.look_before_turn_deg * M_PI / 180.0, range = opts_.seen_range_m;
+  const double half = opts_.seen_half_angle_deg * M_PI / 180.0, range = opts_.seen_range_m;
   const double step = 0.5 * std::min(kSeenCell_m, map_->resolution);
   const int rays = static_cast<int>(std::ceil(2.0 * half * range / step));
   const Eigen::Vector2d o = pos2();
@@ -1779,8 +1782,16 @@ bool Master::follow(double dt, SetpointOut* sp) {
   sp->has_velocity = true;
   sp->velocity = Eigen::Vector3d(now.tangent.x(), now.tangent.y(), 0.0) * (profile_->speed() * stretch);
   sp->max_speed = mission_.cruise_speed;
-  if (next >= static_cast<int>(corners.size()) || !corners[next].stop || profile_->s() < corners[next].s_in - 0.3)
+  if (next >= static_cast<int>(corners.size()) || !corners[next].stop || profile_->s() < corners[next].s_in - 0.3) {
     yaw = std::atan2(now.tangent.y(), now.tangent.x());
+    // The camera looks round a stop corner ahead before the drone is there: the heading leads the way toward
+    // the leg after it, by less than the camera may be off the way (so it still faces where the drone flies).
+    if (next < static_cast<int>(corners.size()) && corners[next].stop && corners[next].s_in - profile_->s() <= lead_m()) {
+      const Eigen::Vector2d out = corners[next].out_dir;
+      const double turn = std::atan2(now.tangent.x() * out.y() - now.tangent.y() * out.x(), now.tangent.dot(out));
+      yaw += std::clamp(turn, -kLookLeadShare * lim.look_first_rad, kLookLeadShare * lim.look_first_rad);
+    }
+  }
   if (opts_.yaw_mode == "flight_direction") sp->yaw = yaw;
   return true;
 }

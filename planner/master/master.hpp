@@ -88,6 +88,8 @@ struct MasterOptions {
   double seen_range_m = 8.0;         // a corner sharper than look_before_turn_deg is rounded (no stop) where
                                      // the camera has looked along its way on: within this range and
                                      // look_before_turn_deg of the heading, up to the first occupied cell (0: always a stop)
+  double seen_half_angle_deg = 43.0;  // the seen cells span this each side of the heading: the camera's half
+                                      // horizontal field of view (87 deg, config/camera.yaml) less a margin
 
   template <class V>
   void visit(V& v) {
@@ -155,6 +157,8 @@ struct MasterOptions {
             "speed_profile: the profile waits for a vehicle this far behind (stops at twice this)");
     v.param("seen_range_m", seen_range_m, 0.0, 100.0, "m",
             "speed_profile: a sharp corner is rounded where the camera has looked along its way on within this range (0: a stop)");
+    v.param("seen_half_angle_deg", seen_half_angle_deg, 1.0, 90.0, "deg",
+            "speed_profile: the cells counted seen span this each side of the heading (the camera's half horizontal field of view)");
   }
   std::string check() const;
 };

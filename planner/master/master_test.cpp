@@ -446,6 +446,33 @@ TEST(MasterTest, APathBentThroughAPhotoIsKeptWhenTheDirectWayFrees) {
   }
 }
 
+// With the speed profile, the heading leads the way toward the leg after a stop corner ahead (one the camera must
+// look round first), by at most 80 % of look_before_turn_deg, so that the camera looks round it on the way there;
+// where the camera has seen that leg already the corner is rounded and the heading stays on the way.
+TEST(MasterTest, TheHeadingLeadsTowardTheLegAfterAStopCornerAhead) {
+  for (const bool known : {false, true}) {
+    SCOPED_TRACE(known ? "the map known free (the corner's way on seen)" : "nothing seen yet (unknown cells)");
+    // World 1's pillar 17.5/0 ahead, and a post that keeps the path's 90-degree corner at (12, 0) from being cut.
+    Grid2D g(-10.0, -20.0, 0.2, 350, 200, known ? cell::kFree : cell::kUnknown);
+    testkit::paint_box(g, {16.5, 18.5, -0.5, 0.5}, 3.0, 0.6);
+    testkit::paint_box(g, {10.2, 10.8, -4.2, -3.0}, 0.0, 0.0);
+    MasterOptions o = paper_master();
+    o.speed_profile = true;
+    o.photo_weight_m = 0.0;  // no bends through photos
+    Master m = flying_at(o, line_mission(), g, {6.7, 0, 5}, {4.0, 0, 0});
+    auto out = m.step(0.05);
+    ASSERT_EQ(out.status.mode, Mode::kAvoiding);
+    const std::vector<Eigen::Vector2d> nodes = {{6.7, 0}, {12.0, 0}, {12.0, -5.0}, {22.0, -5.0}, out.status.target.head<2>()};
+    m.on_path({out.status.request_id, 1, nodes, testkit::polyline_length(nodes), 0});
+    out = m.step(0.1);
+    ASSERT_EQ(m.paths_accepted(), 1);
+    ASSERT_LT((m.current_path().front() - Eigen::Vector2d(12, 0)).norm(), 1e-6);
+    ASSERT_TRUE(out.setpoint && out.setpoint->has_velocity) << "following the profile";
+    const double lead = 0.8 * o.look_before_turn_deg * M_PI / 180.0;
+    EXPECT_NEAR(out.setpoint->yaw, known ? 0.0 : -lead, 1e-3);
+  }
+}
+
 // With the speed profile and refly on, a detour that passes a pending photo within photo_tolerance_m takes it
 // on the way, whether or not its path was bent through it (world 1: the detour round the first pillar passes
 // photo 2 at (10, 0) 0.25 m off, and the drone used to fly back to it from 14 m further on). Refly off (the
