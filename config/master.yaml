@@ -60,8 +60,8 @@ master:
   # Following (README "Faster detours"): a time-parametrised speed profile along the way ahead, streamed as a
   # moving setpoint with its velocity. Corners are rounded by arcs at the highest speed the limits allow;
   # corners sharper than look_before_turn_deg are stops where the drone turns in place first.
-  speed_profile: false      # off (default: with refly on, world 1's V-bar during RRT* is 1.73 of the 2.5 m/s target and its D_trv
-                            #   ~11 m over refly off, see README): a setpoint the vehicle stops at, the lead setpoint_lead_m (the paper's master)
+  speed_profile: false      # off (default: with refly on, world 1's V-bar during RRT* is 2.26 of the 2.5 m/s target, see
+                            #   README): a setpoint the vehicle stops at, the lead setpoint_lead_m (the paper's master)
   corner_cut_m: 0.5         # [m] an arc passes at most this far inside its corner (clearance given up there)
   lateral_share: 0.6        # share of brake_accel / brake_jerk left to the arcs; the rest brakes and accelerates
   yaw_rate_dps: 45.0        # [deg/s] MPC_YAWRAUTO_MAX: an arc turns the heading no faster
