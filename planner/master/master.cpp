@@ -46,6 +46,9 @@ constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be th
 constexpr double kSamePositionM = 0.3;       // [m] a top-up's position this close to one of the set's is the same picture
 constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
+// Speed profile: before a stop corner (the camera must look first) the heading leads the way toward the leg after
+// it by up to this share of look_before_turn_deg.
+constexpr double kLookLeadShare = 0.8;
 
 std::string fmt(double v, int precision = 2) {
   std::ostringstream o;
@@ -660,6 +663,12 @@ void Master::bend_through_photos(FollowedPath* P) const {
   }
 }
 
+bool Master::photo_ahead(const FollowedPath& P) const {
+  for (std::size_t k = P.cur; k < P.photo.size(); ++k)
+    if (P.photo[k] >= 0 && photos_[P.photo[k]].state == PhotoRecord::State::kPending) return true;
+  return false;
+}
+
 double Master::photo_cost(const PathCost& c, const FollowedPath& P) const {
   return c.cost + P.via_extra_m - opts_.photo_weight_m * P.vias;
 }
@@ -926,8 +935,10 @@ SetpointOut Master::detour_step(double t) {
   consume_incoming();
 
   const SegmentScan direct = escape_scan(p2, t2);
-  // (Not while off course: a gust's way back to the line is its own business.)
-  if (!direct.blocked && d->target.inc >= 0 && project().distance <= opts_.off_course_m) {
+  // (Not while off course: a gust's way back to the line is its own business. With the speed profile also
+  // then: the way back from round a zone is off course until it meets the line, and a photo it passes just
+  // beyond the zone's corner, missed by a few centimetres, cost a U-turn back to it: world 1's photo 8.)
+  if (!direct.blocked && d->target.inc >= 0 && (opts_.speed_profile || project().distance <= opts_.off_course_m)) {
     if (const auto via = via_photo()) {
       // A photo just beside the free way to the target: through it first (the mission goes on from there).
       const std::string why = (d->cause.empty() ? "" : d->cause + "; ") + "through photo " + std::to_string(via->photo) +
@@ -937,7 +948,12 @@ SetpointOut Master::detour_step(double t) {
       return detour_step(t);
     }
   }
-  if (!direct.blocked) {
+  // With the speed profile, a followed path bent through a pending photo ahead is kept while the direct way
+  // (free now) would pass the photo by: world 1 at 6 m/s left the bend through photo 8 for the direct way and
+  // flew back to the photo, two U-turns.
+  const bool keep_bend = opts_.speed_profile && d->path && photo_ahead(*d->path) &&
+                         path_cost(*map_, p2, d->path->nodes, d->path->cur, rules_).valid;
+  if (!direct.blocked && !keep_bend) {
     set_mode(t, Mode::kReturning, reason("direct way to the target is free"), !d->cause.empty());
     d->cause.clear();
     activity_ = "flying directly to the target";
@@ -946,7 +962,7 @@ SetpointOut Master::detour_step(double t) {
     if (d->request && opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s)
       send_request(t, false);
     std::vector<Eigen::Vector3d> way{d->target.position};
-    append_continuation(d->target.inc, &way);
+    append_way_on(d->target, &way);
     set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo), way);
     if (d->target.via && substitutes_on()) hold_photo_heading(photo_leg_yaw(d->target.photo), t2);
     return tour_stop ? stop_setpoint() : setpoint_at(d->target.position);
@@ -991,7 +1007,7 @@ SetpointOut Master::detour_step(double t) {
       std::vector<Eigen::Vector3d> way;
       for (std::size_t k = P.cur; k < P.nodes.size(); ++k)
         way.emplace_back(P.nodes[k].x(), P.nodes[k].y(), d->target.position.z());
-      append_continuation(d->target.inc, &way);
+      append_way_on(d->target, &way);
       set_way("path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur), way);
       // A photo on the way is taken with its leg's heading, like the others of its stripe (not across a wedge).
       if (P.photo[P.cur] >= 0 && substitutes_on()) hold_photo_heading(photo_leg_yaw(P.photo[P.cur]), P.nodes[P.cur]);
@@ -1645,6 +1661,13 @@ void Master::append_continuation(int j, std::vector<Eigen::Vector3d>* points) co
   }
 }
 
+void Master::append_way_on(const Target& target, std::vector<Eigen::Vector3d>* points) const {
+  if (!target.via || target.then_inc < 0) return append_continuation(target.inc, points);
+  // A photo on the detour's way is flown through toward the detour's target, not stopped at.
+  points->push_back(inc_[target.then_inc].position);
+  append_continuation(target.then_inc, points);
+}
+
 RoundedPath Master::rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const {
   std::vector<Eigen::Vector2d> pts{pos2()};
   pts.insert(pts.end(), points.begin(), points.end());
@@ -1666,9 +1689,9 @@ int64_t seen_key(const Eigen::Vector2d& p) {
 
 void Master::note_seen() {
   if (opts_.seen_range_m <= 0.0 || opts_.look_before_turn_deg <= 0.0 || !vehicle_ || !map_) return;
-  // Rays across the camera's middle (look_before_turn_deg each side of the heading), each up to seen_range_m
+  // Rays across the camera's view (seen_half_angle_deg each side of the heading), each up to seen_range_m
   // or the first occupied (or unmapped) cell; cells the local map shows unknown are not counted seen.
-  const double half = opts_.look_before_turn_deg * M_PI / 180.0, range = opts_.seen_range_m;
+  const double half = opts_.seen_half_angle_deg * M_PI / 180.0, range = opts_.seen_range_m;
   const double step = 0.5 * std::min(kSeenCell_m, map_->resolution);
   const int rays = static_cast<int>(std::ceil(2.0 * half * range / step));
   const Eigen::Vector2d o = pos2();
@@ -1787,8 +1810,16 @@ bool Master::follow(double dt, SetpointOut* sp) {
   sp->has_velocity = true;
   sp->velocity = Eigen::Vector3d(now.tangent.x(), now.tangent.y(), 0.0) * (profile_->speed() * stretch);
   sp->max_speed = mission_.cruise_speed;
-  if (next >= static_cast<int>(corners.size()) || !corners[next].stop || profile_->s() < corners[next].s_in - 0.3)
+  if (next >= static_cast<int>(corners.size()) || !corners[next].stop || profile_->s() < corners[next].s_in - 0.3) {
     yaw = std::atan2(now.tangent.y(), now.tangent.x());
+    // The camera looks round a stop corner ahead before the drone is there: the heading leads the way toward
+    // the leg after it, by less than the camera may be off the way (so it still faces where the drone flies).
+    if (next < static_cast<int>(corners.size()) && corners[next].stop && corners[next].s_in - profile_->s() <= lead_m()) {
+      const Eigen::Vector2d out = corners[next].out_dir;
+      const double turn = std::atan2(now.tangent.x() * out.y() - now.tangent.y() * out.x(), now.tangent.dot(out));
+      yaw += std::clamp(turn, -kLookLeadShare * lim.look_first_rad, kLookLeadShare * lim.look_first_rad);
+    }
+  }
   if (opts_.yaw_mode == "flight_direction") sp->yaw = yaw;
   return true;
 }

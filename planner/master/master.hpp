@@ -88,6 +88,8 @@ struct MasterOptions {
   double seen_range_m = 8.0;         // a corner sharper than look_before_turn_deg is rounded (no stop) where
                                      // the camera has looked along its way on: within this range and
                                      // look_before_turn_deg of the heading, up to the first occupied cell (0: always a stop)
+  double seen_half_angle_deg = 43.0;  // the seen cells span this each side of the heading: the camera's half
+                                      // horizontal field of view (87 deg, config/camera.yaml) less a margin
 
   template <class V>
   void visit(V& v) {
@@ -155,6 +157,8 @@ struct MasterOptions {
             "speed_profile: the profile waits for a vehicle this far behind (stops at twice this)");
     v.param("seen_range_m", seen_range_m, 0.0, 100.0, "m",
             "speed_profile: a sharp corner is rounded where the camera has looked along its way on within this range (0: a stop)");
+    v.param("seen_half_angle_deg", seen_half_angle_deg, 1.0, 90.0, "deg",
+            "speed_profile: the cells counted seen span this each side of the heading (the camera's half horizontal field of view)");
   }
   std::string check() const;
 };
@@ -349,6 +353,8 @@ class Master {
   void bend_through_photos(FollowedPath* P) const;
   // Its cost for the choice between paths: C (path_cost) + the bends' metres − photo_weight_m per photo.
   double photo_cost(const PathCost& c, const FollowedPath& P) const;
+  // Whether P (from P.cur) still bends through a pending photo.
+  bool photo_ahead(const FollowedPath& P) const;
   // The same on the straight way to the target when it is free: a pending photo worth flying through, with
   // both legs free (pos -> photo -> target); none when none.
   std::optional<Target> via_photo() const;
@@ -446,6 +452,9 @@ class Master {
   void set_way(const std::string& key, std::vector<Eigen::Vector3d> points);
   // The mission line beyond incremental waypoint j, up to lead_m() further (the way on after a detour).
   void append_continuation(int j, std::vector<Eigen::Vector3d>* points) const;
+  // The way on after a detour's target: the continuation beyond it, or, for a photo on the way (via), the
+  // detour's target incremental waypoint and the continuation beyond that.
+  void append_way_on(const Target& target, std::vector<Eigen::Vector3d>* points) const;
   bool follow(double dt, SetpointOut* sp);
   // The way from the drone (pos2, then points) with its corners rounded where the map lets them be.
   RoundedPath rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const;

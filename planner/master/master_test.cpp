@@ -415,6 +415,64 @@ TEST(MasterTest, BendsThroughAPhotoOnlyWhereItCanBrakeForTheBend) {
   }
 }
 
+// With the speed profile, a followed path bent through a pending photo is kept when the direct way to the target
+// becomes free (world 1 at 6 m/s: the direct way passed photo 8 by and the drone flew back to it, two U-turns);
+// the stop-at-setpoint master takes the direct way, as before.
+TEST(MasterTest, APathBentThroughAPhotoIsKeptWhenTheDirectWayFrees) {
+  // World 1's pillar 35.5/0 (safety zone to x 38.9 and y 2.9, rim to 39.5 and 3.5); photo 8 at (40, 0) beyond it.
+  const Grid2D g = grid_with_box({34.5, 36.5, -0.5, 0.5});
+  for (const bool profile : {true, false}) {
+    SCOPED_TRACE(profile ? "speed profile" : "no speed profile");
+    MasterOptions o = paper_master();
+    o.speed_profile = profile;
+    Master m = flying_at(o, line_mission(), g, {30.0, 0, 5}, {1.0, 0, 0});
+    auto out = m.step(0.05);
+    ASSERT_EQ(out.status.mode, Mode::kAvoiding);
+    ASSERT_LT((out.status.target.head<2>() - Eigen::Vector2d(42, 0)).norm(), 1e-6);
+    const std::vector<Eigen::Vector2d> above = {{30.0, 0}, {31.4, 4.2}, {39.6, 4.2}, {42, 0}};
+    m.on_path({out.status.request_id, 1, above, testkit::polyline_length(above), 0});
+    out = m.step(0.1);
+    ASSERT_EQ(m.paths_accepted(), 1);
+    const auto path = m.current_path();
+    ASSERT_TRUE(std::any_of(path.begin(), path.end(), [](const Eigen::Vector2d& n) { return (n - Eigen::Vector2d(40, 0)).norm() < 0.3; }))
+        << "bent through photo 8";
+    // Past the zone's top corner: the direct way to (42, 0) is free, the straight way to the photo is not.
+    m.on_vehicle({0.15, {38.6, 3.2, 5}, {1.0, 0, 0}, 0.0});
+    m.on_local_map(g, 0.15);
+    out = m.step(0.15);
+    ASSERT_EQ(m.photos()[8].state, PhotoRecord::State::kPending);
+    EXPECT_EQ(out.status.mode, profile ? Mode::kAvoiding : Mode::kReturning) << out.status.reason;
+    EXPECT_EQ(out.status.reason.find("direct way to the target is free") == std::string::npos, profile) << out.status.reason;
+  }
+}
+
+// With the speed profile, the heading leads the way toward the leg after a stop corner ahead (one the camera must
+// look round first), by at most 80 % of look_before_turn_deg, so that the camera looks round it on the way there;
+// where the camera has seen that leg already the corner is rounded and the heading stays on the way.
+TEST(MasterTest, TheHeadingLeadsTowardTheLegAfterAStopCornerAhead) {
+  for (const bool known : {false, true}) {
+    SCOPED_TRACE(known ? "the map known free (the corner's way on seen)" : "nothing seen yet (unknown cells)");
+    // World 1's pillar 17.5/0 ahead, and a post that keeps the path's 90-degree corner at (12, 0) from being cut.
+    Grid2D g(-10.0, -20.0, 0.2, 350, 200, known ? cell::kFree : cell::kUnknown);
+    testkit::paint_box(g, {16.5, 18.5, -0.5, 0.5}, 3.0, 0.6);
+    testkit::paint_box(g, {10.2, 10.8, -4.2, -3.0}, 0.0, 0.0);
+    MasterOptions o = paper_master();
+    o.speed_profile = true;
+    o.photo_weight_m = 0.0;  // no bends through photos
+    Master m = flying_at(o, line_mission(), g, {6.7, 0, 5}, {4.0, 0, 0});
+    auto out = m.step(0.05);
+    ASSERT_EQ(out.status.mode, Mode::kAvoiding);
+    const std::vector<Eigen::Vector2d> nodes = {{6.7, 0}, {12.0, 0}, {12.0, -5.0}, {22.0, -5.0}, out.status.target.head<2>()};
+    m.on_path({out.status.request_id, 1, nodes, testkit::polyline_length(nodes), 0});
+    out = m.step(0.1);
+    ASSERT_EQ(m.paths_accepted(), 1);
+    ASSERT_LT((m.current_path().front() - Eigen::Vector2d(12, 0)).norm(), 1e-6);
+    ASSERT_TRUE(out.setpoint && out.setpoint->has_velocity) << "following the profile";
+    const double lead = 0.8 * o.look_before_turn_deg * M_PI / 180.0;
+    EXPECT_NEAR(out.setpoint->yaw, known ? 0.0 : -lead, 1e-3);
+  }
+}
+
 // With the speed profile and refly on, a detour that passes a pending photo within photo_tolerance_m takes it
 // on the way, whether or not its path was bent through it (world 1: the detour round the first pillar passes
 // photo 2 at (10, 0) 0.25 m off, and the drone used to fly back to it from 14 m further on). Refly off (the
@@ -442,6 +500,85 @@ TEST(MasterTest, ADetourTakesAPhotoItPassesWithinTheTolerance) {
     EXPECT_EQ(out.status.mode, Mode::kAvoiding);
     EXPECT_EQ(m.photos()[2].state, refly && profile ? PhotoRecord::State::kTaken : PhotoRecord::State::kPending);
   }
+}
+
+// With the speed profile, the way back from round a zone bends through a pending photo it passes even while it
+// is still off course (world 1: photo 8 at (40, 0), just beyond the second pillar's zone, was passed 1.05 m off
+// on the arc back onto the line and re-flown with two U-turns, ~11 s). The stop-at-setpoint master does not.
+// A master that flew the line (obstacle-free) up to x = `to`, the vehicle on its setpoints; *t: the time then.
+Master flown_along_line_to(const MasterOptions& o, double to, double* t) {
+  Master m = flying_at(o, line_mission(), free_grid(), {0, 0, 5});
+  *t = 0.05;
+  Eigen::Vector3d p(0, 0, 5), v = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 20000 && p.x() < to; ++k) {
+    m.on_vehicle({*t, p, v, 0.0});
+    m.on_local_map(free_grid(), *t);
+    const auto out = m.step(*t);
+    if (!out.setpoint) break;
+    *t += 0.02;
+    v = out.setpoint->has_velocity ? out.setpoint->velocity : Eigen::Vector3d::Zero();
+    p = out.setpoint->has_velocity ? out.setpoint->position : p;
+  }
+  return m;
+}
+
+// The master's steps at a vehicle state (the same map each time); the last step's output.
+Master::Output steps_at(Master& m, const Grid2D& g, double* t, const VehicleIn& at, int n) {
+  Master::Output out;
+  for (int k = 0; k < n; ++k) {
+    *t += 0.02;
+    m.on_vehicle({*t, at.position, at.velocity, at.yaw});
+    m.on_local_map(g, *t);
+    out = m.step(*t);
+  }
+  return out;
+}
+
+TEST(MasterTest, TheWayBackFromRoundAZoneBendsThroughAPhotoWhileOffCourse) {
+  const Grid2D g = grid_with_box({34.5, 36.5, -0.5, 0.5});  // world 1's pillar 35.5/0: zone to x 39.5, rim to 40.1
+  for (const bool profile : {true, false}) {
+    SCOPED_TRACE(profile ? "speed profile" : "no speed profile");
+    MasterOptions o = paper_master();
+    o.speed_profile = profile;
+    double t = 0.0;
+    Master m = flown_along_line_to(o, 26.0, &t);
+    // Round the zone's top (the detour there left out: only its way back matters), then past its corner.
+    steps_at(m, g, &t, {0, {33.0, 4.4, 5}, {0.5, 0, 0}, 0.0}, 3);
+    const auto out = steps_at(m, g, &t, {0, {39.9, 4.4, 5}, {0.3, -0.3, 0}, -M_PI / 4}, 3);
+    ASSERT_GT(out.status.deviation, o.off_course_m);
+    ASSERT_EQ(out.status.mode, Mode::kReturning) << out.status.reason;
+    // Photo 8 at (40, 0) lies in the rim: taken from the closest free cell beside it.
+    const bool via = (out.status.target.head<2>() - Eigen::Vector2d(40, 0)).norm() < o.refly_shift_max_m;
+    EXPECT_EQ(via, profile) << out.status.reason << "; target " << out.status.target.transpose();
+    EXPECT_EQ(out.status.reason.find("through photo 8") != std::string::npos, profile) << out.status.reason;
+  }
+}
+
+// The way through a photo on the way goes on to the detour's target and the line beyond, so the profile rounds
+// the photo's corner (the camera has looked along it) instead of braking to a stop at the photo.
+TEST(MasterTest, AWayThroughAPhotoGoesOnToTheDetoursTarget) {
+  MasterOptions o = paper_master();
+  o.speed_profile = true;
+  o.photo_tolerance_m = 0.3;  // the arc passes 0.21 m inside the photo's corner; a stop there is made 0.3 m short
+  const double yaw = -M_PI / 4;
+  double t = 0.0;
+  Master m = flown_along_line_to(o, 36.0, &t);
+  auto out = steps_at(m, free_grid(), &t, {0, {38.5, 1.6, 5}, {1.4, -1.4, 0}, yaw}, 2);
+  ASSERT_THAT(out.status.reason, HasSubstr("through photo 8"));
+  // The vehicle on the streamed reference, until the photo is taken.
+  double speed_at_photo = -1.0;
+  for (int k = 0; k < 400 && speed_at_photo < 0.0; ++k) {
+    ASSERT_TRUE(out.setpoint && out.setpoint->has_velocity);
+    t += 0.02;
+    const Eigen::Vector3d v = out.setpoint->velocity;
+    m.on_vehicle({t, out.setpoint->position, v, v.head<2>().norm() > 0.1 ? std::atan2(v.y(), v.x()) : yaw});
+    m.on_local_map(free_grid(), t);
+    out = m.step(t);
+    if (m.photos()[8].state != PhotoRecord::State::kPending) speed_at_photo = v.head<2>().norm();
+  }
+  ASSERT_GE(speed_at_photo, 0.0) << "photo 8 never taken";
+  EXPECT_EQ(m.photos()[8].state, PhotoRecord::State::kTaken);
+  EXPECT_GT(speed_at_photo, 1.5) << "braked for the photo as for the way's end";
 }
 
 TEST(MasterTest, BrakesWhenBlockedWithinBrakingDistanceAndNoPath) {
