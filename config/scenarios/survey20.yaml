@@ -12,4 +12,4 @@ mission:
   altitude: 20.0
   cover_edges: false   # the two stripes the pillars stand on (covering the polygon, 3 stripes pass between them)
 supervisor:
-  timeout_s: 150
+  timeout_s: 240   # 167 s since a photo given up before is re-flown from a substitute set (README)

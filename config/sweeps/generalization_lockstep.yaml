@@ -19,7 +19,7 @@ sweep:
       altitudes: [10]
       world_seeds: [11, 12, 13, 14]
       speeds: [4]
-      set: [supervisor.timeout_s=720]   # with the substitute sets re-flown the 10 m surveys took 401-546 s (README)
+      set: [supervisor.timeout_s=900]   # with the substitute sets re-flown the 10 m surveys took 485-632 s (README)
   speeds: [4, 6]
   seeds: 1
   set:

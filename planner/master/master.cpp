@@ -1416,9 +1416,8 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   // (A rule keeping positions one cell clear of the zones, so that none is swallowed when the map sees more of
   // the obstacle, cost world 1 two photos: the ground beside a pillar is seen only from the zone's very edge.)
   // Not again where the set has a position (the same picture).
-  // Nor where another photo's set has one, taken or queued: the sets of neighbours in one zone each give their
-  // own view, and a second picture from the same place is no view.
-  // Their views count (below).
+  // Nor where another photo's set has one, taken or queued (a second picture from the same place is no view);
+  // the fallback below counts their views.
   std::vector<std::pair<Eigen::Vector3d, double>> elsewhere;
   for (std::size_t j = 0; j < photos_.size(); ++j)
     if (static_cast<int>(j) != i && photos_[j].substitute)
@@ -1458,27 +1457,26 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
     others.push_back({c, {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * h - opts_.substitute_margin_m,
                       0.5 * mission_.footprint_side_per_m * h - opts_.substitute_margin_m});
   }
-  // The set's own positions already given (`also`) and the other photos' substitutes see this ground too.
-  const std::vector<std::pair<Eigen::Vector3d, double>>& taken_elsewhere = elsewhere;
-  for (const auto* list : {&also, &taken_elsewhere})
-    for (const auto& [c, yaw] : *list)
-      if ((c.head<2>() - r.planned.head<2>()).norm() <= reach)
-        others.push_back({c.head<2>(), {std::cos(yaw), std::sin(yaw)},
-                          0.5 * mission_.footprint_front_per_m * z - opts_.substitute_margin_m,
-                          0.5 * mission_.footprint_side_per_m * z - opts_.substitute_margin_m});
-  // At most one view from this set per cell: its photo's own share of the planned overlap. Where neighbours in
-  // zones are missing too, their sets give theirs (world seed 22's 10 m survey: clusters of 2-3 photos in a
-  // zone each asked their set for every missing view, no set of 6 saw 90 % of that, and 11 were given up).
-  // Counting the other sets' views shortens the re-fly (the 10 m surveys of world seeds 13, 14, 21, 22:
-  // 399-537 s with each set on its own, 401-489 s counted) ; a photo whose whole ground they see is reported
-  // unreachable with "nothing to substitute" (its ground is judged by the coverage metric).
+  // The set's own positions already given (`also`) see this ground too.
+  for (const auto& [c, yaw] : also)
+    others.push_back({c.head<2>(), {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * z - opts_.substitute_margin_m,
+                      0.5 * mission_.footprint_side_per_m * z - opts_.substitute_margin_m});
+  // `shared`: the fallback when no set gives every view the photos taken in place leave short. Then the other
+  // photos' substitutes (taken, queued, chosen just before) count as views too, and this set gives at most one
+  // view per cell: its photo's own share, the neighbours in the zone giving theirs with their sets. (World seed
+  // 22's 10 m survey: runs of 2-3 photos in one zone each asked their set for every missing view, no 6 positions
+  // gave 90 % of that, and 18 photos were given up. Used always, the one-view rule cost the 40 m surveys their
+  // redundancy: 98.3 / 98.9 % instead of 100 % on world seeds 53 / 51.) A photo whose whole ground the others'
+  // sets see is then reported unreachable with "nothing to substitute" (its ground is judged by the coverage metric).
+  bool shared = false;
   auto needed = [&](const Eigen::Vector2d& p) {
     int views = 0;
     for (const Other& o : others) {
       const Eigen::Vector2d d = p - o.c;
       views += std::abs(d.dot(o.u)) <= o.hf && std::abs(o.u.x() * d.y() - o.u.y() * d.x()) <= o.hs;
     }
-    return std::min(1, std::max(0, required - views));
+    const int short_of = std::max(0, required - views);
+    return shared ? std::min(1, short_of) : short_of;
   };
   // Marginal gain per metre: a position costs its way from the drone (over the map), or from a position
   // chosen before it (straight, kBlockedLegFactor times where blocked), plus substitute_stop_m; a way the
@@ -1492,11 +1490,21 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
     return scan_segment(*map_, a, b, rules_).blocked ? kBlockedLegFactor * (b - a).norm() + kPlanWaitM : (b - a).norm();
   };
   cost.stop_m = opts_.substitute_stop_m;
-  return substitute_photo_set(*map_, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
-                              mission_.footprint_front_per_m * z, mission_.footprint_side_per_m * z,
-                              opts_.substitute_margin_m, max_photos < 0 ? opts_.substitute_max_photos : max_photos,
-                              min_share < 0.0 ? opts_.substitute_min_share : min_share, opts_.yaw_mode != "mission",
-                              usable, needed, &cost);
+  const int max_n = max_photos < 0 ? opts_.substitute_max_photos : max_photos;
+  const double share = min_share < 0.0 ? opts_.substitute_min_share : min_share;
+  auto choose = [&] {
+    return substitute_photo_set(*map_, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
+                                mission_.footprint_front_per_m * z, mission_.footprint_side_per_m * z,
+                                opts_.substitute_margin_m, max_n, share, opts_.yaw_mode != "mission", usable, needed, &cost);
+  };
+  SubstituteSet whole = choose();
+  if (max_n == 0 || whole.share >= share) return whole;
+  shared = true;
+  for (const auto& [c, yaw] : elsewhere)
+    if ((c.head<2>() - r.planned.head<2>()).norm() <= reach)
+      others.push_back({c.head<2>(), {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * z - opts_.substitute_margin_m,
+                        0.5 * mission_.footprint_side_per_m * z - opts_.substitute_margin_m});
+  return choose();
 }
 
 std::optional<Master::Replacement> Master::replacement_for(int i) const {
