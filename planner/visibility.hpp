@@ -65,7 +65,7 @@ class VisibilityPlanner {
   // segment_free() with a and b also in cell units (ca, cb), as the A* keeps its vertices.
   bool segment_free(const GridChecker& check, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                     const Eigen::Vector2d& ca, const Eigen::Vector2d& cb, Witness* witness) const;
-    void start_bitmap(const GridChecker& check);   // sizes the bitmap for check's grid
+  void start_bitmap(const GridChecker& check);   // sizes the bitmap for check's grid
   void build_row(const GridChecker& check, int iy);  // row iy of the bitmap (and its band)
   // Builds the bitmap and collects the corners; false (bitmap part-built) when there are more than
   // max_corners.

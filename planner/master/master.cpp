@@ -1447,20 +1447,20 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
     double hf, hs;
   };
   std::vector<Other> others;
+  auto add_view = [&](const Eigen::Vector2d& c, double yaw, double h) {
+    others.push_back({c, {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * h - opts_.substitute_margin_m,
+                      0.5 * mission_.footprint_side_per_m * h - opts_.substitute_margin_m});
+  };
   const double reach = (mission_.footprint_front_per_m + mission_.footprint_side_per_m) * z;
   for (std::size_t j = 0; j < photos_.size(); ++j) {
     const PhotoRecord& o = photos_[j];
     const Eigen::Vector2d c = o.planned.head<2>();
     if (static_cast<int>(j) == i || o.refly_failed || (c - r.planned.head<2>()).norm() > reach) continue;
     if (map_->value_at(c.x(), c.y(), cell::kUnknown) >= rules_.rim_value) continue;
-    const double yaw = photo_leg_yaw(static_cast<int>(j)), h = o.planned.z();
-    others.push_back({c, {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * h - opts_.substitute_margin_m,
-                      0.5 * mission_.footprint_side_per_m * h - opts_.substitute_margin_m});
+    add_view(c, photo_leg_yaw(static_cast<int>(j)), o.planned.z());
   }
   // The set's own positions already given (`also`) see this ground too.
-  for (const auto& [c, yaw] : also)
-    others.push_back({c.head<2>(), {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * z - opts_.substitute_margin_m,
-                      0.5 * mission_.footprint_side_per_m * z - opts_.substitute_margin_m});
+  for (const auto& [c, yaw] : also) add_view(c.head<2>(), yaw, z);
   // `shared`: the fallback when no set gives every view the photos taken in place leave short. Then the other
   // photos' substitutes (taken, queued, chosen just before) count as views too, and this set gives at most one
   // view per cell: its photo's own share, the neighbours in the zone giving theirs with their sets. (World seed
@@ -1501,9 +1501,7 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   if (max_n == 0 || whole.share >= share) return whole;
   shared = true;
   for (const auto& [c, yaw] : elsewhere)
-    if ((c.head<2>() - r.planned.head<2>()).norm() <= reach)
-      others.push_back({c.head<2>(), {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * z - opts_.substitute_margin_m,
-                        0.5 * mission_.footprint_side_per_m * z - opts_.substitute_margin_m});
+    if ((c.head<2>() - r.planned.head<2>()).norm() <= reach) add_view(c.head<2>(), yaw, z);
   return choose();
 }
 

@@ -409,10 +409,10 @@ class Master {
   std::optional<Replacement> replacement_for(int i) const;
   bool substitutes_on() const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
   // Photo i's substitute set on the local map; `also` are footprints (position, heading) counted as views
-  // already given (its set's positions taken or still queued, when one of them is replaced). Each ground cell
-  // needs at most one view from this set (its photo's own share; neighbours missing too give theirs with their
-  // own sets), and no position is chosen where another photo's set has one (taken, queued, or chosen earlier in
-  // the same queue_refly).
+  // already given (its set's positions taken or still queued, when one of them is replaced). No position is
+  // chosen where another photo's set has one (taken, queued, or chosen earlier in the same queue_refly). When no
+  // set gives every view that is short, a fallback counts those sets' views too and asks this set for at most
+  // one view per ground cell (its photo's own share; neighbours missing too give theirs with their own sets).
   // max_photos: substitute_max_photos when < 0 (0: the ground and the views it needs only); min_share:
   // substitute_min_share when < 0. Positions within kSamePositionM of one in `also` are not chosen.
   SubstituteSet substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also = {},
