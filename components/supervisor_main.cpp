@@ -27,7 +27,8 @@ void on_signal(int) { g_stop.store(true); }
 
 const char* kUsage =
     "usage: detour-supervisor run SCENARIO [--set key.path=value]... [--out DIR]\n"
-    "       detour-supervisor sweep SWEEP.yaml [--jobs N|auto] [--out DIR]   (auto: one run per core)\n"
+    "       detour-supervisor sweep SWEEP.yaml [--jobs N|auto] [--out DIR] [--set key.path=value]... (auto: one run per core)\n"
+    "         [--list | --only I[,J|-K]... | --collect]   --set: added to every run, after the sweep file's\n"
     "       detour-supervisor faults [--out DIR] [--seeds N] [--jobs N|auto] [--only NAME,...] [--worlds W,...] [--speed V]\n"
     "         every fault of config/faults/*.yaml x worlds x seeds as resumable sweeps; faults.md, faults.csv\n"
     "       detour-supervisor replay RUN_DIR [--rerun mapper,planner,master] [--out DIR] [--speed X]\n"
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
   try {
     std::string cmd = argc > 1 ? argv[1] : "";
     if (cmd == "run") return run_main(argc, argv, g_stop, kUsage, detour::open_lcm_transport);
-    if (cmd == "sweep") return sweep_main(argc, argv, g_stop);
+    if (cmd == "sweep") return sweep_main(argc, argv, g_stop, check_scenario);
     if (cmd == "faults") return faults_main(argc, argv, g_stop);
     if (cmd == "busy") return busy_main(argc, argv, g_stop);
     if (cmd == "replay") return replay_main(argc, argv, detour::open_lcm_transport);

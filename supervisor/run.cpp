@@ -748,6 +748,15 @@ class Run {
 
 }  // namespace
 
+void check_scenario(const std::string& scenario, const std::vector<std::string>& sets) {
+  ProcessArgs args;
+  args.config_file = scenario;
+  args.sets = sets;
+  config::Document doc = load_scenario(args);
+  resolve_mission_file(doc);
+  validate_scenario(doc);
+}
+
 int run_main(int argc, char** argv, const std::atomic<bool>& stop, const char* usage, const TransportFactory& open_transport) {
   std::string scenario, out;
   std::vector<std::string> sets;

@@ -376,12 +376,37 @@ std::string run_outcome(const fs::path& dir, const ChildProcess& proc) {
 }
 
 std::string sweep_only_command(const std::string& supervisor, const std::string& sweep_file,
-                               const std::string& sweep_dir, std::size_t index) {
+                               const std::string& sweep_dir, std::size_t index, const std::vector<std::string>& sets) {
+  std::vector<std::string> args{supervisor, "sweep", sweep_file, "--out", sweep_dir};
+  for (const auto& s : sets) args.insert(args.end(), {"--set", s});
+  args.insert(args.end(), {"--only", std::to_string(index)});
   std::string c;
-  for (const std::string& a : {supervisor, std::string("sweep"), sweep_file, std::string("--out"), sweep_dir,
-                               std::string("--only"), std::to_string(index)})
-    c += (c.empty() ? "" : " ") + shell_quote(a);
+  for (const std::string& a : args) c += (c.empty() ? "" : " ") + shell_quote(a);
   return c;
+}
+
+std::vector<std::size_t> parse_run_indices(const std::string& list) {
+  const std::string what = "--only " + list + ": ";
+  auto number = [&](const std::string& t) -> std::size_t {
+    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
+      throw config::Error(what + "must be run indices (0, 1, ... as `--list` prints), e.g. 4, 0,20 or 3-5");
+    return std::stoul(t);
+  };
+  std::vector<std::size_t> out;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const auto dash = item.find('-');
+    const std::size_t a = number(item.substr(0, dash));
+    const std::size_t b = dash == std::string::npos ? a : number(item.substr(dash + 1));
+    if (b < a) throw config::Error(what + "range " + item + " runs backwards");
+    if (b - a > 100000) throw config::Error(what + "range " + item + " is too long");
+    for (std::size_t i = a; i <= b; ++i) out.push_back(i);
+  }
+  if (list.empty() || list.back() == ',') number("");
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 std::string resources_table(const std::vector<RunRow>& rows) {
@@ -545,13 +570,60 @@ std::string collect_note(const std::vector<SweepRun>& runs, const std::vector<Ru
 
 }  // namespace
 
-int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
+namespace {
+
+// The sweep command line's --set values recorded in the sweep folder, one a line (none: no file).
+std::vector<std::string> recorded_cli_sets(const fs::path& root) {
+  std::vector<std::string> sets;
+  std::ifstream in(root / "sweep_set.txt");
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) sets.push_back(line);
+  return sets;
+}
+
+// The overrides of the sweep in ROOT: the first command that gives --set values records them in the
+// folder (sweep_set.txt), and every later command without --set takes them from there (an engine's
+// `--only I`, `--collect`); so a resumed sweep cannot mix runs made with different overrides. An error
+// when the command gives other ones, or gives some to a folder whose finished runs had none.
+std::vector<std::string> sweep_cli_sets(const fs::path& root, const std::vector<SweepRun>& runs,
+                                        const std::vector<std::string>& given) {
+  const std::vector<std::string> recorded = recorded_cli_sets(root);
+  if (given.empty() || given == recorded) return recorded;
+  auto shown = [](const std::vector<std::string>& v) {
+    std::string o;
+    for (const auto& x : v) o += " --set " + x;
+    return o;
+  };
+  if (!recorded.empty())
+    throw config::Error(root.string() + " is a sweep with" + shown(recorded) + " (its sweep_set.txt); this command gives" +
+                        shown(given) + ": give the same overrides or none, or another --out");
+  for (const auto& r : runs)
+    if (run_finished((root / r.dir).string()))
+      throw config::Error(root.string() + " holds runs made without --set (" + r.dir + "); this command gives" +
+                          shown(given) + ": use another --out");
+  std::ofstream out(root / "sweep_set.txt");
+  for (const auto& x : given) out << x << '\n';
+  return given;
+}
+
+// The sentence of table.md's note that names the command line's overrides ("" without).
+std::string cli_sets_note(const std::vector<std::string>& sets) {
+  if (sets.empty()) return "";
+  std::string o = " Overrides from the command line, after the sweep file's:";
+  for (const auto& x : sets) o += " `--set " + x + "`";
+  return o + ".";
+}
+
+}  // namespace
+
+int sweep_main(int argc, char** argv, const std::atomic<bool>& stop, const RunCheck& check) {
   std::string file, out;
   int jobs_override = 0;
   bool jobs_auto_override = false;
   bool list = false, collect = false;
-  std::optional<std::size_t> only;
+  std::optional<std::vector<std::size_t>> only;
   std::string only_arg;
+  std::vector<std::string> cli_sets;
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -566,11 +638,14 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
     } else if (a == "--out") out = next();
     else if (a == "--list") list = true;
     else if (a == "--collect") collect = true;
-    else if (a == "--only") {
+    else if (a == "--set" || a.rfind("--set=", 0) == 0) {
+      const std::string kv = a == "--set" ? next() : a.substr(6);
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) throw config::Error("--set " + kv + ": must be key.path=value");
+      cli_sets.push_back(kv);
+    } else if (a == "--only") {
       only_arg = next();
-      if (only_arg.empty() || only_arg.find_first_not_of("0123456789") != std::string::npos || only_arg.size() > 9)
-        throw config::Error("--only " + only_arg + ": must be a run index (0, 1, ... as `--list` prints)");
-      only = std::stoul(only_arg);
+      only = parse_run_indices(only_arg);
     } else if (a.rfind("--", 0) == 0) throw config::Error("unknown argument '" + a + "'");
     else if (file.empty()) file = a;
     else throw config::Error("one sweep file only");
@@ -587,18 +662,23 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   if (collect && !fs::is_directory(root)) throw config::Error("--collect: no sweep folder " + root.string());
   fs::create_directories(root);
   std::vector<SweepRun> runs = expand_sweep(spec, file, root.string());
+  cli_sets = sweep_cli_sets(root, runs, cli_sets);
+  for (auto& r : runs) r.sets.insert(r.sets.end(), cli_sets.begin(), cli_sets.end());
+  if (!cli_sets.empty() && check)
+    for (const auto& r : runs) check(r.scenario, r.sets);
   const std::string supervisor = fs::canonical("/proc/self/exe").string();
   const YAML::Node jobs_node = doc.root().node()["sweep"]["jobs"];
   const bool jobs_auto = jobs_override > 0 ? jobs_auto_override
                                            : jobs_node && jobs_node.IsScalar() && jobs_node.Scalar() == "auto";
-  if (jobs_auto && !list && !collect && !only && all_lockstep(runs)) spec.jobs = auto_jobs_lockstep();
+  const bool one_run = only && only->size() == 1;
+  if (jobs_auto && !list && !collect && !one_run && all_lockstep(runs)) spec.jobs = auto_jobs_lockstep();
 
   if (list) {  // stdout is for engines: one line per pending run, nothing else
     std::size_t n = 0;
     for (std::size_t i = 0; i < runs.size(); ++i) {
       if (run_finished((root / runs[i].dir).string())) continue;
       std::cout << i << '\t' << runs[i].dir << '\t'
-                << sweep_only_command(supervisor, fs::absolute(file).string(), root.string(), i) << '\n';
+                << sweep_only_command(supervisor, fs::absolute(file).string(), root.string(), i, cli_sets) << '\n';
       ++n;
     }
     std::cout << std::flush;
@@ -606,27 +686,29 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
     return 0;
   }
   if (collect) {
-    write_sweep_results(spec, runs, root.string(), collect_note(runs, sweep_rows(runs, root.string()), root));
+    write_sweep_results(spec, runs, root.string(),
+                        collect_note(runs, sweep_rows(runs, root.string()), root) + cli_sets_note(cli_sets));
     return 0;
   }
-  if (only) {
-    if (*only >= runs.size())
-      throw config::Error("--only " + only_arg + ": the sweep has runs 0 to " + std::to_string(runs.size() - 1));
-    const SweepRun& r = runs[*only];
+  if (only && only->back() >= runs.size())
+    throw config::Error("--only " + only_arg + ": the sweep has runs 0 to " + std::to_string(runs.size() - 1));
+  if (one_run) {
+    const std::size_t index = only->front();
+    const SweepRun& r = runs[index];
     const fs::path dir = root / r.dir;
     if (run_finished(dir.string())) {
-      std::cout << "run " << *only << " (" << r.label << "): already done in " << dir.string() << std::endl;
+      std::cout << "run " << index << " (" << r.label << "): already done in " << dir.string() << std::endl;
       return 0;
     }
-    std::cout << "run " << *only << " (" << r.label << ") in " << dir.string() << std::endl;
+    std::cout << "run " << index << " (" << r.label << ") in " << dir.string() << std::endl;
     ChildProcess proc = spawn_run(r, root, supervisor);
     while (proc.running() && !stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     if (stop.load()) {
       proc.stop(3.0, 2.0);
-      std::cout << "run " << *only << " interrupted" << std::endl;
+      std::cout << "run " << index << " interrupted" << std::endl;
       return 130;
     }
-    std::cout << "run " << *only << " (" << r.label << "): " << run_outcome(dir, proc) << std::endl;
+    std::cout << "run " << index << " (" << r.label << "): " << run_outcome(dir, proc) << std::endl;
     return run_finished(dir.string()) ? 0 : 1;  // a run that ended (any outcome) is a finished job
   }
 
@@ -634,9 +716,13 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
   auto t0 = std::chrono::steady_clock::now();
   std::vector<std::size_t> pending;
   for (std::size_t i = 0; i < runs.size(); ++i)
-    if (!run_finished((root / runs[i].dir).string())) pending.push_back(i);
-  std::cout << spec.name << ": " << runs.size() << " runs, " << runs.size() - pending.size() << " already done, "
-            << pending.size() << " to run with " << spec.jobs << " at a time; folder " << root.string() << std::endl;
+    if (!run_finished((root / runs[i].dir).string()) &&
+        (!only || std::binary_search(only->begin(), only->end(), i)))
+      pending.push_back(i);
+  const std::size_t chosen = only ? only->size() : runs.size();
+  std::cout << spec.name << ": " << runs.size() << " runs" << (only ? ", " + std::to_string(chosen) + " of them chosen by --only" : "")
+            << ", " << chosen - pending.size() << (only ? " of those" : "") << " already done, " << pending.size()
+            << " to run with " << spec.jobs << " at a time; folder " << root.string() << std::endl;
 
   struct Active {
     std::size_t index;
@@ -686,11 +772,17 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop) {
     return 130;
   }
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (only) {  // some runs of the sweep: the table waits for the others (or for --collect)
+    std::cout << pending.size() << " of the " << only->size() << " runs of --only " << only_arg << " run now in "
+              << fmt_duration(wall) << "; `--collect` writes the table of the runs made so far" << std::endl;
+    return 0;
+  }
 
   std::ostringstream note;
   note << "Runs: " << runs.size() << " (" << pending.size() << " run now, " << runs.size() - pending.size()
        << " kept from before). Wall time of this sweep: " << fmt_duration(wall) << " with " << spec.jobs
        << " job(s) at a time.";
+  note << cli_sets_note(cli_sets);
   write_sweep_results(spec, runs, root.string(), note.str());
   return 0;
 }

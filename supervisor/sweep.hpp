@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <cmath>
 #include <optional>
 #include <map>
@@ -119,9 +120,15 @@ std::string run_outcome(const std::filesystem::path& dir, const ChildProcess& pr
 std::string fmt_duration(double s);
 
 // The command an engine (GNU parallel, a Slurm array task, a shell loop) runs to make run INDEX of
-// the sweep into its folder: `SUPERVISOR sweep SWEEP_FILE --out SWEEP_DIR --only INDEX`, shell-quoted.
+// the sweep into its folder: `SUPERVISOR sweep SWEEP_FILE --out SWEEP_DIR [--set K=V]... --only INDEX`,
+// shell-quoted; SETS are the sweep command line's --set values.
 std::string sweep_only_command(const std::string& supervisor, const std::string& sweep_file,
-                               const std::string& sweep_dir, std::size_t index);
+                               const std::string& sweep_dir, std::size_t index,
+                               const std::vector<std::string>& sets = {});
+
+// `--only LIST`: run indices, comma-separated, each a number or a range A-B ("0,20", "3-5,9"), in
+// increasing order without repeats; a clear error for anything else.
+std::vector<std::size_t> parse_run_indices(const std::string& list);
 
 // What the runs cost, so that a user can size a machine or a cluster: per (world, cruise) and in
 // total, CPU-seconds of all the run's processes per simulated second (mean over the runs that have
@@ -133,10 +140,18 @@ std::string resources_table(const std::vector<RunRow>& rows);
 void write_sweep_results(const SweepSpec& spec, const std::vector<SweepRun>& runs, const std::string& sweep_dir,
                          const std::string& note);
 
-// `detour-supervisor sweep SWEEP.yaml [--jobs N|auto] [--out DIR] [--list | --only I | --collect]`:
-// without a mode, every pending run here (`--jobs` at a time) and then the results; `--list` prints the
-// pending runs as `INDEX<TAB>FOLDER<TAB>COMMAND` lines; `--only I` makes run I (isolated, as every run);
-// `--collect` writes the results from the run folders without running anything.
-int sweep_main(int argc, char** argv, const std::atomic<bool>& stop);
+// Checks one run's scenario with its --set values as `run` would (throws config::Error); the
+// program passes the supervisor's check, so that a bad `--set` stops the sweep before any run.
+using RunCheck = std::function<void(const std::string& scenario, const std::vector<std::string>& sets)>;
+
+// `detour-supervisor sweep SWEEP.yaml [--jobs N|auto] [--out DIR] [--set K=V]... [--list | --only LIST |
+// --collect]`: without a mode, every pending run here (`--jobs` at a time) and then the results; `--list`
+// prints the pending runs as `INDEX<TAB>FOLDER<TAB>COMMAND` lines; `--only I` makes run I (isolated, as
+// every run), `--only 0,20` or `--only 3-5` those runs (`--jobs` at a time; `--collect` then writes the
+// table); `--collect` writes the results from the run folders without running anything. `--set` adds an
+// override to every run, after the sweep file's; the first command that gives them records them in the
+// folder (SWEEP_DIR/sweep_set.txt), later commands without --set take them from there, and other ones are
+// an error. CHECK, when given, checks each run before anything starts.
+int sweep_main(int argc, char** argv, const std::atomic<bool>& stop, const RunCheck& check = {});
 
 }  // namespace detour::supervisor

@@ -322,13 +322,63 @@ TEST_F(SweepTest, ListOnlyCollectRoundTripWithoutFlights) {
     }
   };
   fails({"--only", "3"}, "the sweep has runs 0 to 2");
-  fails({"--only", "-1"}, "must be a run index");
+  fails({"--only", "0,3"}, "the sweep has runs 0 to 2");
+  fails({"--only", "-1"}, "must be run indices");
   fails({"--list", "--collect"}, "exclude each other");
+  fails({"--set", "master.speed_profile"}, "must be key.path=value");
+  // Runs 1 and 2 are done without overrides: resuming with one would mix them.
+  fails({"--set", "master.speed_profile=true", "--list"}, "holds runs made without --set (short-v4/seed-002)");
+
+  // --set in a fresh folder: recorded, carried into --list's commands, named in the table.
+  const std::string out2 = (dir_ / "out2").string();
+  auto in_out2 = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {spec, "--out", out2, "--set", "master.speed_profile=true"});
+    return sweep(args);
+  };
+  std::istringstream listed2(in_out2({"--list"}));
+  std::string first;
+  std::getline(listed2, first);
+  EXPECT_NE(first.find(" --set master.speed_profile=true --only 0"), std::string::npos) << first;
+  write_run("out2/short-v4/seed-001", "completed", &b, "", "host-b", "CPU B", true);
+  in_out2({"--collect"});
+  EXPECT_EQ(read(dir_ / "out2" / "sweep_set.txt"), "master.speed_profile=true\n");
+  EXPECT_NE(read(dir_ / "out2" / "table.md").find("`--set master.speed_profile=true`"), std::string::npos);
+  // Later commands without --set (an engine's --only, --collect) take the recorded ones.
+  sweep({spec, "--out", out2, "--collect"});
+  EXPECT_NE(read(dir_ / "out2" / "table.md").find("`--set master.speed_profile=true`"), std::string::npos);
+  std::istringstream again(sweep({spec, "--out", out2, "--list"}));
+  std::getline(again, first);
+  EXPECT_NE(first.find(" --set master.speed_profile=true --only 1"), std::string::npos) << first;
+  try {
+    sweep({spec, "--out", out2, "--set", "master.speed_profile=false", "--list"});
+    ADD_FAILURE() << "resumed with other overrides";
+  } catch (const config::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is a sweep with --set master.speed_profile=true (its sweep_set.txt); this command "
+                                         "gives --set master.speed_profile=false"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(RunIndices, ListsAndRangesInOrderWithoutRepeats) {
+  EXPECT_EQ(parse_run_indices("4"), (std::vector<std::size_t>{4}));
+  EXPECT_EQ(parse_run_indices("20,0"), (std::vector<std::size_t>{0, 20}));
+  EXPECT_EQ(parse_run_indices("3-5,4,9"), (std::vector<std::size_t>{3, 4, 5, 9}));
+  for (const char* bad : {"", ",", "1,", "a", "5-3", "1-", "-1", "1,,2", "0-9999999"}) {
+    try {
+      parse_run_indices(bad);
+      ADD_FAILURE() << "no error for '" << bad << "'";
+    } catch (const config::Error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(std::string("--only ") + bad + ": ", 0), 0u) << e.what();
+    }
+  }
 }
 
 TEST(SweepOnlyCommand, QuotesWhatTheShellWouldSplit) {
   EXPECT_EQ(sweep_only_command("/r/build/bin/detour-supervisor", "/r/my sweeps/a.yaml", "/out/it's", 7),
             "/r/build/bin/detour-supervisor sweep '/r/my sweeps/a.yaml' --out '/out/it'\\''s' --only 7");
+  EXPECT_EQ(sweep_only_command("/b/s", "/a.yaml", "/o", 2, {"master.speed_profile=true", "mission.name=a b"}),
+            "/b/s sweep /a.yaml --out /o --set master.speed_profile=true --set 'mission.name=a b' --only 2");
 }
 
 TEST(CpuModel, ReadsProcCpuinfo) {
