@@ -71,3 +71,6 @@ master:
                             #   the first occupied cell; the stopping distance from the arc's speed); 0: always a stop
   seen_half_angle_deg: 43.0 # [deg] the cells counted seen span this each side of the heading: the camera's half horizontal
                             #   field of view (87 deg, config/camera.yaml) less a margin (was look_before_turn_deg, 35)
+  sight_margin_m: 1.5       # [m] the way ends (a stop) this far before its first cell of the local map that is unknown,
+                            #   blocked (past a free one) or outside the map, so the drone can always stop within what the
+                            #   camera has seen; the stop moves on as it sees on (0: off, the way leads into unseen space)

@@ -1725,6 +1725,50 @@ bool Master::way_flyable(const std::vector<Eigen::Vector2d>& points) const {
   return SpeedProfile(rounded_way(points, lim), lim, v0, a0).corners_reachable();
 }
 
+namespace {
+constexpr double kSightFloor_m = 1.0;  // a way is never cut shorter (the drone creeps on as the camera sees on)
+constexpr double kSightStep_m = 0.5;   // a cut way is taken up again once the sight has grown this much
+constexpr double kSightSkip_m = 0.5;   // the drone's own cell and the camera's near range are not looked at
+
+// Cuts the polyline (from, then *points) at distance s along it: true if it was longer.
+bool cut_polyline(const Eigen::Vector2d& from, double s, std::vector<Eigen::Vector2d>* points) {
+  Eigen::Vector2d a = from;
+  for (std::size_t i = 0; i < points->size(); ++i) {
+    const double len = ((*points)[i] - a).norm();
+    if (len > s) {
+      (*points)[i] = a + ((*points)[i] - a) * (s / len);
+      points->resize(i + 1);
+      return true;
+    }
+    s -= len;
+    a = (*points)[i];
+  }
+  return false;
+}
+}  // namespace
+
+double Master::first_unseen_along(const std::vector<Eigen::Vector2d>& points) const {
+  // Blocked cells the drone is in (a detour may pass through a safety zone's edge) do not count: only a
+  // blocked cell after a free one, or any unknown or unmapped cell.
+  const double step = 0.5 * map_->resolution;
+  double s = 0.0;
+  bool left_block = false;
+  Eigen::Vector2d a = pos2();
+  for (const Eigen::Vector2d& b : points) {
+    const double len = (b - a).norm();
+    for (double u = 0.0; u < len; u += step) {
+      const Eigen::Vector2d p = a + (b - a) * (u / len);
+      const int v = map_->contains(p.x(), p.y()) ? map_->value_at(p.x(), p.y(), cell::kUnknown) : cell::kUnknown;
+      const bool blocked = v >= rules_.blocked_value;
+      left_block |= !blocked && v != cell::kUnknown;
+      if (s + u >= kSightSkip_m && (v == cell::kUnknown || (blocked && left_block))) return s + u;
+    }
+    s += len;
+    a = b;
+  }
+  return kInf;
+}
+
 // Streams the profile's reference (position and velocity: the vehicle's generator moves the target on between
 // two setpoints) instead of the setpoint mission_step / detour_step chose. False: not now (no way, or the
 // camera must look first), and the caller's setpoint stands.
@@ -1747,12 +1791,34 @@ bool Master::follow(double dt, SetpointOut* sp) {
   };
   // A vehicle pushed away from the reference (a gust) starts a new one where it is.
   if (profile_ && (profile_->pose().position - pos2()).norm() > 2.0 * opts_.follow_lag_m) profile_.reset();
-  if (!profile_ || (way_key_ != profile_key_ && !near_arc())) {
+  std::vector<Eigen::Vector2d> pts;
+  for (const auto& w : way_) pts.push_back(w.head<2>());
+  // The way ends sight_margin_m before its first unknown (or blocked, or unmapped) cell, so the drone can always
+  // stop within what the camera has seen; a way cut short is taken up again (further) once the camera has seen on
+  // by kSightStep_m. Beyond a stop corner it is not cut (the drone stops there and turns to look first), and it
+  // is looked at again once that corner is passed.
+  const double unseen = opts_.sight_margin_m > 0.0 ? first_unseen_along(pts) : kInf;
+  const double sight = std::max(kSightFloor_m, unseen - opts_.sight_margin_m);
+  const bool same_way = profile_ && way_key_ == profile_key_;
+  const bool sight_grew = same_way && profile_sight_ > 0.0 && sight > profile_->path().length() - profile_->s() + kSightStep_m;
+  const bool stop_passed = same_way && unseen < kInf && profile_->s() > profile_stop_s_;
+  if (!profile_ || ((way_key_ != profile_key_ || sight_grew || stop_passed) && !near_arc())) {
     // From the vehicle, as the master checked the way (the reference is within follow_lag_m of it).
     double v0 = profile_ ? profile_->speed() : 0.0, a0 = profile_ ? profile_->accel() : 0.0;
-    std::vector<Eigen::Vector2d> pts;
-    for (const auto& w : way_) pts.push_back(w.head<2>());
     RoundedPath path = rounded_way(pts, lim);
+    auto first_stop = [](const RoundedPath& r) {
+      for (const Corner& c : r.corners())
+        if (c.stop) return c;
+      Corner none;
+      none.s_in = none.s_out = kInf;
+      return none;
+    };
+    bool cut = false;
+    if (unseen < first_stop(path).s_in && cut_polyline(pos2(), sight, &pts)) {
+      cut = true;
+      path = rounded_way(pts, lim);
+    }
+    const double stop_out = first_stop(path).s_out;
     if (path.length() < 1e-3) return false;
     const Eigen::Vector2d d1 = path.at(0.0).tangent;
     // The camera must look first. A reference about to stop anyway (the corner the master counted as reached
@@ -1788,6 +1854,8 @@ bool Master::follow(double dt, SetpointOut* sp) {
       }
       profile_.emplace(std::move(path), lim, v0, a0);
       profile_key_ = way_key_;
+      profile_sight_ = cut ? sight : 0.0;
+      profile_stop_s_ = stop_out + kSightStep_m;
     }
   }
   // PX4's time stretch: the reference waits for a vehicle lagging behind it.

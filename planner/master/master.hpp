@@ -90,6 +90,9 @@ struct MasterOptions {
                                      // look_before_turn_deg of the heading, up to the first occupied cell (0: always a stop)
   double seen_half_angle_deg = 43.0;  // the seen cells span this each side of the heading: the camera's half
                                       // horizontal field of view (87 deg, config/camera.yaml) less a margin
+  double sight_margin_m = 1.5;       // the way ends (a stop) this far before the first cell of the local map
+                                     // that is unknown, blocked or outside it: the drone can always stop within
+                                     // what it has seen (0: the way may lead into unseen space at speed)
 
   template <class V>
   void visit(V& v) {
@@ -159,6 +162,8 @@ struct MasterOptions {
             "speed_profile: a sharp corner is rounded where the camera has looked along its way on within this range (0: a stop)");
     v.param("seen_half_angle_deg", seen_half_angle_deg, 1.0, 90.0, "deg",
             "speed_profile: the cells counted seen span this each side of the heading (the camera's half horizontal field of view)");
+    v.param("sight_margin_m", sight_margin_m, 0.0, 20.0, "m",
+            "speed_profile: the way stops this far before the first unknown, blocked or unmapped cell on it (0: off)");
   }
   std::string check() const;
 };
@@ -456,6 +461,9 @@ class Master {
   // detour's target incremental waypoint and the continuation beyond that.
   void append_way_on(const Target& target, std::vector<Eigen::Vector3d>* points) const;
   bool follow(double dt, SetpointOut* sp);
+  // Distance along the way (pos2, then points) to its first cell the local map does not know free: unknown,
+  // unmapped, or blocked past a free cell (infinity: none); follow() ends the way sight_margin_m before it.
+  double first_unseen_along(const std::vector<Eigen::Vector2d>& points) const;
   // The way from the drone (pos2, then points) with its corners rounded where the map lets them be.
   RoundedPath rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const;
   // With the speed profile: whether the drone, braking from its speed now, still meets every corner of that
@@ -524,6 +532,8 @@ class Master {
   std::string way_key_;
   std::optional<SpeedProfile> profile_;
   std::string profile_key_;
+  double profile_sight_ = 0.0;   // where the profile's way was cut short of the unseen (s along it; 0: not cut)
+  double profile_stop_s_ = 0.0;  // just past the profile's first stop corner (its way on is looked at again there)
   std::unordered_set<int64_t> seen_;  // note_seen's cells (kSeenCell_m), x index << 32 | y index
 
   double last_yaw_ = 0.0;

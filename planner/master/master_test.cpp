@@ -454,6 +454,9 @@ TEST(MasterTest, TheHeadingLeadsTowardTheLegAfterAStopCornerAhead) {
     SCOPED_TRACE(known ? "the map known free (the corner's way on seen)" : "nothing seen yet (unknown cells)");
     // World 1's pillar 17.5/0 ahead, and a post that keeps the path's 90-degree corner at (12, 0) from being cut.
     Grid2D g(-10.0, -20.0, 0.2, 350, 200, known ? cell::kFree : cell::kUnknown);
+    // Unknown but for the leg the camera looks along, up to the corner (the way is not cut before a stop corner).
+    for (int iy = g.cell_y(-0.6); iy <= g.cell_y(0.6); ++iy)
+      for (int ix = g.cell_x(5.0); ix <= g.cell_x(12.6); ++ix) g.cells[g.index(ix, iy)] = cell::kFree;
     testkit::paint_box(g, {16.5, 18.5, -0.5, 0.5}, 3.0, 0.6);
     testkit::paint_box(g, {10.2, 10.8, -4.2, -3.0}, 0.0, 0.0);
     MasterOptions o = paper_master();
@@ -579,6 +582,44 @@ TEST(MasterTest, AWayThroughAPhotoGoesOnToTheDetoursTarget) {
   ASSERT_GE(speed_at_photo, 0.0) << "photo 8 never taken";
   EXPECT_EQ(m.photos()[8].state, PhotoRecord::State::kTaken);
   EXPECT_GT(speed_at_photo, 1.5) << "braked for the photo as for the way's end";
+}
+
+// With the speed profile the way ends sight_margin_m before its first cell the local map does not know free, so
+// the drone can always stop within what the camera has seen. Held back world walls-line seed 62 at 6 m/s: a wall
+// came into the map 9.9 m ahead at 5.6 m/s, too late to brake for at the profile's limits, and the drone hit it at
+// 2.3 m/s. Here the map is known free up to x = 10 and never seen beyond: the drone brakes for 10 - 1.5 m and
+// only creeps on (the shortest way it is given, kSightFloor_m); without the rule it flies on at speed.
+TEST(MasterTest, TheProfileStopsWithinWhatTheCameraHasSeen) {
+  for (const double margin : {1.5, 0.0}) {
+    SCOPED_TRACE("sight_margin_m " + std::to_string(margin));
+    Grid2D g(-10.0, -20.0, 0.2, 350, 200, cell::kUnknown);
+    for (int iy = g.cell_y(-3.0); iy <= g.cell_y(3.0); ++iy)
+      for (int ix = 0; ix < g.cell_x(10.0); ++ix) g.cells[g.index(ix, iy)] = cell::kFree;
+    MasterOptions o = paper_master();
+    o.speed_profile = true;
+    o.sight_margin_m = margin;
+    Master m = flying_at(o, line_mission(6.0), g, {0, 0, 5});
+    double t = 0.05, v_max = 0.0, v_beyond = 0.0;
+    Eigen::Vector3d p(0, 0, 5), v = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 1000 && p.x() < 12.0; ++k) {
+      m.on_vehicle({t, p, v, 0.0});
+      m.on_local_map(g, t);
+      const auto out = m.step(t);
+      ASSERT_TRUE(out.setpoint);
+      t += 0.02;
+      if (!out.setpoint->has_velocity) continue;
+      v = out.setpoint->velocity;
+      p = out.setpoint->position;
+      v_max = std::max(v_max, v.norm());
+      if (p.x() >= 8.5) v_beyond = std::max(v_beyond, v.norm());
+    }
+    EXPECT_GT(v_max, 3.0) << "it flies at speed where it has seen";
+    if (margin > 0.0) {
+      EXPECT_LT(v_beyond, 1.5) << "past 10 - 1.5 m it only creeps";
+    } else {
+      EXPECT_GT(v_beyond, 3.0) << "without the rule it runs on into the unseen";
+    }
+  }
 }
 
 TEST(MasterTest, BrakesWhenBlockedWithinBrakingDistanceAndNoPath) {
