@@ -1639,6 +1639,9 @@ SpeedLimits Master::speed_limits() const {
   lim.corner_cut_m = opts_.corner_cut_m;
   const bool look_first = opts_.yaw_mode == "flight_direction" && opts_.look_before_turn_deg > 0.0;
   lim.look_first_rad = look_first ? opts_.look_before_turn_deg * M_PI / 180.0 : 0.0;
+  // The heading may lead and lag an arc by as much as it leads the way before a stop corner (the way stays in
+  // the camera's view), so the yaw rate bounds the arcs less.
+  lim.heading_slack_rad = kLookLeadShare * lim.look_first_rad;
   return lim;
 }
 
@@ -1716,6 +1719,18 @@ void Master::note_seen() {
 
 bool Master::seen(const Eigen::Vector2d& p) const { return seen_.count(seen_key(p)) > 0; }
 
+bool Master::looked_along(const RoundedPath& path, double v, double err) const {
+  // As a sharp corner is rounded where the camera has looked along its way on (RoundedPath), a new way that
+  // starts off sharply from the heading is taken up at once where the camera has looked along it, up to the
+  // stopping distance from the current speed: no stop to turn in place toward cells already seen. Not for a way
+  // that turns back (beyond a right angle the vehicle would run on away from it while the new speed builds up).
+  if (opts_.seen_range_m <= 0.0 || err > 0.5 * M_PI) return false;
+  const double until = std::min(path.length(), stopping_distance(v, speed_limits()) + 1.0);
+  for (double u = 0.0; u <= until + 1e-9; u += 0.1)
+    if (!seen(path.at(std::min(u, until)).position)) return false;
+  return true;
+}
+
 bool Master::way_flyable(const std::vector<Eigen::Vector2d>& points) const {
   if (!vehicle_) return true;
   const SpeedLimits lim = speed_limits();
@@ -1741,7 +1756,7 @@ bool Master::follow(double dt, SetpointOut* sp) {
     const double same = lim.look_first_rad > 0.0 ? lim.look_first_rad : M_PI / 2.0;
     const Eigen::Vector2d first = way_.front().head<2>() - pos2();
     for (const Corner& c : profile_->path().corners())
-      if (!c.stop && s >= c.s_in - 2.0 && s <= c.s_out)
+      if (!c.stop && s >= c.s_turn_in - 2.0 && s <= c.s_turn_out)
         return first.norm() < 1e-6 || std::acos(std::clamp(first.normalized().dot(c.out_dir), -1.0, 1.0)) <= same;
     return false;
   };
@@ -1760,7 +1775,7 @@ bool Master::follow(double dt, SetpointOut* sp) {
     // look_before_turning brakes and turns in place (or creeps).
     const double err = std::abs(std::remainder(std::atan2(d1.y(), d1.x()) - vehicle_->yaw, 2 * M_PI));
     bool keep_old = false;
-    if (lim.look_first_rad > 0.0 && err > lim.look_first_rad) {
+    if (lim.look_first_rad > 0.0 && err > lim.look_first_rad && !looked_along(path, std::max(v0, speed_h()), err)) {
       if (profile_ && !profile_->finished()) {
         double stop_at = profile_->path().length();
         const auto& cs = profile_->path().corners();
@@ -1818,13 +1833,17 @@ bool Master::follow(double dt, SetpointOut* sp) {
   sp->max_speed = mission_.cruise_speed;
   if (next >= static_cast<int>(corners.size()) || !corners[next].stop || profile_->s() < corners[next].s_in - 0.3) {
     yaw = std::atan2(now.tangent.y(), now.tangent.x());
+    // Round an arc the heading turns over a longer stretch (RoundedPath::heading), off the tangent by at most
+    // the slack.
+    double off = std::remainder(profile_->path().heading(profile_->s()) - yaw, 2 * M_PI);
     // The camera looks round a stop corner ahead before the drone is there: the heading leads the way toward
     // the leg after it, by less than the camera may be off the way (so it still faces where the drone flies).
     if (next < static_cast<int>(corners.size()) && corners[next].stop && corners[next].s_in - profile_->s() <= lead_m()) {
       const Eigen::Vector2d out = corners[next].out_dir;
       const double turn = std::atan2(now.tangent.x() * out.y() - now.tangent.y() * out.x(), now.tangent.dot(out));
-      yaw += std::clamp(turn, -kLookLeadShare * lim.look_first_rad, kLookLeadShare * lim.look_first_rad);
+      off += std::clamp(turn, -kLookLeadShare * lim.look_first_rad, kLookLeadShare * lim.look_first_rad);
     }
+    yaw += std::clamp(off, -kLookLeadShare * lim.look_first_rad, kLookLeadShare * lim.look_first_rad);
   }
   if (opts_.yaw_mode == "flight_direction") sp->yaw = yaw;
   return true;

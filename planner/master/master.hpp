@@ -458,6 +458,9 @@ class Master {
   bool follow(double dt, SetpointOut* sp);
   // The way from the drone (pos2, then points) with its corners rounded where the map lets them be.
   RoundedPath rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const;
+  // Whether the camera has looked along the start of a new way (to the stopping distance from v) that starts
+  // err (rad) off the heading, so that it is taken up without a stop and a turn in place.
+  bool looked_along(const RoundedPath& path, double v, double err) const;
   // With the speed profile: whether the drone, braking from its speed now, still meets every corner of that
   // way up to its first stop (a bend through a photo it cannot turn at is not taken).
   bool way_flyable(const std::vector<Eigen::Vector2d>& points) const;

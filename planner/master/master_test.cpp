@@ -446,6 +446,17 @@ TEST(MasterTest, APathBentThroughAPhotoIsKeptWhenTheDirectWayFrees) {
   }
 }
 
+// The paper's master with the speed profile and no bends through photos.
+MasterOptions profile_without_bends() {
+  MasterOptions o = paper_master();
+  o.speed_profile = true;
+  o.photo_weight_m = 0.0;
+  return o;
+}
+
+// A free map the camera has seen (known), or one it has not (all unknown).
+Grid2D known_or_unknown_grid(bool known) { return Grid2D(-10.0, -20.0, 0.2, 350, 200, known ? cell::kFree : cell::kUnknown); }
+
 // With the speed profile, the heading leads the way toward the leg after a stop corner ahead (one the camera must
 // look round first), by at most 80 % of look_before_turn_deg, so that the camera looks round it on the way there;
 // where the camera has seen that leg already the corner is rounded and the heading stays on the way.
@@ -453,12 +464,10 @@ TEST(MasterTest, TheHeadingLeadsTowardTheLegAfterAStopCornerAhead) {
   for (const bool known : {false, true}) {
     SCOPED_TRACE(known ? "the map known free (the corner's way on seen)" : "nothing seen yet (unknown cells)");
     // World 1's pillar 17.5/0 ahead, and a post that keeps the path's 90-degree corner at (12, 0) from being cut.
-    Grid2D g(-10.0, -20.0, 0.2, 350, 200, known ? cell::kFree : cell::kUnknown);
+    Grid2D g = known_or_unknown_grid(known);
     testkit::paint_box(g, {16.5, 18.5, -0.5, 0.5}, 3.0, 0.6);
     testkit::paint_box(g, {10.2, 10.8, -4.2, -3.0}, 0.0, 0.0);
-    MasterOptions o = paper_master();
-    o.speed_profile = true;
-    o.photo_weight_m = 0.0;  // no bends through photos
+    const MasterOptions o = profile_without_bends();
     Master m = flying_at(o, line_mission(), g, {6.7, 0, 5}, {4.0, 0, 0});
     auto out = m.step(0.05);
     ASSERT_EQ(out.status.mode, Mode::kAvoiding);
@@ -470,6 +479,38 @@ TEST(MasterTest, TheHeadingLeadsTowardTheLegAfterAStopCornerAhead) {
     ASSERT_TRUE(out.setpoint && out.setpoint->has_velocity) << "following the profile";
     const double lead = 0.8 * o.look_before_turn_deg * M_PI / 180.0;
     EXPECT_NEAR(out.setpoint->yaw, known ? 0.0 : -lead, 1e-3);
+  }
+}
+
+// With the speed profile, a new way that starts off sharply from the heading (more than look_before_turn_deg) is
+// taken up at once where the camera has looked along it already (from further back), instead of a stop and a
+// turn in place; where it has not (unknown cells), the drone still stops and turns first. World 1 at 4 m/s: just
+// after photo 6 at (30, 0) the planner's way went round the second pillar's zone above, 57 degrees off the
+// heading, and the drone stopped there for ~2 s although it had seen that way from (25, 0).
+TEST(MasterTest, ANewWaySharplyOffTheHeadingIsTakenUpWhereTheCameraHasLookedAlongIt) {
+  for (const bool known : {false, true}) {
+    SCOPED_TRACE(known ? "the way seen from (25, 0)" : "nothing seen (unknown cells)");
+    Grid2D g = known_or_unknown_grid(known);
+    testkit::paint_box(g, {34.5, 36.5, -0.5, 0.5}, 3.0, 0.6);  // world 1's pillar 35.5/0
+    Master m = flying_at(profile_without_bends(), line_mission(), g, {25.0, 0, 5}, {1.8, 0, 0});
+    auto out = m.step(0.05);
+    ASSERT_EQ(out.status.mode, Mode::kAvoiding);
+    m.on_vehicle({0.1, {29.0, 0, 5}, {1.8, 0, 0}, 0.0});
+    m.on_local_map(g, 0.1);
+    m.step(0.1);
+    const std::vector<Eigen::Vector2d> above = {{29.0, 0}, {31.4, 4.2}, {39.6, 4.2}, out.status.target.head<2>()};
+    m.on_path({out.status.request_id, 1, above, testkit::polyline_length(above), 0});
+    out = m.step(0.15);
+    ASSERT_EQ(m.paths_accepted(), 1) << out.status.reason;
+    ASSERT_TRUE(out.setpoint);
+    if (known) {
+      EXPECT_TRUE(out.setpoint->has_velocity) << "following the profile along the new way";
+      EXPECT_GT(out.setpoint->velocity.y(), 0.1) << out.setpoint->velocity.transpose();
+      EXPECT_GT(out.setpoint->max_speed, 1.0);
+    } else {
+      EXPECT_FALSE(out.setpoint->has_velocity) << "braking to turn in place";
+      EXPECT_LE(out.setpoint->max_speed, 0.1 + 1e-9);
+    }
   }
 }
 

@@ -9,6 +9,7 @@ namespace detour {
 namespace {
 
 constexpr double kStopDone = 0.02;  // m: a stop this close, below this speed (m/s), counts as made
+constexpr double kTurnRateShare = 0.98;  // a heading turn spread beside an arc plans for this share of yaw_rate
 
 Eigen::Vector2d perp(const Eigen::Vector2d& v) { return {-v.y(), v.x()}; }
 
@@ -113,6 +114,43 @@ RoundedPath::RoundedPath(const std::vector<Eigen::Vector2d>& in, const SpeedLimi
   }
   line_to(points_.back());
   length_ = s;
+  spread_turns(lim);
+}
+
+void RoundedPath::spread_turns(const SpeedLimits& lim) {
+  for (std::size_t i = 0; i < corners_.size(); ++i) {
+    Corner& c = corners_[i];
+    c.s_turn_in = c.s_in;
+    c.s_turn_out = c.s_out;
+    const double r = c.radius, phi = c.deflection, slack = lim.heading_slack_rad;
+    if (r <= 0.0 || slack <= 0.0 || lim.yaw_rate <= 0.0) continue;
+    const double v_other = std::min({lim.cruise, std::sqrt(lim.lateral_share * lim.accel * r),
+                                     std::cbrt(lim.lateral_share * lim.jerk * r * r)});
+    if (lim.yaw_rate * r >= v_other) continue;
+    // The heading turns phi linearly over the arc and e before and after it: yaw rate v phi / (r phi + 2 e),
+    // at most phi e / (r phi + 2 e) off the tangent (at the arc's ends), which slack bounds. Each straight lends
+    // half of itself to each corner beside it (the first and the last all of it: the drone is at the start).
+    const double by_slack = phi > 2.0 * slack ? slack * r * phi / (phi - 2.0 * slack) : 1e9;
+    // (kTurnRateShare: the profile meets a speed it brakes for within a few tenths of a per cent, at the
+    // turn's start; the heading's rate stays below yaw_rate there too.)
+    const double needed = (v_other / (kTurnRateShare * lim.yaw_rate) - r) * 0.5 * phi;
+    const double before = i == 0 ? c.s_in : 0.5 * (c.s_in - corners_[i - 1].s_out);
+    const double after = i + 1 == corners_.size() ? length_ - c.s_out : 0.5 * (corners_[i + 1].s_in - c.s_out);
+    const double e = std::max(0.0, std::min({needed, by_slack, before, after}));
+    c.speed = std::min(v_other, kTurnRateShare * lim.yaw_rate * (r + 2.0 * e / phi));
+    c.s_turn_in = c.s_in - e;
+    c.s_turn_out = c.s_out + e;
+    const Eigen::Vector2d t0 = at(c.s_turn_in).tangent;
+    const double sign = t0.x() * c.out_dir.y() - t0.y() * c.out_dir.x() > 0.0 ? 1.0 : -1.0;
+    turns_.push_back({c.s_turn_in, c.s_turn_out, std::atan2(t0.y(), t0.x()), sign * phi});
+  }
+}
+
+double RoundedPath::heading(double s) const {
+  for (const Turn& t : turns_)
+    if (s > t.s0 && s < t.s1) return std::remainder(t.yaw0 + t.dyaw * (s - t.s0) / (t.s1 - t.s0), 2.0 * M_PI);
+  const Eigen::Vector2d d = at(s).tangent;
+  return std::atan2(d.y(), d.x());
 }
 
 RoundedPath::Pose RoundedPath::at(double s) const {
@@ -164,8 +202,8 @@ double SpeedProfile::command(double dt) const {
   const auto& corners = path_.corners();
   for (std::size_t i = 0; i < corners.size(); ++i) {
     const Corner& c = corners[i];
-    if (s_now > c.s_out || (c.speed <= 0.0 && static_cast<int>(i) < stops_made_)) continue;
-    v = std::min(v, needed(c.s_in - s_now, c.speed));
+    if (s_now > c.s_turn_out || (c.speed <= 0.0 && static_cast<int>(i) < stops_made_)) continue;
+    v = std::min(v, needed(c.s_turn_in - s_now, c.speed));
     if (c.speed <= 0.0) break;  // nothing beyond a stop matters before it is made
   }
   return v;
@@ -176,12 +214,12 @@ bool SpeedProfile::corners_reachable() const {
   const auto& corners = path_.corners();
   for (std::size_t i = static_cast<std::size_t>(stops_made_); i < corners.size(); ++i) {
     const Corner& c = corners[i];
-    if (s_now > c.s_in) continue;  // on the arc already (or past it)
+    if (s_now > c.s_turn_in) continue;  // on the arc (or its heading's turn) already, or past it
     if (speed() > c.speed) {
       sim::VelocitySmoothing probe = smooth_;
       probe.update_durations(c.speed);
       probe.update_traj(probe.total_time());
-      if (probe.state().x > c.s_in + 1e-6) return false;
+      if (probe.state().x > c.s_turn_in + 1e-6) return false;
     }
     if (c.speed <= 0.0) break;  // nothing beyond a stop matters before it is made
   }

@@ -21,6 +21,9 @@ struct SpeedLimits {
   double lateral_share = 0.6;   // share of accel and jerk the arcs may use; the rest is tangential
   double corner_cut_m = 0.5;    // an arc passes at most this far inside its corner
   double look_first_rad = 0.0;  // corners deflecting more than this are stops (turn in place); 0: none
+  // The heading may lead (before an arc) and lag (after it) the way by up to this, so that it turns over a
+  // longer stretch than the arc and the yaw rate allows a faster arc; 0: the heading follows the tangent.
+  double heading_slack_rad = 0.0;
   // The tangential limits: what the arcs leave, so that the vector sums stay within accel and jerk.
   double accel_t() const;
   double jerk_t() const;
@@ -34,6 +37,9 @@ struct Corner {
   double radius = 0.0;      // m; 0: a sharp vertex (stop) or no turn
   bool stop = false;
   double s_in = 0.0, s_out = 0.0;  // arc length where the arc (or the stop) begins and ends
+  // Where the heading turns for it (heading_slack_rad: up to slack before s_in and after s_out); the corner's
+  // speed holds over this stretch. The arc's own s_in, s_out without slack.
+  double s_turn_in = 0.0, s_turn_out = 0.0;
   double speed = 0.0;              // the highest speed through it (0 at a stop)
 };
 
@@ -68,6 +74,9 @@ class RoundedPath {
               const SeenFn& seen = {});
   double length() const { return length_; }
   Pose at(double s) const;
+  // The heading (rad) at s: the tangent's direction, turning linearly in s over each rounded corner's
+  // [s_turn_in, s_turn_out] (within heading_slack_rad of the tangent there); at a stop, the leg's direction.
+  double heading(double s) const;
   const std::vector<Corner>& corners() const { return corners_; }
   const std::vector<Eigen::Vector2d>& points() const { return points_; }
 
@@ -82,7 +91,14 @@ class RoundedPath {
   std::vector<Eigen::Vector2d> points_;
   std::vector<Corner> corners_;
   std::vector<Piece> pieces_;
+  struct Turn {
+    double s0 = 0.0, s1 = 0.0, yaw0 = 0.0, dyaw = 0.0;  // the heading turns linearly by dyaw over [s0, s1]
+  };
+  std::vector<Turn> turns_;
   double length_ = 0.0;
+
+  // Spreads each yaw-rate-bound arc's heading turn over the straights beside it (heading_slack_rad).
+  void spread_turns(const SpeedLimits& lim);
 };
 
 // The jerk-limited motion along a RoundedPath: speed at most cruise, each corner's speed from where its arc

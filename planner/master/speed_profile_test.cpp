@@ -35,6 +35,8 @@ std::vector<Eigen::Vector2d> zigzag() {
 
 struct Flight {
   double max_accel_t = 0, max_jerk_t = 0, max_accel_n = 0, max_jerk_n = 0, max_yaw_rate = 0, max_speed = 0;
+  double max_heading_rate = 0;  // of RoundedPath::heading, by finite differences
+  double max_heading_off = 0;   // |heading - tangent direction|
   double time = 0;
   std::vector<double> corner_speed_max;  // per corner: the highest speed between s_in and s_out
 };
@@ -44,8 +46,14 @@ Flight fly(SpeedProfile& prof) {
   const auto& corners = prof.path().corners();
   f.corner_speed_max.assign(corners.size(), 0.0);
   double prev_a = prof.accel();
+  double prev_h = prof.path().heading(prof.s());
   for (int k = 0; k < 200000 && !prof.finished(); ++k) {
     prof.step(kDt);
+    const double h = prof.path().heading(prof.s());
+    const Eigen::Vector2d tan = prof.pose().tangent;
+    f.max_heading_rate = std::max(f.max_heading_rate, std::abs(std::remainder(h - prev_h, 2 * std::numbers::pi)) / kDt);
+    f.max_heading_off = std::max(f.max_heading_off, std::abs(std::remainder(h - std::atan2(tan.y(), tan.x()), 2 * std::numbers::pi)));
+    prev_h = h;
     f.time += kDt;
     const double v = prof.speed(), a = prof.accel();
     const double kappa = prof.pose().curvature;
@@ -108,6 +116,7 @@ TEST(SpeedProfile, RespectsAccelerationJerkAndCornerBounds) {
     EXPECT_LE(f.max_accel_n, lim.lateral_share * lim.accel + 1e-6);
     EXPECT_LE(f.max_jerk_n, lim.lateral_share * lim.jerk + 1e-6);
     EXPECT_LE(f.max_yaw_rate, lim.yaw_rate + 1e-6);
+    EXPECT_LE(f.max_heading_off, 1e-9) << "no slack: the heading is the tangent's";
     // So the vector sums stay within MPC_ACC_HOR and MPC_JERK_AUTO.
     EXPECT_LE(std::hypot(f.max_accel_t, f.max_accel_n), lim.accel + 1e-6);
     const auto& corners = prof.path().corners();
@@ -186,6 +195,51 @@ TEST(SpeedProfile, ASharpCornerWhoseWayOnWasSeenIsRounded) {
   EXPECT_LE(f.max_accel_n, lim.lateral_share * lim.accel + 1e-6);
   EXPECT_LE(f.max_yaw_rate, lim.yaw_rate + 1e-6);
   EXPECT_GT(stopping_distance(c.speed, lim), 1.0);
+}
+
+// With heading slack the heading turns for a sharp arc over the straights beside it too (leading the way before
+// the arc, lagging after it, never more than the slack off it), so the yaw rate bounds the arc less: the same arc
+// is flown faster, the heading's rate still within yaw_rate and the arc's other bounds kept. Without slack the
+// arc's speed is the yaw rate's (world 1's 70-80 degree arcs round the pillars' zones: 1.3-1.7 m/s).
+TEST(SpeedProfile, HeadingSlackSpreadsAnArcsTurnAndLetsItBeFlownFaster) {
+  SpeedLimits plain = limits(4.0);
+  SpeedLimits lim = plain;
+  lim.heading_slack_rad = 0.8 * plain.look_first_rad;
+  const double bend = 80.0 * std::numbers::pi / 180.0;
+  const std::vector<Eigen::Vector2d> pts{{0, 0}, {10, 0}, {10 + 10 * std::cos(bend), 10 * std::sin(bend)},
+                                         {10 + 40 * std::cos(bend), 40 * std::sin(bend)}};
+  auto all_seen = [](const Eigen::Vector2d&) { return true; };
+  const RoundedPath narrow(pts, plain, {}, all_seen), wide(pts, lim, {}, all_seen);
+  const Corner &c0 = narrow.corners().front(), &c = wide.corners().front();
+  ASSERT_FALSE(c.stop);
+  EXPECT_EQ(c.radius, c0.radius) << "the same arc";
+  EXPECT_NEAR(c0.speed, plain.yaw_rate * c0.radius, 1e-12) << "without slack the yaw rate bounds it";
+  EXPECT_DOUBLE_EQ(c0.s_turn_in, c0.s_in);
+  EXPECT_GT(c.speed, 1.3 * c0.speed);
+  EXPECT_LE(c.speed, corner_speed(c.radius, SpeedLimits{lim.cruise, lim.accel, lim.jerk, 1e9}) + 1e-12);
+  EXPECT_LT(c.s_turn_in, c.s_in);
+  EXPECT_GT(c.s_turn_out, c.s_out);
+  // The heading: the way's direction outside the turn, continuous, within the slack of the tangent.
+  EXPECT_NEAR(wide.heading(c.s_turn_in - 0.1), 0.0, 1e-9);
+  EXPECT_NEAR(wide.heading(c.s_turn_out + 0.1), bend, 1e-9);
+  for (double s = 0.0; s + 0.01 < wide.length(); s += 0.01) {
+    const Eigen::Vector2d t = wide.at(s).tangent;
+    EXPECT_LE(std::abs(std::remainder(wide.heading(s) - std::atan2(t.y(), t.x()), 2 * std::numbers::pi)),
+              lim.heading_slack_rad + 1e-9) << "at s = " << s;
+    EXPECT_LT(std::abs(wide.heading(s + 0.01) - wide.heading(s)), 0.02) << "at s = " << s;
+  }
+  SpeedProfile slow(narrow, plain), fast(wide, lim);
+  const Flight fs = fly(slow), ff = fly(fast);
+  ASSERT_TRUE(slow.finished() && fast.finished());
+  EXPECT_LT(ff.time, fs.time - 0.2);
+  EXPECT_LE(ff.max_heading_rate, lim.yaw_rate + 1e-6);
+  EXPECT_LE(ff.max_heading_off, lim.heading_slack_rad + 1e-9);
+  EXPECT_LE(ff.corner_speed_max[0], c.speed + 1e-6);
+  EXPECT_GT(ff.corner_speed_max[0], 0.9 * c.speed);
+  EXPECT_LE(ff.max_accel_n, lim.lateral_share * lim.accel + 1e-6);
+  EXPECT_LE(ff.max_jerk_n, lim.lateral_share * lim.jerk + 1e-6);
+  EXPECT_LE(ff.max_accel_t, lim.accel_t() + 1e-6);
+  EXPECT_LE(ff.max_jerk_t, lim.jerk_t() + 1e-6);
 }
 
 TEST(SpeedProfile, TimeStretchWaitsAndAStartAtSpeedContinues) {
