@@ -1721,11 +1721,14 @@ bool Master::seen(const Eigen::Vector2d& p) const { return seen_.count(seen_key(
 
 bool Master::looked_along(const RoundedPath& path, double v, double err) const {
   // As a sharp corner is rounded where the camera has looked along its way on (RoundedPath), a new way that
-  // starts off sharply from the heading is taken up at once where the camera has looked along it, up to the
-  // stopping distance from the current speed: no stop to turn in place toward cells already seen. Not for a way
-  // that turns back (beyond a right angle the vehicle would run on away from it while the new speed builds up).
+  // starts off sharply from the heading is taken up at once where the camera has looked along it: as far as the
+  // drone flies at v while the heading turns round to within the slack of it, plus the stopping distance from v.
+  // No stop to turn in place toward cells already seen. Not for a way that turns back (beyond a right angle the
+  // vehicle would run on away from it while the new speed builds up).
   if (opts_.seen_range_m <= 0.0 || err > 0.5 * M_PI) return false;
-  const double until = std::min(path.length(), stopping_distance(v, speed_limits()) + 1.0);
+  const SpeedLimits lim = speed_limits();
+  const double turning = v * std::max(0.0, err - lim.heading_slack_rad) / lim.yaw_rate;
+  const double until = std::min(path.length(), turning + stopping_distance(v, lim) + 1.0);
   for (double u = 0.0; u <= until + 1e-9; u += 0.1)
     if (!seen(path.at(std::min(u, until)).position)) return false;
   return true;
