@@ -962,8 +962,8 @@ SetpointOut Master::detour_step(double t) {
     if (d->request && opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s)
       send_request(t, false);
     std::vector<Eigen::Vector3d> way{d->target.position};
-    append_way_on(d->target, &way);
-    set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo), way);
+    const std::string cut = append_way_on(d->target, &way);
+    set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo) + cut, way);
     if (d->target.via && substitutes_on()) hold_photo_heading(photo_leg_yaw(d->target.photo), t2);
     return tour_stop ? stop_setpoint() : setpoint_at(d->target.position);
   }
@@ -1007,8 +1007,8 @@ SetpointOut Master::detour_step(double t) {
       std::vector<Eigen::Vector3d> way;
       for (std::size_t k = P.cur; k < P.nodes.size(); ++k)
         way.emplace_back(P.nodes[k].x(), P.nodes[k].y(), d->target.position.z());
-      append_way_on(d->target, &way);
-      set_way("path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur), way);
+      const std::string cut = append_way_on(d->target, &way);
+      set_way("path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur) + cut, way);
       // A photo on the way is taken with its leg's heading, like the others of its stripe (not across a wedge).
       if (P.photo[P.cur] >= 0 && substitutes_on()) hold_photo_heading(photo_leg_yaw(P.photo[P.cur]), P.nodes[P.cur]);
       return setpoint_at(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), d->target.position.z()));
@@ -1661,20 +1661,39 @@ void Master::set_way(const std::string& key, std::vector<Eigen::Vector3d> points
   way_ = std::move(points);
 }
 
-void Master::append_continuation(int j, std::vector<Eigen::Vector3d>* points) const {
-  if (j < 0) return;
+bool Master::append_if_free(const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::vector<Eigen::Vector3d>* points) const {
+  // Nobody has checked the way on beyond a detour's target (the master checks the line once it flies there, too
+  // late at speed: a forest's next tree 1.5 m past the target). A blocked leg ends the way brake_margin_m short
+  // of its first blocked cell, so the profile brakes for that.
+  const SegmentScan scan = map_ ? scan_segment(*map_, from.head<2>(), to.head<2>(), rules_) : SegmentScan{};
+  if (!scan.blocked) {
+    points->push_back(to);
+    return true;
+  }
+  const double keep = scan.blocked_at - opts_.brake_margin_m;
+  if (keep > 0.0) points->push_back(from + (to - from).normalized() * keep);
+  return false;
+}
+
+bool Master::append_continuation(int j, std::vector<Eigen::Vector3d>* points) const {
+  if (j < 0) return true;
   const int n = static_cast<int>(inc_.size());
   for (int q = j + 1; q < n && inc_[q].leg == inc_[j].leg && (inc_[q].position - inc_[j].position).norm() <= lead_m(); ++q) {
     if (std::abs(inc_[q].position.z() - inc_[j].position.z()) > 1e-6) break;  // a vertical leg: the way ends
-    points->push_back(inc_[q].position);
+    if (!append_if_free(inc_[q - 1].position, inc_[q].position, points)) return false;
   }
+  return true;
 }
 
-void Master::append_way_on(const Target& target, std::vector<Eigen::Vector3d>* points) const {
-  if (!target.via || target.then_inc < 0) return append_continuation(target.inc, points);
+std::string Master::append_way_on(const Target& target, std::vector<Eigen::Vector3d>* points) const {
   // A photo on the detour's way is flown through toward the detour's target, not stopped at.
-  points->push_back(inc_[target.then_inc].position);
-  append_continuation(target.then_inc, points);
+  const bool whole = !target.via || target.then_inc < 0
+                         ? append_continuation(target.inc, points)
+                         : append_if_free(target.position, inc_[target.then_inc].position, points) &&
+                               append_continuation(target.then_inc, points);
+  // A way cut short is another way (the profile follows it anew), and so is one cut elsewhere as the zone grows.
+  if (whole || points->empty()) return "";
+  return " cut at " + fmt_xy(points->back().head<2>());
 }
 
 RoundedPath Master::rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const {

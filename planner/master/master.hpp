@@ -305,6 +305,8 @@ class Master {
   const std::vector<PhotoRecord>& photos() const { return photos_; }
   // Remaining nodes of the followed planner path (empty when none).
   std::vector<Eigen::Vector2d> current_path() const;
+  // The way ahead the speed profile follows (empty: none this step).
+  const std::vector<Eigen::Vector3d>& way() const { return way_; }
   int64_t active_request_id() const;
   int paths_accepted() const { return paths_accepted_; }
   int paths_rejected() const { return paths_rejected_; }
@@ -450,11 +452,16 @@ class Master {
   // The speed profile: mission_step / detour_step name the way ahead (set_way); step() then streams the
   // profile's reference along it instead of their setpoint (follow), or drops the profile (no way).
   void set_way(const std::string& key, std::vector<Eigen::Vector3d> points);
-  // The mission line beyond incremental waypoint j, up to lead_m() further (the way on after a detour).
-  void append_continuation(int j, std::vector<Eigen::Vector3d>* points) const;
+  // Appends `to` when the leg from `from` is free on the local map; else the point brake_margin_m short of the
+  // leg's first blocked cell (if any) and false: the way ends there.
+  bool append_if_free(const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::vector<Eigen::Vector3d>* points) const;
+  // The mission line beyond incremental waypoint j, up to lead_m() further (the way on after a detour), up to
+  // its first blocked leg (false: cut there).
+  bool append_continuation(int j, std::vector<Eigen::Vector3d>* points) const;
   // The way on after a detour's target: the continuation beyond it, or, for a photo on the way (via), the
   // detour's target incremental waypoint and the continuation beyond that.
-  void append_way_on(const Target& target, std::vector<Eigen::Vector3d>* points) const;
+  // Returns the way key's note for a way cut short of a blocked leg ("" when whole).
+  std::string append_way_on(const Target& target, std::vector<Eigen::Vector3d>* points) const;
   bool follow(double dt, SetpointOut* sp);
   // The way from the drone (pos2, then points) with its corners rounded where the map lets them be.
   RoundedPath rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const;

@@ -575,6 +575,23 @@ Master::Output steps_at(Master& m, const Grid2D& g, double* t, const VehicleIn& 
   return out;
 }
 
+// With the speed profile, the way on beyond a detour's target (the mission line, up to the lead) ends
+// brake_margin_m short of the first blocked cell on it: nobody else checks it before the drone is there (a
+// forest's next tree 1.5 m past the target, world seed 21 at 4 and 6 m/s: flown into at 3.9 m/s).
+TEST(MasterTest, TheWayOnBeyondADetoursTargetEndsShortOfABlock) {
+  const Grid2D g = grid_with_box({34.5, 36.5, -0.5, 0.5});  // world 1's pillar 35.5/0: safety zone from x 32.1
+  MasterOptions o = paper_master();
+  o.speed_profile = true;
+  double t = 0.0;
+  Master m = flown_along_line_to(o, 14.0, &t);
+  const auto out = steps_at(m, g, &t, {0, {16.0, 2.5, 5}, {1.0, 0, 0}, 0.0}, 3);  // off course: the way back
+  ASSERT_EQ(out.status.mode, Mode::kReturning) << out.status.reason << "; target " << out.status.target.transpose();
+  ASSERT_LT(out.status.target.x(), 30.0) << out.status.target.transpose();
+  ASSERT_FALSE(m.way().empty());
+  EXPECT_NEAR(m.way().back().x(), 32.1 - o.brake_margin_m, 0.2) << "the way ends short of the zone";
+  EXPECT_NEAR(m.way().back().y(), 0.0, 1e-6);
+}
+
 TEST(MasterTest, TheWayBackFromRoundAZoneBendsThroughAPhotoWhileOffCourse) {
   const Grid2D g = grid_with_box({34.5, 36.5, -0.5, 0.5});  // world 1's pillar 35.5/0: zone to x 39.5, rim to 40.1
   for (const bool profile : {true, false}) {
