@@ -962,8 +962,8 @@ SetpointOut Master::detour_step(double t) {
     if (d->request && opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s)
       send_request(t, false);
     std::vector<Eigen::Vector3d> way{d->target.position};
-    append_way_on(d->target, &way);
-    set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo), way);
+    const std::string cut = append_way_on(d->target, &way);
+    set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo) + cut, way);
     if (d->target.via && substitutes_on()) hold_photo_heading(photo_leg_yaw(d->target.photo), t2);
     return tour_stop ? stop_setpoint() : setpoint_at(d->target.position);
   }
@@ -1007,8 +1007,8 @@ SetpointOut Master::detour_step(double t) {
       std::vector<Eigen::Vector3d> way;
       for (std::size_t k = P.cur; k < P.nodes.size(); ++k)
         way.emplace_back(P.nodes[k].x(), P.nodes[k].y(), d->target.position.z());
-      append_way_on(d->target, &way);
-      set_way("path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur), way);
+      const std::string cut = append_way_on(d->target, &way);
+      set_way("path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur) + cut, way);
       // A photo on the way is taken with its leg's heading, like the others of its stripe (not across a wedge).
       if (P.photo[P.cur] >= 0 && substitutes_on()) hold_photo_heading(photo_leg_yaw(P.photo[P.cur]), P.nodes[P.cur]);
       return setpoint_at(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), d->target.position.z()));
@@ -1639,6 +1639,9 @@ SpeedLimits Master::speed_limits() const {
   lim.corner_cut_m = opts_.corner_cut_m;
   const bool look_first = opts_.yaw_mode == "flight_direction" && opts_.look_before_turn_deg > 0.0;
   lim.look_first_rad = look_first ? opts_.look_before_turn_deg * M_PI / 180.0 : 0.0;
+  // The heading may lead and lag an arc by as much as it leads the way before a stop corner (the way stays in
+  // the camera's view), so the yaw rate bounds the arcs less.
+  lim.heading_slack_rad = kLookLeadShare * lim.look_first_rad;
   return lim;
 }
 
@@ -1658,20 +1661,39 @@ void Master::set_way(const std::string& key, std::vector<Eigen::Vector3d> points
   way_ = std::move(points);
 }
 
-void Master::append_continuation(int j, std::vector<Eigen::Vector3d>* points) const {
-  if (j < 0) return;
+bool Master::append_if_free(const Eigen::Vector3d& from, const Eigen::Vector3d& to, std::vector<Eigen::Vector3d>* points) const {
+  // Nobody has checked the way on beyond a detour's target (the master checks the line once it flies there, too
+  // late at speed: a forest's next tree 1.5 m past the target). A blocked leg ends the way brake_margin_m short
+  // of its first blocked cell, so the profile brakes for that.
+  const SegmentScan scan = map_ ? scan_segment(*map_, from.head<2>(), to.head<2>(), rules_) : SegmentScan{};
+  if (!scan.blocked) {
+    points->push_back(to);
+    return true;
+  }
+  const double keep = scan.blocked_at - opts_.brake_margin_m;
+  if (keep > 0.0) points->push_back(from + (to - from).normalized() * keep);
+  return false;
+}
+
+bool Master::append_continuation(int j, std::vector<Eigen::Vector3d>* points) const {
+  if (j < 0) return true;
   const int n = static_cast<int>(inc_.size());
   for (int q = j + 1; q < n && inc_[q].leg == inc_[j].leg && (inc_[q].position - inc_[j].position).norm() <= lead_m(); ++q) {
     if (std::abs(inc_[q].position.z() - inc_[j].position.z()) > 1e-6) break;  // a vertical leg: the way ends
-    points->push_back(inc_[q].position);
+    if (!append_if_free(inc_[q - 1].position, inc_[q].position, points)) return false;
   }
+  return true;
 }
 
-void Master::append_way_on(const Target& target, std::vector<Eigen::Vector3d>* points) const {
-  if (!target.via || target.then_inc < 0) return append_continuation(target.inc, points);
+std::string Master::append_way_on(const Target& target, std::vector<Eigen::Vector3d>* points) const {
   // A photo on the detour's way is flown through toward the detour's target, not stopped at.
-  points->push_back(inc_[target.then_inc].position);
-  append_continuation(target.then_inc, points);
+  const bool whole = !target.via || target.then_inc < 0
+                         ? append_continuation(target.inc, points)
+                         : append_if_free(target.position, inc_[target.then_inc].position, points) &&
+                               append_continuation(target.then_inc, points);
+  // A way cut short is another way (the profile follows it anew), and so is one cut elsewhere as the zone grows.
+  if (whole || points->empty()) return "";
+  return " cut at " + fmt_xy(points->back().head<2>());
 }
 
 RoundedPath Master::rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const {
@@ -1715,6 +1737,21 @@ void Master::note_seen() {
 }
 
 bool Master::seen(const Eigen::Vector2d& p) const { return seen_.count(seen_key(p)) > 0; }
+
+bool Master::looked_along(const RoundedPath& path, double v, double err) const {
+  // As a sharp corner is rounded where the camera has looked along its way on (RoundedPath), a new way that
+  // starts off sharply from the heading is taken up at once where the camera has looked along it: as far as the
+  // drone flies at v while the heading turns round to within the slack of it, plus the stopping distance from v.
+  // No stop to turn in place toward cells already seen. Not for a way that turns back (beyond a right angle the
+  // vehicle would run on away from it while the new speed builds up).
+  if (opts_.seen_range_m <= 0.0 || err > 0.5 * M_PI) return false;
+  const SpeedLimits lim = speed_limits();
+  const double turning = v * std::max(0.0, err - lim.heading_slack_rad) / lim.yaw_rate;
+  const double until = std::min(path.length(), turning + stopping_distance(v, lim) + 1.0);
+  for (double u = 0.0; u <= until + 1e-9; u += 0.1)
+    if (!seen(path.at(std::min(u, until)).position)) return false;
+  return true;
+}
 
 bool Master::way_flyable(const std::vector<Eigen::Vector2d>& points) const {
   if (!vehicle_) return true;
@@ -1785,7 +1822,7 @@ bool Master::follow(double dt, SetpointOut* sp) {
     const double same = lim.look_first_rad > 0.0 ? lim.look_first_rad : M_PI / 2.0;
     const Eigen::Vector2d first = way_.front().head<2>() - pos2();
     for (const Corner& c : profile_->path().corners())
-      if (!c.stop && s >= c.s_in - 2.0 && s <= c.s_out)
+      if (!c.stop && s >= c.s_turn_in - 2.0 && s <= c.s_turn_out)
         return first.norm() < 1e-6 || std::acos(std::clamp(first.normalized().dot(c.out_dir), -1.0, 1.0)) <= same;
     return false;
   };
@@ -1826,7 +1863,7 @@ bool Master::follow(double dt, SetpointOut* sp) {
     // look_before_turning brakes and turns in place (or creeps).
     const double err = std::abs(std::remainder(std::atan2(d1.y(), d1.x()) - vehicle_->yaw, 2 * M_PI));
     bool keep_old = false;
-    if (lim.look_first_rad > 0.0 && err > lim.look_first_rad) {
+    if (lim.look_first_rad > 0.0 && err > lim.look_first_rad && !looked_along(path, std::max(v0, speed_h()), err)) {
       if (profile_ && !profile_->finished()) {
         double stop_at = profile_->path().length();
         const auto& cs = profile_->path().corners();
@@ -1886,13 +1923,17 @@ bool Master::follow(double dt, SetpointOut* sp) {
   sp->max_speed = mission_.cruise_speed;
   if (next >= static_cast<int>(corners.size()) || !corners[next].stop || profile_->s() < corners[next].s_in - 0.3) {
     yaw = std::atan2(now.tangent.y(), now.tangent.x());
+    // Round an arc the heading turns over a longer stretch (RoundedPath::heading), off the tangent by at most
+    // the slack.
+    double off = std::remainder(profile_->path().heading(profile_->s()) - yaw, 2 * M_PI);
     // The camera looks round a stop corner ahead before the drone is there: the heading leads the way toward
     // the leg after it, by less than the camera may be off the way (so it still faces where the drone flies).
     if (next < static_cast<int>(corners.size()) && corners[next].stop && corners[next].s_in - profile_->s() <= lead_m()) {
       const Eigen::Vector2d out = corners[next].out_dir;
       const double turn = std::atan2(now.tangent.x() * out.y() - now.tangent.y() * out.x(), now.tangent.dot(out));
-      yaw += std::clamp(turn, -kLookLeadShare * lim.look_first_rad, kLookLeadShare * lim.look_first_rad);
+      off += std::clamp(turn, -kLookLeadShare * lim.look_first_rad, kLookLeadShare * lim.look_first_rad);
     }
+    yaw += std::clamp(off, -kLookLeadShare * lim.look_first_rad, kLookLeadShare * lim.look_first_rad);
   }
   if (opts_.yaw_mode == "flight_direction") sp->yaw = yaw;
   return true;
