@@ -44,6 +44,8 @@ constexpr double kSubstituteAlignM = 3.0;
 constexpr double kStopLeadYawTol = 15.0 * M_PI / 180.0;  // flown through only with the heading this close
 constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight
 constexpr double kSamePositionM = 0.3;       // [m] a top-up's position this close to one of the set's is the same picture
+constexpr double kLineTriggerM = 0.25;  // [m] trigger_tolerance(): a line's photo flown to is taken this close
+constexpr double kLineSetGoalShare = 0.998;  // a line's set goes on adding positions up to this share of its ground
 constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 // Speed profile: before a stop corner (the camera must look first) the heading leads the way toward the leg after
@@ -838,7 +840,7 @@ SetpointOut Master::detour_step(double t) {
   }
   // The speed profile rounds a node (up to corner_cut_m inside it) or overshoots its stop by the lag.
   const double accept = opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
-  const double tol = d->target.photo >= 0 ? (tour_stop ? stop_tolerance(d->target.photo) : opts_.photo_tolerance_m) : accept;
+  const double tol = d->target.photo >= 0 ? (tour_stop ? stop_tolerance(d->target.photo) : trigger_tolerance()) : accept;
   if (reached(d->target.position, tol)) {
     if (tour_stop) {
       PhotoRecord& r = photos_[d->target.photo];
@@ -975,7 +977,7 @@ SetpointOut Master::detour_step(double t) {
     for (;;) {
       const double d = (P.nodes[P.cur] - p2).norm();
       bool taken = false;
-      if (P.photo[P.cur] >= 0 && d <= opts_.photo_tolerance_m) {
+      if (P.photo[P.cur] >= 0 && d <= trigger_tolerance()) {
         take_photo_on_the_way(t, P, P.cur);
         taken = opts_.speed_profile;  // the node's photo is what it was there for (the profile rounds it)
       }
@@ -1158,6 +1160,7 @@ void Master::take_photo(int i, bool reflown) {
   PhotoRecord& r = photos_[i];
   r.state = reflown ? PhotoRecord::State::kReflown : PhotoRecord::State::kTaken;
   r.actual = pos();
+  r.actual_yaw = vehicle_->yaw;
   triggers_out_.push_back({i, r.planned, r.actual, reflown});
 }
 
@@ -1260,7 +1263,15 @@ void Master::drop_stops(int photo) {
 double Master::stop_tolerance(int photo) const {
   // A substitute's footprint was counted substitute_margin_m smaller: it is triggered no farther off.
   return photos_[photo].substitute ? std::min(opts_.photo_tolerance_m, std::max(0.05, opts_.substitute_margin_m))
-                                   : opts_.photo_tolerance_m;
+                                   : trigger_tolerance();
+}
+
+double Master::trigger_tolerance() const {
+  // A line's photos touch edge to edge: one taken d off its place leaves a strip d wide that no other photo sees
+  // (world 1: photos on the detours' way, 0.6-1 m off, cost 2.8 % of the corridor). With sets on lines the photos
+  // flown to (on a detour's way, through one beside the way, re-flown) are taken closer.
+  return substitutes_on() && mission_.footprint_m <= 0.0 ? std::min(opts_.photo_tolerance_m, kLineTriggerM)
+                                                          : opts_.photo_tolerance_m;
 }
 
 bool Master::heading_fits(const ReflyStop& s) const {
@@ -1305,6 +1316,7 @@ std::string Master::trigger_stop(const ReflyStop& s) {
     take_photo(s.photo, true);
   } else {  // a further position of its set: the record keeps the last one
     r.actual = pos();
+    r.actual_yaw = vehicle_->yaw;
     triggers_out_.push_back({s.photo, r.planned, r.actual, true});
   }
   r.set_taken.emplace_back(s.position, s.yaw);
@@ -1403,6 +1415,19 @@ bool Master::substitutes_on() const {
          (mission_.footprint_m > 0.0 || opts_.substitute_lines);
 }
 
+bool Master::in_coverage_area(const Eigen::Vector2d& p) const {
+  if (mission_.coverage_area.empty()) return true;
+  for (const auto& poly : mission_.coverage_area) {
+    bool in = false;  // crossings of the ray from p toward +x, by the even-odd rule
+    for (std::size_t a = 0, b = poly.size() - 1; a < poly.size(); b = a++)
+      if ((poly[a].y() > p.y()) != (poly[b].y() > p.y()) &&
+          p.x() < poly[b].x() + (p.y() - poly[b].y()) * (poly[a].x() - poly[b].x()) / (poly[a].y() - poly[b].y()))
+        in = !in;
+    if (in) return true;
+  }
+  return false;
+}
+
 SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also,
                                      int max_photos, double min_share) const {
   const PhotoRecord& r = photos_[i];
@@ -1447,17 +1472,34 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
     double hf, hs;
   };
   std::vector<Other> others;
-  auto add_view = [&](const Eigen::Vector2d& c, double yaw, double h) {
-    others.push_back({c, {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * h - opts_.substitute_margin_m,
-                      0.5 * mission_.footprint_side_per_m * h - opts_.substitute_margin_m});
+  auto add_view = [&](const Eigen::Vector2d& c, double yaw, double h, double margin = -1.0) {
+    const double m = margin < 0.0 ? opts_.substitute_margin_m : margin;
+    others.push_back({c, {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * h - m,
+                      0.5 * mission_.footprint_side_per_m * h - m});
   };
+  // A waypoint line (no survey footprint): its photos touch edge to edge, so every point of a photo's ground
+  // has that photo alone. The set is asked for the whole footprint, and photo_tolerance_m beyond its ends along
+  // the line what the photos beside it leave unseen: those taken count where they were taken (on a detour's way
+  // up to photo_tolerance_m off their place, turned with the flight), the others where planned; other sets'
+  // positions count from the first choice (one view a point: the fallback's rule is the line's own).
+  const bool line = mission_.footprint_m <= 0.0;
   const double reach = (mission_.footprint_front_per_m + mission_.footprint_side_per_m) * z;
+  std::vector<Other> taken_ground;  // a line: the planned footprints of the photos taken (beyond this one's, the
+                                    // set sees only what they left unseen of theirs, never a missed neighbour's)
   for (std::size_t j = 0; j < photos_.size(); ++j) {
     const PhotoRecord& o = photos_[j];
     const Eigen::Vector2d c = o.planned.head<2>();
     if (static_cast<int>(j) == i || o.refly_failed || (c - r.planned.head<2>()).norm() > reach) continue;
+    const bool taken = o.state == PhotoRecord::State::kTaken || o.state == PhotoRecord::State::kReflown;
+    if (line && taken && !o.substitute) {
+      add_view(c, photo_leg_yaw(static_cast<int>(j)), o.planned.z(), 0.0);
+      taken_ground.push_back(others.back());
+      others.back() = {o.actual.head<2>(), {std::cos(o.actual_yaw), std::sin(o.actual_yaw)}, others.back().hf,
+                       others.back().hs};
+      continue;
+    }
     if (map_->value_at(c.x(), c.y(), cell::kUnknown) >= rules_.rim_value) continue;
-    add_view(c, photo_leg_yaw(static_cast<int>(j)), o.planned.z());
+    add_view(c, photo_leg_yaw(static_cast<int>(j)), o.planned.z(), line ? 0.0 : -1.0);
   }
   // The set's own positions already given (`also`) see this ground too.
   for (const auto& [c, yaw] : also) add_view(c.head<2>(), yaw, z);
@@ -1469,12 +1511,21 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   // redundancy: 98.3 / 98.9 % instead of 100 % on world seeds 53 / 51.) A photo whose whole ground the others'
   // sets see is then reported unreachable with "nothing to substitute" (its ground is judged by the coverage metric).
   bool shared = false;
+  auto sees = [](const Other& o, const Eigen::Vector2d& p) {
+    const Eigen::Vector2d d = p - o.c;
+    return std::abs(d.dot(o.u)) <= o.hf && std::abs(o.u.x() * d.y() - o.u.y() * d.x()) <= o.hs;
+  };
+  const double leg_yaw = photo_leg_yaw(i), own_half_front = 0.5 * mission_.footprint_front_per_m * z;
+  const Eigen::Vector2d leg_u(std::cos(leg_yaw), std::sin(leg_yaw));
   auto needed = [&](const Eigen::Vector2d& p) {
-    int views = 0;
-    for (const Other& o : others) {
-      const Eigen::Vector2d d = p - o.c;
-      views += std::abs(d.dot(o.u)) <= o.hf && std::abs(o.u.x() * d.y() - o.u.y() * d.x()) <= o.hs;
+    if (line) {
+      if (!in_coverage_area(p)) return 0;
+      if (std::abs((p - r.planned.head<2>()).dot(leg_u)) > own_half_front &&
+          std::none_of(taken_ground.begin(), taken_ground.end(), [&](const Other& o) { return sees(o, p); }))
+        return 0;
     }
+    int views = 0;
+    for (const Other& o : others) views += sees(o, p);
     const int short_of = std::max(0, required - views);
     return shared ? std::min(1, short_of) : short_of;
   };
@@ -1492,16 +1543,30 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   cost.stop_m = opts_.substitute_stop_m;
   const int max_n = max_photos < 0 ? opts_.substitute_max_photos : max_photos;
   const double share = min_share < 0.0 ? opts_.substitute_min_share : min_share;
+  SubstituteGround ground;
+  if (line) {
+    ground.half_front_m = 0.5 * mission_.footprint_front_per_m * z + opts_.photo_tolerance_m;
+    ground.half_side_m = 0.5 * mission_.footprint_side_per_m * z;
+    ground.goal_share = kLineSetGoalShare;
+  }
   auto choose = [&] {
     return substitute_photo_set(*map_, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
                                 mission_.footprint_front_per_m * z, mission_.footprint_side_per_m * z,
-                                opts_.substitute_margin_m, max_n, share, opts_.yaw_mode != "mission", usable, needed, &cost);
+                                opts_.substitute_margin_m, max_n, share, opts_.yaw_mode != "mission", usable, needed, &cost,
+                                ground);
   };
+  auto count_elsewhere = [&] {
+    shared = true;
+    for (const auto& [c, yaw] : elsewhere)
+      if ((c.head<2>() - r.planned.head<2>()).norm() <= reach) add_view(c.head<2>(), yaw, z);
+  };
+  if (line) {
+    count_elsewhere();
+    return choose();
+  }
   SubstituteSet whole = choose();
   if (max_n == 0 || whole.share >= share) return whole;
-  shared = true;
-  for (const auto& [c, yaw] : elsewhere)
-    if ((c.head<2>() - r.planned.head<2>()).norm() <= reach) add_view(c.head<2>(), yaw, z);
+  count_elsewhere();
   return choose();
 }
 

@@ -235,6 +235,7 @@ struct PhotoRecord {
   double s = 0.0;  // arc length along the mission
   State state = State::kPending;
   Eigen::Vector3d actual = Eigen::Vector3d::Zero();
+  double actual_yaw = 0.0;  // the vehicle's heading at that trigger (its footprint's)
   bool refly_failed = false;  // a re-fly was attempted and given up (or the position is not reachable)
   std::string unreachable_reason;  // why, when refly_failed
   // Where the re-fly (or a detour taking the photo on its way) flew to: the planned position, or the
@@ -407,7 +408,11 @@ class Master {
   // Puts replacement q into photo i's record and returns its stops (unordered).
   std::vector<ReflyStop> assign_replacement(int i, const Replacement& q);
   std::optional<Replacement> replacement_for(int i) const;
-  bool substitutes_on() const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
+  // Whether p lies in the mission's coverage area (a survey polygon, a line's corridor; true when it has none).
+  bool in_coverage_area(const Eigen::Vector2d& p) const;
+  bool substitutes_on() const;
+  // How close a photo flown to (a path's node, a photo beside the way, one re-flown in place) is taken.
+  double trigger_tolerance() const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
   // Photo i's substitute set on the local map; `also` are footprints (position, heading) counted as views
   // already given (its set's positions taken or still queued, when one of them is replaced). No position is
   // chosen where another photo's set has one (taken, queued, or chosen earlier in the same queue_refly). When no

@@ -955,9 +955,8 @@ TEST(MasterLoopTest, ForwardCameraFacingFlightDirectionStillFinishes) {
 
 TEST(MasterLoopTest, PapersWorldsWithAForwardCamera) {
   // world1: four pillars (2 m x 1 m); world2: the U opening toward the start (shared/paper.md).
-  auto pillar = [](double x, double y) { return Box{x - 1.0, x + 1.0, y - 0.5, y + 0.5}; };
   const std::vector<std::vector<Box>> worlds = {
-      {pillar(17.5, 0), pillar(35.5, 0), pillar(26, 6), pillar(26, -6)},
+      testkit::world1_pillars(),
       {{34.0, 34.2, -21.0, 20.8}, {22.0, 39.2, 20.8, 21.0}, {22.0, 39.2, -21.2, -21.0}, {22.0, 27.0, 21.0, 22.0},
        {22.0, 27.0, -22.2, -21.2}}};
   for (std::size_t w = 0; w < worlds.size(); ++w) {
@@ -965,12 +964,7 @@ TEST(MasterLoopTest, PapersWorldsWithAForwardCamera) {
       for (const double weight : {MasterOptions{}.photo_weight_m, 0.0}) {
         SCOPED_TRACE("world" + std::to_string(w + 1) + " at " + std::to_string(cruise) + ", photo_weight_m " +
                      std::to_string(weight));
-        testkit::LoopConfig c;
-        c.mission = line_mission(cruise);
-        c.boxes = worlds[w];
-        c.frame = Grid2D(-10.0, -30.0, 0.2, 350, 300);
-        c.fov_deg = 87.0;
-        c.opts.refly_missed = true;
+        testkit::LoopConfig c = testkit::paper_world_loop(line_mission(cruise), worlds[w]);
         c.opts.photo_weight_m = weight;
         const auto r = testkit::run_loop(c);
         ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);

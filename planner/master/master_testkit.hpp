@@ -9,6 +9,7 @@
 #include <cmath>
 #include <optional>
 #include <queue>
+#include <utility>
 #include <vector>
 
 #include "components/core/grid2d.hpp"
@@ -205,6 +206,22 @@ struct LoopConfig {
   double map_outage_s = 0.0;
 };
 
+// The paper's worlds in the loop: world 1's four pillars (2 m x 1 m; shared/paper.md), its frame wide enough
+// for world 2's U, and the D435-like forward camera.
+inline std::vector<Box> world1_pillars() {
+  auto pillar = [](double x, double y) { return Box{x - 1.0, x + 1.0, y - 0.5, y + 0.5}; };
+  return {pillar(17.5, 0), pillar(35.5, 0), pillar(26, 6), pillar(26, -6)};
+}
+inline LoopConfig paper_world_loop(const Mission& mission, std::vector<Box> boxes) {
+  LoopConfig c;
+  c.mission = mission;
+  c.boxes = std::move(boxes);
+  c.frame = Grid2D(-10.0, -30.0, 0.2, 350, 300);
+  c.fov_deg = 87.0;
+  c.opts.refly_missed = true;
+  return c;
+}
+
 struct LoopResult {
   bool done = false;
   bool aborted = false;
@@ -218,6 +235,7 @@ struct LoopResult {
   double max_deviation_after_return = 0.0;
   std::vector<Mode> modes;  // every mode the master was in, in order of change
   std::vector<TriggerOut> triggers;
+  std::vector<double> trigger_yaws;  // the vehicle's yaw at each trigger (its footprint's heading)
   std::vector<PhotoRecord> photos;
   std::vector<ModeChange> history;
   std::vector<SkippedSegment> skipped;
@@ -276,7 +294,7 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
       if (!r.active) ++res.deactivations;
       request = r;
     }
-    for (const auto& tr : out.triggers) res.triggers.push_back(tr);
+    for (const auto& tr : out.triggers) res.triggers.push_back(tr), res.trigger_yaws.push_back(yaw);
     if (res.modes.empty() || res.modes.back() != out.status.mode) res.modes.push_back(out.status.mode);
     if (out.status.mode == Mode::kAborted) {
       res.aborted = true;

@@ -124,24 +124,28 @@ std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> replacement_pair(cons
 SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::Vector2d& planned, double yaw,
                                    double front_m, double side_m, double margin_m, int max_photos, double min_share,
                                    bool allow_across, const std::function<bool(const Eigen::Vector2d&)>& usable,
-                                   const std::function<int(const Eigen::Vector2d&)>& needed, const SubstituteReach* reach) {
+                                   const std::function<int(const Eigen::Vector2d&)>& needed, const SubstituteReach* reach,
+                                   const SubstituteGround& ground) {
   SubstituteSet out;
   // Everything in the photo's frame: a along its heading, c across; every footprint is then the same
-  // axis-aligned rectangle, half sizes hf x hs, and the ground a grid of n_a x n_c cells centred on the photo.
+  // axis-aligned rectangle, half sizes hf x hs, and the ground a grid of n_a x n_c cells centred on the photo,
+  // half sizes gf x gs.
   const double hf = 0.5 * front_m - margin_m, hs = 0.5 * side_m - margin_m;
   if (!(hf > 0.0) || !(hs > 0.0)) return out;
+  const double gf = ground.half_front_m > 0.0 ? ground.half_front_m : hf;
+  const double gs = ground.half_side_m > 0.0 ? ground.half_side_m : hs;
   const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
   const double res = std::max(0.1, std::min(hf, hs) / 20.0);
   out.res_m = res;
-  const int na = std::max(1, static_cast<int>(std::ceil(2.0 * hf / res)));
-  const int nc = std::max(1, static_cast<int>(std::ceil(2.0 * hs / res)));
-  const double ra = 2.0 * hf / na, rc = 2.0 * hs / nc;  // exact cell sizes
+  const int na = std::max(1, static_cast<int>(std::ceil(2.0 * gf / res)));
+  const int nc = std::max(1, static_cast<int>(std::ceil(2.0 * gs / res)));
+  const double ra = 2.0 * gf / na, rc = 2.0 * gs / nc;  // exact cell sizes
   auto world = [&](double a, double c) -> Eigen::Vector2d { return planned + a * u + c * n; };
   std::vector<int> need(static_cast<std::size_t>(na) * nc, 0);
   long demand = 0;
   for (int j = 0; j < nc; ++j)
     for (int i = 0; i < na; ++i) {
-      const Eigen::Vector2d p = world(-hf + (i + 0.5) * ra, -hs + (j + 0.5) * rc);
+      const Eigen::Vector2d p = world(-gf + (i + 0.5) * ra, -gs + (j + 0.5) * rc);
       if (g.value_at(p.x(), p.y(), cell::kUnknown) >= cell::kOccupied) continue;
       const int v = needed ? needed(p) : 1;
       if (v <= 0) continue;
@@ -166,18 +170,18 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
   for (const bool across : {false, true}) {
     if (across && !allow_across) continue;
     const double ha = across ? hs : hf, hc = across ? hf : hs;  // the candidate's half sizes along a and c
-    const int ka = static_cast<int>(std::floor((hf + ha) / step)), kc = static_cast<int>(std::floor((hs + hc) / step));
+    const int ka = static_cast<int>(std::floor((gf + ha) / step)), kc = static_cast<int>(std::floor((gs + hc) / step));
     for (int y = -kc; y <= kc; ++y)
       for (int x = -ka; x <= ka; ++x) {
         const double a = x * step, c = y * step;
         const Eigen::Vector2d p = world(a, c);
         const int v = g.value_at(p.x(), p.y(), cell::kUnknown);
         if (v < cell::kFree || v >= rim_value || (usable && !usable(p))) continue;
-        // Cell centres -hf + (i + 0.5) ra within [a - ha, a + ha], likewise across.
-        const int i0 = std::max(0, static_cast<int>(std::ceil((a - ha + hf) / ra - 0.5 - 1e-9)));
-        const int i1 = std::min(na - 1, static_cast<int>(std::floor((a + ha + hf) / ra - 0.5 + 1e-9)));
-        const int j0 = std::max(0, static_cast<int>(std::ceil((c - hc + hs) / rc - 0.5 - 1e-9)));
-        const int j1 = std::min(nc - 1, static_cast<int>(std::floor((c + hc + hs) / rc - 0.5 + 1e-9)));
+        // Cell centres -gf + (i + 0.5) ra within [a - ha, a + ha], likewise across.
+        const int i0 = std::max(0, static_cast<int>(std::ceil((a - ha + gf) / ra - 0.5 - 1e-9)));
+        const int i1 = std::min(na - 1, static_cast<int>(std::floor((a + ha + gf) / ra - 0.5 + 1e-9)));
+        const int j0 = std::max(0, static_cast<int>(std::ceil((c - hc + gs) / rc - 0.5 - 1e-9)));
+        const int j1 = std::min(nc - 1, static_cast<int>(std::floor((c + hc + gs) / rc - 0.5 + 1e-9)));
         if (i0 > i1 || j0 > j1) continue;
         cands.push_back({p, across ? yaw + M_PI / 2 : yaw, i0, i1, j0, j1, std::hypot(a, c) + (across ? 1e-3 : 0.0)});
       }
@@ -193,7 +197,7 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
     for (double& m : reach_m) m -= least;
   }
   const std::vector<int> need0 = need;
-  const long wanted = static_cast<long>(std::ceil(min_share * demand - 1e-9));
+  const long wanted = static_cast<long>(std::ceil(std::max(min_share, ground.goal_share) * demand - 1e-9));
   // Greedy: prefix sums of the ground still unseen give each candidate's gain in O(1).
   std::vector<int> sum(static_cast<std::size_t>(na + 1) * (nc + 1), 0);
   auto S = [&](int i, int j) -> int& { return sum[static_cast<std::size_t>(j) * (na + 1) + i]; };

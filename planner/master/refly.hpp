@@ -86,6 +86,15 @@ struct SubstituteReach {
   std::function<double(const Eigen::Vector2d&, const Eigen::Vector2d&)> leg;  // none: the straight line
   double stop_m = 5.0;
 };
+// The ground a set is asked to see, and how far the greedy goes. By default the planned footprint less margin_m on
+// each side (a survey: the neighbours' overlap sees the rim) and min_share of its views. A waypoint line's photos
+// touch edge to edge (0 % front overlap): there the whole footprint is the photo's alone, and the rim the margin
+// leaves out was world 1's unseen strips beside the pillars.
+struct SubstituteGround {
+  double half_front_m = -1.0;  // [m] along the heading from the planned position; < 0: front_m / 2 - margin_m
+  double half_side_m = -1.0;   // [m] across it; < 0: side_m / 2 - margin_m
+  double goal_share = -1.0;    // the greedy adds positions up to this share of the views (< 0: min_share)
+};
 // across: also positions turned 90 degrees (false: the photo's heading only, e.g. yaw_mode mission);
 // usable: when given, only positions it accepts are candidates (e.g. those the drone reaches by a short way);
 // reach: when given (with `from`), the choice weighs each candidate's cost as SubstituteReach says.
@@ -94,7 +103,7 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
                                    bool across = true,
                                    const std::function<bool(const Eigen::Vector2d&)>& usable = nullptr,
                                    const std::function<int(const Eigen::Vector2d&)>& needed = nullptr,
-                                   const SubstituteReach* reach = nullptr);
+                                   const SubstituteReach* reach = nullptr, const SubstituteGround& ground = {});
 
 // Length of the shortest 8-connected way from `from` to every cell over cells below pass_value (unknown
 // cells pass), in metres; infinity where none (or off the map). Row-major like the grid.

@@ -626,5 +626,50 @@ TEST(ReflyLoopTest, NeighbourPhotosInOneZoneEachGetTheirOwnSet) {
   expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
 }
 
+// Share (%) of a line's obstacle-free corridor (from its first to its last waypoint, as wide as the footprint, as
+// supervisor/coverage.* counts it; 0.25 m raster) that the triggers' footprints see, each at its actual position
+// and the vehicle's yaw at the trigger.
+double corridor_seen_pct(const testkit::LoopResult& r, const Mission& m, const std::vector<Box>& boxes) {
+  const double z = m.waypoints.front().z(), front = m.footprint_front_per_m * z, side = m.footprint_side_per_m * z;
+  const double x0 = m.waypoints.front().x(), x1 = m.waypoints.back().x(), res = 0.25;
+  long cells = 0, seen = 0;
+  for (double x = x0 + 0.5 * res; x < x1; x += res)
+    for (double y = -0.5 * side + 0.5 * res; y < 0.5 * side; y += res) {
+      if (std::any_of(boxes.begin(), boxes.end(), [&](const Box& b) {
+            return x >= b.x0 - 0.1 && x <= b.x1 + 0.1 && y >= b.y0 - 0.1 && y <= b.y1 + 0.1;
+          }))
+        continue;
+      ++cells;
+      for (std::size_t k = 0; k < r.triggers.size(); ++k) {
+        const Eigen::Vector2d d = Eigen::Vector2d(x, y) - r.triggers[k].actual.head<2>();
+        const double c = std::cos(r.trigger_yaws[k]), s = std::sin(r.trigger_yaws[k]);
+        if (std::abs(d.x() * c + d.y() * s) <= 0.5 * front && std::abs(-d.x() * s + d.y() * c) <= 0.5 * side) {
+          ++seen;
+          break;
+        }
+      }
+    }
+  return cells > 0 ? 100.0 * seen / cells : 0.0;
+}
+
+TEST(ReflyLoopTest, WorldOnesLineWithSetsSeesItsWholeCorridor) {
+  // The paper's world 1 (four pillars, 87 degree camera) with substitute sets on the line. A line's photos touch
+  // edge to edge (0 % front overlap), so every part of a photo's ground has that photo alone: a set must see the
+  // whole footprint (not the footprint less the trigger margin), and what the photos taken beside it (on a
+  // detour's way, up to photo_tolerance_m off their place) leave unseen of it. Before, each set of the three
+  // photos in the pillars' zones was accepted at 90 % of its footprint less 0.5 m on each side: 95 % of the corridor.
+  testkit::LoopConfig c = testkit::paper_world_loop(line_mission(), testkit::world1_pillars());
+  c.opts.substitute_lines = true;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_EQ(r.steps_safety, 0);
+  expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+  const double pct = corridor_seen_pct(r, c.mission, c.boxes);
+  std::printf("world 1 line with sets: %.2f %% of the obstacle-free corridor seen, %zu triggers, %.1f m, %.1f s\n", pct,
+              r.triggers.size(), r.distance, r.t);
+  EXPECT_GE(pct, 99.0);
+}
+
 }  // namespace
 }  // namespace detour
