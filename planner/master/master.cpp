@@ -44,7 +44,10 @@ constexpr double kSubstituteAlignM = 3.0;
 constexpr double kStopLeadYawTol = 15.0 * M_PI / 180.0;  // flown through only with the heading this close
 constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight
 constexpr double kSamePositionM = 0.3;       // [m] a top-up's position this close to one of the set's is the same picture
-constexpr double kLineTriggerM = 0.25;  // [m] trigger_tolerance(): a line's photo flown to is taken this close
+constexpr double kSetMapWaitS = 2.0;    // [s] a blocked stop's set waits at most this long for a map round its photo
+constexpr double kSetMapMarginM = 1.0;  // [m]   one that holds the photo's footprint and this much round it
+constexpr double kLineTriggerM = 0.5;  // [m] trigger_tolerance(): a line's photo flown to is taken this close,
+constexpr double kLineExactM = 0.1;    // [m]   at the closest approach, or at once within this (photo_reached)
 constexpr double kLineSetGoalShare = 0.998;  // a line's set goes on adding positions up to this share of its ground
 constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
@@ -841,7 +844,7 @@ SetpointOut Master::detour_step(double t) {
   // The speed profile rounds a node (up to corner_cut_m inside it) or overshoots its stop by the lag.
   const double accept = opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
   const double tol = d->target.photo >= 0 ? (tour_stop ? stop_tolerance(d->target.photo) : trigger_tolerance()) : accept;
-  if (reached(d->target.position, tol)) {
+  if (d->target.photo >= 0 ? photo_reached(d->target.position, tol) : reached(d->target.position, tol)) {
     if (tour_stop) {
       PhotoRecord& r = photos_[d->target.photo];
       // A substitute was chosen with the leg's heading: turn to it there (the position is free) before the trigger,
@@ -871,6 +874,18 @@ SetpointOut Master::detour_step(double t) {
       // More of the obstacle was seen and covers the re-fly position: the closest free one (or pair) again.
       const double limit = substitutes_on() ? 0.0 : refly_shift_limit_m();
       if (!d->target.via) {
+        // The set is chosen on the local map, which the mapper crops round the drone and its target: first a map
+        // that holds the photo's ground (for at most kSetMapWaitS). World 1: the map round the stop before, still
+        // the master's when the tour turned to photo 3's, held half its ground; the new set saw 44.8 % and the
+        // photo was given up.
+        if (substitutes_on() && !ground_in_map(i)) {
+          if (set_map_wait_t_ < 0.0) set_map_wait_t_ = t;
+          if (t - set_map_wait_t_ < kSetMapWaitS) {
+            activity_ = "waiting for a map round photo " + std::to_string(i) + " to choose its set";
+            return setpoint_at(pos());
+          }
+        }
+        set_map_wait_t_ = -1.0;
         // The set is kept: this position is dropped and the set topped up (or, failing that, replaced).
         deactivate_request();
         const std::string where = "the re-fly position " + fmt_xy(p.head<2>()) + " of photo " + std::to_string(i);
@@ -967,7 +982,7 @@ SetpointOut Master::detour_step(double t) {
     append_way_on(d->target, &way);
     set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo), way);
     if (d->target.via && substitutes_on()) hold_photo_heading(photo_leg_yaw(d->target.photo), t2);
-    return tour_stop ? stop_setpoint() : setpoint_at(d->target.position);
+    return tour_stop ? stop_setpoint() : through_setpoint(d->target.position, d->target.via && tight_triggers());
   }
   if (!d->request) send_request(t, true);
   else if (opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s) send_request(t, false);
@@ -977,7 +992,8 @@ SetpointOut Master::detour_step(double t) {
     for (;;) {
       const double d = (P.nodes[P.cur] - p2).norm();
       bool taken = false;
-      if (P.photo[P.cur] >= 0 && d <= trigger_tolerance()) {
+      if (P.photo[P.cur] >= 0 && photo_reached(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), pos().z()),
+                                               trigger_tolerance())) {
         take_photo_on_the_way(t, P, P.cur);
         taken = opts_.speed_profile;  // the node's photo is what it was there for (the profile rounds it)
       }
@@ -1013,7 +1029,9 @@ SetpointOut Master::detour_step(double t) {
       set_way("path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur), way);
       // A photo on the way is taken with its leg's heading, like the others of its stripe (not across a wedge).
       if (P.photo[P.cur] >= 0 && substitutes_on()) hold_photo_heading(photo_leg_yaw(P.photo[P.cur]), P.nodes[P.cur]);
-      return setpoint_at(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), d->target.position.z()));
+      const Eigen::Vector3d node(P.nodes[P.cur].x(), P.nodes[P.cur].y(), d->target.position.z());
+      // A line's photo node, taken within trigger_tolerance(), is flown through (no creeping the last metre).
+      return through_setpoint(node, P.photo[P.cur] >= 0 && tight_triggers() && (node.head<2>() - p2).norm() <= opts_.photo_tolerance_m);
     }
     d->path.reset();
   }
@@ -1192,7 +1210,9 @@ void Master::update_photos(double dt) {
     if (mode() == Mode::kAvoiding && map_->value_at(r.planned.x(), r.planned.y(), cell::kUnknown) >= rules_.rim_value) continue;
     // Trigger at the closest approach: when it falls within the next half step (or the drone hovers).
     const double ahead = (r.planned - pos()).dot(v) / std::max(speed, 1e-9);
-    if (speed < kSlow || ahead <= 0.5 * speed * dt) take_photo(static_cast<int>(i), false);
+    // (Hovering: at once, but a line's photo, still to be flown through, only within kLineExactM.)
+    if ((speed < kSlow && (!tight_triggers() || reached(r.planned, kLineExactM))) || ahead <= 0.5 * speed * dt)
+      take_photo(static_cast<int>(i), false);
   }
 }
 
@@ -1266,12 +1286,23 @@ double Master::stop_tolerance(int photo) const {
                                    : trigger_tolerance();
 }
 
-double Master::trigger_tolerance() const {
+bool Master::tight_triggers() const {
   // A line's photos touch edge to edge: one taken d off its place leaves a strip d wide that no other photo sees
   // (world 1: photos on the detours' way, 0.6-1 m off, cost 2.8 % of the corridor). With sets on lines the photos
-  // flown to (on a detour's way, through one beside the way, re-flown) are taken closer.
-  return substitutes_on() && mission_.footprint_m <= 0.0 ? std::min(opts_.photo_tolerance_m, kLineTriggerM)
-                                                          : opts_.photo_tolerance_m;
+  // flown to (on a detour's way, through one beside the way, re-flown) are taken closer, and flown through.
+  return substitutes_on() && mission_.footprint_m <= 0.0;
+}
+
+double Master::trigger_tolerance() const {
+  return tight_triggers() ? std::min(opts_.photo_tolerance_m, kLineTriggerM) : opts_.photo_tolerance_m;
+}
+
+bool Master::photo_reached(const Eigen::Vector3d& at, double tol) const {
+  if (!reached(at, tol)) return false;
+  if (!tight_triggers() || reached(at, kLineExactM)) return true;
+  // Within tol but short of the closest approach: on (through_setpoint flies through it).
+  const Eigen::Vector2d v = vehicle_->velocity.head<2>();
+  return v.norm() >= kSlow && (at.head<2>() - pos2()).dot(v) <= 0.0;
 }
 
 bool Master::heading_fits(const ReflyStop& s) const {
@@ -1280,16 +1311,20 @@ bool Master::heading_fits(const ReflyStop& s) const {
 
 SetpointOut Master::stop_setpoint() {
   const ReflyStop& s = refly_.front();
-  const Eigen::Vector2d p2 = pos2(), t2 = s.position.head<2>();
-  const double dist = (t2 - p2).norm();
   const bool sub = photos_[s.photo].substitute;
-  if (sub) hold_photo_heading(s.yaw, t2);
-  Eigen::Vector3d at = s.position;
-  if (dist > 1e-3 && (!sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol)) {
+  if (sub) hold_photo_heading(s.yaw, s.position.head<2>());
+  return through_setpoint(s.position, !sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol);
+}
+
+SetpointOut Master::through_setpoint(const Eigen::Vector3d& at, bool lead) {
+  const Eigen::Vector2d p2 = pos2(), t2 = at.head<2>();
+  const double dist = (t2 - p2).norm();
+  Eigen::Vector3d sp = at;
+  if (dist > 1e-3 && lead) {
     const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * kStopLeadM;
-    if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) at.head<2>() = beyond;
+    if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) sp.head<2>() = beyond;
   }
-  return setpoint_at(at);
+  return setpoint_at(sp);
 }
 
 bool Master::known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
@@ -1413,6 +1448,20 @@ double Master::photo_leg_yaw(int i) const {
 bool Master::substitutes_on() const {
   return opts_.substitute_max_photos > 0 && mission_.footprint_front_per_m > 0.0 && mission_.footprint_side_per_m > 0.0 &&
          (mission_.footprint_m > 0.0 || opts_.substitute_lines);
+}
+
+bool Master::ground_in_map(int i) const {
+  const PhotoRecord& r = photos_[i];
+  const double yaw = photo_leg_yaw(i), z = r.planned.z();
+  const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
+  const double hf = 0.5 * mission_.footprint_front_per_m * z + kSetMapMarginM,
+               hs = 0.5 * mission_.footprint_side_per_m * z + kSetMapMarginM;
+  for (const double a : {-hf, hf})
+    for (const double c : {-hs, hs}) {
+      const Eigen::Vector2d q = r.planned.head<2>() + a * u + c * n;
+      if (!map_->contains(q.x(), q.y())) return false;
+    }
+  return true;
 }
 
 bool Master::in_coverage_area(const Eigen::Vector2d& p) const {

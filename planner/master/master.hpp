@@ -410,9 +410,15 @@ class Master {
   std::optional<Replacement> replacement_for(int i) const;
   // Whether p lies in the mission's coverage area (a survey polygon, a line's corridor; true when it has none).
   bool in_coverage_area(const Eigen::Vector2d& p) const;
+  // Whether the local map holds photo i's planned footprint and kSetMapMarginM round it (to choose a set on).
+  bool ground_in_map(int i) const;
   bool substitutes_on() const;
+  // A line with substitute sets: its photos are taken close to their place (trigger_tolerance) and flown through.
+  bool tight_triggers() const;
   // How close a photo flown to (a path's node, a photo beside the way, one re-flown in place) is taken.
-  double trigger_tolerance() const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
+  double trigger_tolerance() const;
+  // A photo flown to at `at` is taken now: within tol (on a line with sets: at the closest approach within it).
+  bool photo_reached(const Eigen::Vector3d& at, double tol) const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
   // Photo i's substitute set on the local map; `also` are footprints (position, heading) counted as views
   // already given (its set's positions taken or still queued, when one of them is replaced). No position is
   // chosen where another photo's set has one (taken, queued, or chosen earlier in the same queue_refly). When no
@@ -435,6 +441,9 @@ class Master {
   // The setpoint toward the queue's front stop on a free straight way: kStopLeadM beyond it (flown through,
   // not to, once the heading fits), and a substitute's heading held from kSubstituteAlignM before it.
   SetpointOut stop_setpoint();
+  // A setpoint at `at`, or with `lead` kStopLeadM beyond it on the drone's line through it where that is free (and
+  // known, when the heading is held): the drone passes it at speed instead of creeping up to it.
+  SetpointOut through_setpoint(const Eigen::Vector3d& at, bool lead);
   // Every cell from a to b known on the local map (free or not).
   bool known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
   // flight_direction: within kSubstituteAlignM of a photo position `at`, over known cells, the heading is
@@ -533,6 +542,7 @@ class Master {
 
   double last_yaw_ = 0.0;
   double last_step_t_ = -1.0;
+  double set_map_wait_t_ = -1.0;  // since when a blocked stop waits for a map round its photo (-1: not waiting)
   double path_cost_ = 0.0;
   std::vector<PlanRequestOut> requests_out_;
   std::vector<TriggerOut> triggers_out_;
