@@ -44,11 +44,11 @@ constexpr double kSubstituteAlignM = 3.0;
 constexpr double kStopLeadYawTol = 15.0 * M_PI / 180.0;  // flown through only with the heading this close
 constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight
 constexpr double kSamePositionM = 0.3;       // [m] a top-up's position this close to one of the set's is the same picture
+constexpr const char* kPartialSetNote = "its best set is flown for what it sees";
 constexpr double kSetMapWaitS = 2.0;    // [s] a blocked stop's set waits at most this long for a map round its photo
 constexpr double kSetMapMarginM = 1.0;  // [m]   one that holds the photo's footprint and this much round it
 constexpr double kLineTriggerM = 0.5;  // [m] trigger_tolerance(): a line's photo flown to is taken this close,
 constexpr double kLineExactM = 0.1;    // [m]   at the closest approach, or at once within this (photo_reached)
-constexpr double kLineSetGoalShare = 0.998;  // a line's set goes on adding positions up to this share of its ground
 constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 // Speed profile: before a stop corner (the camera must look first) the heading leads the way toward the leg after
@@ -874,11 +874,11 @@ SetpointOut Master::detour_step(double t) {
       // More of the obstacle was seen and covers the re-fly position: the closest free one (or pair) again.
       const double limit = substitutes_on() ? 0.0 : refly_shift_limit_m();
       if (!d->target.via) {
-        // The set is chosen on the local map, which the mapper crops round the drone and its target: first a map
-        // that holds the photo's ground (for at most kSetMapWaitS). World 1: the map round the stop before, still
+        // The set is chosen on the local map, which the mapper crops round the drone and its target: on a line, first
+        // a map that holds the photo's ground (for at most kSetMapWaitS; a survey's footprint seldom fits). World 1: the map round the stop before, still
         // the master's when the tour turned to photo 3's, held half its ground; the new set saw 44.8 % and the
         // photo was given up.
-        if (substitutes_on() && !ground_in_map(i)) {
+        if (tight_triggers() && !ground_in_map(i)) {
           if (set_map_wait_t_ < 0.0) set_map_wait_t_ = t;
           if (t - set_map_wait_t_ < kSetMapWaitS) {
             activity_ = "waiting for a map round photo " + std::to_string(i) + " to choose its set";
@@ -1187,7 +1187,7 @@ void Master::pass_inc(int j) {
   for (std::size_t i = 0; i < photos_.size(); ++i) {
     PhotoRecord& r = photos_[i];
     if (r.state != PhotoRecord::State::kPending || r.s > inc_[j].s + 1e-6) continue;
-    if (reached(r.planned, opts_.photo_tolerance_m)) {
+    if (reached(r.planned, trigger_tolerance())) {
       take_photo(static_cast<int>(i), false);
     } else {
       r.state = PhotoRecord::State::kMissed;
@@ -1205,7 +1205,7 @@ void Master::update_photos(double dt) {
   const double speed = v.norm();
   for (std::size_t i = 0; i < photos_.size() && photos_[i].s <= s_limit; ++i) {
     const PhotoRecord& r = photos_[i];
-    if (r.state != PhotoRecord::State::kPending || !reached(r.planned, opts_.photo_tolerance_m)) continue;
+    if (r.state != PhotoRecord::State::kPending || !reached(r.planned, trigger_tolerance())) continue;
     // While avoiding, only a photo whose position is free (one in an inflated zone is re-flown from beside it).
     if (mode() == Mode::kAvoiding && map_->value_at(r.planned.x(), r.planned.y(), cell::kUnknown) >= rules_.rim_value) continue;
     // Trigger at the closest approach: when it falls within the next half step (or the drone hovers).
@@ -1240,6 +1240,9 @@ std::string Master::queue_refly(bool all) {
                                            ") and " + no_replacement_reason(i));
       continue;
     }
+    if (q->partial)
+      notes += "; " + give_up_photo(i, "its position " + fmt_xy(planned) + " is in an inflated zone and " +
+                                           no_replacement_reason(i) + "; " + kPartialSetNote);
     for (const ReflyStop& s : assign_replacement(i, *q)) {
       stops.push_back(s);
       points.push_back(s.position.head<2>());
@@ -1359,7 +1362,7 @@ std::string Master::trigger_stop(const ReflyStop& s) {
   if (r.refly_set_size > 0 || r.substitute)
     why += ", " + std::to_string(r.set_taken.size()) + " of " + std::to_string(std::max(r.refly_set_size, 1));
   // (The sweep's photo figures count a photo whose set is complete as taken: supervisor/metrics.cpp.)
-  if (r.substitute && stops_queued(s.photo) == 0) why += " (" + note_substituted(s.photo) + ")";
+  if (r.substitute && !r.refly_failed && stops_queued(s.photo) == 0) why += " (" + note_substituted(s.photo) + ")";
   return why;
 }
 
@@ -1413,7 +1416,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
       push_front_tour(add);
       *note = "; its set kept" + std::string(keep_queued ? "" : " (the positions taken)") + ", " +
               std::to_string(add.size()) + " position(s) added";
-      if (stops_queued(i) == 0 && !r.set_taken.empty()) *note += " (" + note_substituted(i) + ")";
+      if (stops_queued(i) == 0 && !r.set_taken.empty() && !r.refly_failed) *note += " (" + note_substituted(i) + ")";
       return std::nullopt;
     }
   }
@@ -1423,6 +1426,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   if (!q) return no_replacement_reason(i);
   r.set_taken.clear();
   push_front_tour(assign_replacement(i, *q));
+  if (q->partial) return no_replacement_reason(i) + "; " + kPartialSetNote;
   *note = "; a new set";
   return std::nullopt;
 }
@@ -1596,7 +1600,6 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   if (line) {
     ground.half_front_m = 0.5 * mission_.footprint_front_per_m * z + opts_.photo_tolerance_m;
     ground.half_side_m = 0.5 * mission_.footprint_side_per_m * z;
-    ground.goal_share = kLineSetGoalShare;
   }
   auto choose = [&] {
     return substitute_photo_set(*map_, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
@@ -1631,9 +1634,11 @@ std::optional<Master::Replacement> Master::replacement_for(int i) const {
       // buildings lines lost 2 such photos, 57.8 -> 54.1 %, before this fallback).
       if (const auto q = reachable_photo_position(*map_, rules_.rim_value, planned, refly_shift_limit_m()))
         return Replacement{at(*q)};
-      return std::nullopt;
+      // A line: the best set still sees its part of a ground no other photo sees (walls lines: 70-78 % with 6). It
+      // is flown, and the photo reported unreachable.
+      if (mission_.footprint_m > 0.0 || set.positions.empty()) return std::nullopt;
     }
-    Replacement q{at(set.positions[0]), {}, true, set.yaws};
+    Replacement q{at(set.positions[0]), {}, true, set.yaws, set.share < opts_.substitute_min_share};
     for (std::size_t k = 1; k < set.positions.size(); ++k) q.more.push_back(at(set.positions[k]));
     return q;
   }

@@ -402,6 +402,7 @@ class Master {
     std::vector<Eigen::Vector3d> more;  // further positions of a set (a pair's second, the other substitutes)
     bool substitute = false;            // a substitute set: each trigger with its heading in `yaws` (first, more...)
     std::vector<double> yaws;
+    bool partial = false;  // a line's best set, short of substitute_min_share: flown, the photo reported unreachable
   };
   // The stripe's direction at photo i: that of the incremental waypoint nearest it along the mission.
   double photo_leg_yaw(int i) const;
@@ -415,7 +416,8 @@ class Master {
   bool substitutes_on() const;
   // A line with substitute sets: its photos are taken close to their place (trigger_tolerance) and flown through.
   bool tight_triggers() const;
-  // How close a photo flown to (a path's node, a photo beside the way, one re-flown in place) is taken.
+  // How close to its place a photo is taken (photo_tolerance_m; on a line with sets kLineTriggerM: on the line, on
+  // a path's node, beside the way, re-flown in place; a photo passed farther off is missed and re-flown).
   double trigger_tolerance() const;
   // A photo flown to at `at` is taken now: within tol (on a line with sets: at the closest approach within it).
   bool photo_reached(const Eigen::Vector3d& at, double tol) const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)

@@ -197,7 +197,7 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
     for (double& m : reach_m) m -= least;
   }
   const std::vector<int> need0 = need;
-  const long wanted = static_cast<long>(std::ceil(std::max(min_share, ground.goal_share) * demand - 1e-9));
+  const long wanted = static_cast<long>(std::ceil(min_share * demand - 1e-9));
   // Greedy: prefix sums of the ground still unseen give each candidate's gain in O(1).
   std::vector<int> sum(static_cast<std::size_t>(na + 1) * (nc + 1), 0);
   auto S = [&](int i, int j) -> int& { return sum[static_cast<std::size_t>(j) * (na + 1) + i]; };

@@ -86,14 +86,13 @@ struct SubstituteReach {
   std::function<double(const Eigen::Vector2d&, const Eigen::Vector2d&)> leg;  // none: the straight line
   double stop_m = 5.0;
 };
-// The ground a set is asked to see, and how far the greedy goes. By default the planned footprint less margin_m on
-// each side (a survey: the neighbours' overlap sees the rim) and min_share of its views. A waypoint line's photos
+// The ground a set is asked to see. By default the planned footprint less margin_m on
+// each side (a survey: the neighbours' overlap sees the rim). A waypoint line's photos
 // touch edge to edge (0 % front overlap): there the whole footprint is the photo's alone, and the rim the margin
 // leaves out was world 1's unseen strips beside the pillars.
 struct SubstituteGround {
   double half_front_m = -1.0;  // [m] along the heading from the planned position; < 0: front_m / 2 - margin_m
   double half_side_m = -1.0;   // [m] across it; < 0: side_m / 2 - margin_m
-  double goal_share = -1.0;    // the greedy adds positions up to this share of the views (< 0: min_share)
 };
 // across: also positions turned 90 degrees (false: the photo's heading only, e.g. yaw_mode mission);
 // usable: when given, only positions it accepts are candidates (e.g. those the drone reaches by a short way);

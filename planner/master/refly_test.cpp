@@ -152,14 +152,16 @@ TEST(ReflyShiftTest, APhotoDeepInAZoneIsReplacedByAPairEitherSideAlongItsStripe)
 // The share of the planned photo's obstacle-free ground (its footprint less margin on each side, less the
 // occupied cells) inside at least one substitute footprint (same heading, same margin), sampled every 0.05 m
 // independently of substitute_photo_set's raster.
+// ground_margin >= 0: the ground is the footprint less that instead.
 double ground_seen(const Grid2D& g, const Eigen::Vector2d& planned, double yaw, double front, double side, double margin,
-                   const SubstituteSet& set) {
+                   const SubstituteSet& set, double ground_margin = -1.0) {
   const auto& subs = set.positions;
   const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
   const double hf = front / 2 - margin, hs = side / 2 - margin;
+  const double gm = ground_margin < 0.0 ? margin : ground_margin, gf = front / 2 - gm, gs = side / 2 - gm;
   long ground = 0, seen = 0;
-  for (double a = -hf + 0.025; a < hf; a += 0.05)
-    for (double c = -hs + 0.025; c < hs; c += 0.05) {
+  for (double a = -gf + 0.025; a < gf; a += 0.05)
+    for (double c = -gs + 0.025; c < gs; c += 0.05) {
       const Eigen::Vector2d p = planned + a * u + c * n;
       if (g.value_at(p.x(), p.y(), cell::kUnknown) >= cell::kOccupied) continue;
       ++ground;
@@ -196,6 +198,27 @@ TEST(SubstituteSetTest, APhotoOnABoxIsSeenFromBothSidesOfItsZone) {
   const auto one = substitute_photo_set(g, rules.rim_value, {25, 0}, 0.0, 5.0, 7.5, 0.5, 1, 0.99);
   ASSERT_EQ(one.positions.size(), 1u);
   EXPECT_LT(one.share, 0.6);
+}
+
+TEST(SubstituteSetTest, ALinesSetIsAskedForTheWholeFootprint) {
+  // A line's photos touch edge to edge: the rim of photo 5's footprint that the margin leaves out of the ground
+  // (0.5 m each side, 30 % of it) has no other view. Asked for the whole footprint (SubstituteGround), the set
+  // sees it; the default ground leaves part of it unseen.
+  Grid2D g = free_grid();
+  testkit::paint_box(g, {24, 26, -1, 1}, 3.0, 0.6);
+  MapRules rules;
+  SubstituteGround whole;
+  whole.half_front_m = 2.5, whole.half_side_m = 3.75;
+  const auto rim = substitute_photo_set(g, rules.rim_value, {25, 0}, 0.0, 5.0, 7.5, 0.5, 6, 0.99);
+  const auto full = substitute_photo_set(g, rules.rim_value, {25, 0}, 0.0, 5.0, 7.5, 0.5, 6, 0.99, true, nullptr, nullptr,
+                                         nullptr, whole);
+  EXPECT_GT(full.ground_cells, rim.ground_cells);
+  EXPECT_GE(full.share, 0.99);
+  const double rim_sees = ground_seen(g, {25, 0}, 0.0, 5.0, 7.5, 0.5, rim, 0.0);
+  const double full_sees = ground_seen(g, {25, 0}, 0.0, 5.0, 7.5, 0.5, full, 0.0);
+  std::printf("whole footprint seen: %.3f asked for the whole, %.3f asked for it less the margin\n", full_sees, rim_sees);
+  EXPECT_GE(full_sees, 0.98);
+  EXPECT_LT(rim_sees, full_sees);
 }
 
 TEST(SubstituteSetTest, AZoneBetweenTwoRowsIsCoveredFromFreeGround) {
@@ -470,7 +493,8 @@ TEST(ReflyLoopTest, APhotoDeepInAZoneIsTakenFromBothSidesWhenItsFootprintIsLongE
 }
 
 TEST(ReflyLoopTest, APhotoNoSubstituteSetSeesIsReportedUnreachable) {
-  // Photo 5 on the box: its ground lies on both sides of the box, and one substitute sees one side only.
+  // Photo 5 on the box: its ground lies on both sides of the box, and one substitute sees one side only. On a line
+  // that one is still flown (nothing else sees that ground), and the photo is reported unreachable all the same.
   for (const std::string when : {"after_detour", "end_of_mission"}) {
     SCOPED_TRACE(when);
     testkit::LoopConfig c;
@@ -482,10 +506,13 @@ TEST(ReflyLoopTest, APhotoNoSubstituteSetSeesIsReportedUnreachable) {
     c.boxes = {{24, 26, -1, 1}};
     const auto r = testkit::run_loop(c);
     ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
-    EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kMissed);
+    EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kReflown);
+    EXPECT_EQ(std::count_if(r.triggers.begin(), r.triggers.end(), [](const auto& t) { return t.index == 5; }), 1);
     EXPECT_TRUE(r.photos[5].refly_failed);
     EXPECT_THAT(r.photos[5].unreachable_reason, HasSubstr("no set of up to 1 free positions sees 90 %"));
+    EXPECT_THAT(r.photos[5].unreachable_reason, HasSubstr("its best set is flown for what it sees"));
     EXPECT_TRUE(history_has(r, "photo 5 unreachable: "));
+    EXPECT_FALSE(history_has(r, "photo 5 replaced by"));  // not counted as substituted
     expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
   }
 }
@@ -656,8 +683,9 @@ TEST(ReflyLoopTest, WorldOnesLineWithSetsSeesItsWholeCorridor) {
   // The paper's world 1 (four pillars, 87 degree camera) with substitute sets on the line. A line's photos touch
   // edge to edge (0 % front overlap), so every part of a photo's ground has that photo alone: a set must see the
   // whole footprint (not the footprint less the trigger margin), and what the photos taken beside it (on a
-  // detour's way, up to photo_tolerance_m off their place) leave unseen of it. Before, each set of the three
-  // photos in the pillars' zones was accepted at 90 % of its footprint less 0.5 m on each side: 95 % of the corridor.
+  // detour's way) leave unseen of it. Before, each set of the three photos in the pillars' zones was accepted at
+  // 90 % of its footprint less 0.5 m on each side, and photos on the detours' way were taken up to 1 m off their
+  // place: 95.4 % of the corridor.
   testkit::LoopConfig c = testkit::paper_world_loop(line_mission(), testkit::world1_pillars());
   c.opts.substitute_lines = true;
   const auto r = testkit::run_loop(c);
@@ -665,6 +693,11 @@ TEST(ReflyLoopTest, WorldOnesLineWithSetsSeesItsWholeCorridor) {
   EXPECT_EQ(r.steps_occupied, 0);
   EXPECT_EQ(r.steps_safety, 0);
   expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+  // Photos flown to (on a detour's way, through one beside it) are taken at their closest approach within 0.5 m,
+  // not on entering photo_tolerance_m (world 1's photos 2 and 6, 1 m short, left 1 m x 7.5 m unseen each).
+  for (std::size_t i = 0; i < r.photos.size(); ++i)
+    if (r.photos[i].state == PhotoRecord::State::kTaken)
+      EXPECT_LE((r.photos[i].actual - r.photos[i].planned).norm(), 0.5) << "photo " << i;
   const double pct = corridor_seen_pct(r, c.mission, c.boxes);
   std::printf("world 1 line with sets: %.2f %% of the obstacle-free corridor seen, %zu triggers, %.1f m, %.1f s\n", pct,
               r.triggers.size(), r.distance, r.t);
