@@ -1189,6 +1189,10 @@ void Master::pass_inc(int j) {
     if (r.state != PhotoRecord::State::kPending || r.s > inc_[j].s + 1e-6) continue;
     if (reached(r.planned, trigger_tolerance())) {
       take_photo(static_cast<int>(i), false);
+    } else if (tight_triggers() && j + 1 < static_cast<int>(inc_.size()) && reached(r.planned, opts_.photo_tolerance_m) &&
+               (r.planned - pos()).head<2>().dot(vehicle_->velocity.head<2>()) > 0.0) {
+      // A line's photo still ahead, the waypoint at it passed within acceptance_m: taken at its closest approach
+      // (update_photos), not missed (world 2's photo 3, re-flown from the mission's end, 36 s).
     } else {
       r.state = PhotoRecord::State::kMissed;
       missed_order_.push_back(static_cast<int>(i));
@@ -1315,7 +1319,9 @@ bool Master::heading_fits(const ReflyStop& s) const {
 SetpointOut Master::stop_setpoint() {
   const ReflyStop& s = refly_.front();
   const bool sub = photos_[s.photo].substitute;
+  // A substitute with its chosen heading; a line's photo re-flown in place with its leg's (its footprint's).
   if (sub) hold_photo_heading(s.yaw, s.position.head<2>());
+  else if (tight_triggers()) hold_photo_heading(photo_leg_yaw(s.photo), s.position.head<2>());
   return through_setpoint(s.position, !sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol);
 }
 
