@@ -1391,6 +1391,12 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   refly_.pop_front();
   const int i = lost.photo;
   PhotoRecord& r = photos_[i];
+  // A line's partial set (the photo reported unreachable) is flown once: a lost position is only dropped (forest
+  // line: one photo's set of 6 chosen afresh after each lost position, 60 s).
+  if (r.refly_failed) {
+    *note = "; dropped (the photo's partial set goes on)";
+    return std::nullopt;
+  }
   if (r.substitute) {
     // What the rest of the set sees counts: only what it leaves short is sought, first with the positions
     // still queued kept, then with only those taken. The whole set must still see substitute_min_share of
