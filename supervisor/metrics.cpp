@@ -465,6 +465,12 @@ void compute(LogRecords& r, const sim::World& world, const MetricsOptions& o, Ru
       for (std::sregex_iterator it(s.reason.begin(), s.reason.end(), kReplaced), end; it != end; ++it)
         if (const int i = std::stoi((*it)[1].str()); !on_target.count(i)) substituted.insert(i);
     m.photos_substituted = static_cast<int>(substituted.size());
+    std::set<int> given_up;
+    static const std::regex kUnreachable("photo ([0-9]+) unreachable: ");
+    for (const auto& s : r.statuses)
+      for (std::sregex_iterator it(s.reason.begin(), s.reason.end(), kUnreachable), end; it != end; ++it)
+        if (const int i = std::stoi((*it)[1].str()); taken.count(i)) given_up.insert(i);
+    m.photos_unreachable_flown = static_cast<int>(given_up.size());
     double dist = 0, time = 0;
     bool any = false;
     std::size_t k = 0;
@@ -693,6 +699,7 @@ std::string metrics_json(const RunMetrics& m) {
       .add("photos_within_1m", std::to_string(m.photos_within_1m))
       .add("photos_unreachable", json_int(m.photos_unreachable))
       .add("photos_substituted", json_int(m.photos_substituted))
+      .add("photos_unreachable_flown", json_int(m.photos_unreachable_flown))
       .add("coverage_pct", json_number(m.coverage_pct))
       .add("overlap_ok_pct", json_number(m.overlap_ok_pct))
       .add("overlap_vs_plan_pct", json_number(m.overlap_vs_plan_pct))
@@ -797,7 +804,7 @@ RunMetrics read_metrics_json(const std::string& path) {
       DETOUR_FIELD(safe_paths_avoiding), DETOUR_FIELD(safe_paths_planning), DETOUR_FIELD(paths_found_planning)};
   static const std::pair<const char*, std::optional<int> RunMetrics::*> kOptionalCounts[] = {
       DETOUR_FIELD(photos_planned), DETOUR_FIELD(photos_missed), DETOUR_FIELD(photos_unreachable),
-      DETOUR_FIELD(photos_substituted)};
+      DETOUR_FIELD(photos_substituted), DETOUR_FIELD(photos_unreachable_flown)};
 #undef DETOUR_FIELD
   for (const auto& [key, field] : kNumbers) m.*field = num(j[key]);
   for (const auto& [key, field] : kCounts) m.*field = integer(j[key]).value_or(0);

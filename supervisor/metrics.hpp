@@ -120,6 +120,9 @@ struct RunMetrics {
   int photos_within_1m = 0;                 // distinct photo indices triggered within 1 m of their planned position
   // Photogrammetry outcome (README "Photogrammetry outcome"); null when the log or mission lacks the data.
   std::optional<int> photos_unreachable;    // photos the master gave up re-flying (MASTER_STATUS reasons)
+  // Of those, the photos triggered all the same (a line's best set short of substitute_min_share, flown for what
+  // it sees): the photo table counts them unreachable, not shifted. Null without MASTER_STATUS.
+  std::optional<int> photos_unreachable_flown;
   // Photos not triggered within 1 m whose substitute set the master flew whole ("photo N replaced by M
   // substitutes" in MASTER_STATUS reasons): they count as taken for the photo target (README, *Substitute
   // photo sets*); null without MASTER_STATUS.

@@ -303,16 +303,17 @@ std::string photo_table(const std::vector<RunRow>& rows) {
     std::vector<RunRow> runs;
     for (const auto& r : rows)
       if (key_of(r) == k && r.metrics.photos_planned) runs.push_back(r);
-    int planned = 0, taken = 0, within = 0, unreachable = 0, reflown = 0;
+    int planned = 0, taken = 0, within = 0, unreachable = 0, reflown = 0, flown_anyway = 0;
     for (const auto& r : runs) {
       const RunMetrics& m = r.metrics;
       planned += m.photos_planned.value_or(0);
       taken += m.photos_taken;
       within += m.photos_within_1m + m.photos_substituted.value_or(0);  // a set flown whole counts as the photo
       unreachable += m.photos_unreachable.value_or(0);
+      flown_anyway += m.photos_unreachable_flown.value_or(0);  // unreachable, triggered by a partial set: not shifted
       reflown += m.photos_reflown;
     }
-    const int shifted = taken - within;
+    const int shifted = taken - within - flown_anyway;
     auto min_of = [&](std::optional<double> RunMetrics::*field) {
       std::optional<double> lo;
       for (const auto& r : runs)

@@ -137,21 +137,38 @@ TEST(PhotoTable, SumsPhotosAndAveragesCoverage) {
       << lines[2];
 }
 
-TEST(PhotoTable, APhotoReplacedByItsWholeSubstituteSetCountsAsTakenInPlace) {
-  // 11 planned, 9 taken: 7 within 1 m, 1 replaced by its substitute set (its triggers all off its
-  // position), 1 shifted; 2 unreachable. Reachable: 11 - 2 - 1 shifted = 8, of which 8 taken (7 + 1).
-  RunMetrics m = run(3.3, 1.8, 50, 60, true);
-  m.photos_planned = 11, m.photos_taken = 9, m.photos_within_1m = 7;
-  m.photos_substituted = 1, m.photos_unreachable = 2, m.photos_reflown = 3;
+// The photo table's lines for one world-1 line run.
+std::vector<std::string> one_world1_photo_table(const RunMetrics& m) {
   RunRow a{"world1", 4, 1, m};
   a.kind = "world1";
   a.mission = "waypoints";
   std::istringstream in(photo_table({a}));
   std::vector<std::string> lines;
   for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+TEST(PhotoTable, APhotoReplacedByItsWholeSubstituteSetCountsAsTakenInPlace) {
+  // 11 planned, 9 taken: 7 within 1 m, 1 replaced by its substitute set (its triggers all off its
+  // position), 1 shifted; 2 unreachable. Reachable: 11 - 2 - 1 shifted = 8, of which 8 taken (7 + 1).
+  RunMetrics m = run(3.3, 1.8, 50, 60, true);
+  m.photos_planned = 11, m.photos_taken = 9, m.photos_within_1m = 7;
+  m.photos_substituted = 1, m.photos_unreachable = 2, m.photos_reflown = 3;
+  const auto lines = one_world1_photo_table(m);
   ASSERT_EQ(lines.size(), 3u);
   EXPECT_NE(lines[0].find("within 1 m or substituted / reachable"), std::string::npos) << lines[0];
   EXPECT_EQ(lines[2].rfind("| world1 waypoints | 4 m/s | 1 | 9 / 11 | 8 / 8 | 1 | 2 | 3 |", 0), 0u) << lines[2];
+}
+
+TEST(PhotoTable, AnUnreachablePhotoWhosePartialSetWasFlownIsNotAlsoShifted) {
+  // 11 planned, 10 taken: 8 within 1 m, 1 shifted, 1 reported unreachable whose partial set was flown (a line's
+  // best set short of substitute_min_share), 1 unreachable untouched. Reachable: 11 - 2 - 1 shifted = 8.
+  RunMetrics m = run(3.3, 1.8, 50, 60, true);
+  m.photos_planned = 11, m.photos_taken = 10, m.photos_within_1m = 8;
+  m.photos_substituted = 0, m.photos_unreachable = 2, m.photos_unreachable_flown = 1, m.photos_reflown = 4;
+  const auto lines = one_world1_photo_table(m);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[2].rfind("| world1 waypoints | 4 m/s | 1 | 10 / 11 | 8 / 8 | 1 | 2 | 4 |", 0), 0u) << lines[2];
 }
 
 TEST(Summary, TableWithUnitsOutcomeAndPlots) {
