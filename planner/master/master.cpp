@@ -44,6 +44,11 @@ constexpr double kSubstituteAlignM = 3.0;
 constexpr double kStopLeadYawTol = 15.0 * M_PI / 180.0;  // flown through only with the heading this close
 constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight
 constexpr double kSamePositionM = 0.3;       // [m] a top-up's position this close to one of the set's is the same picture
+constexpr const char* kPartialSetNote = "its best set is flown for what it sees";
+constexpr double kSetMapWaitS = 2.0;    // [s] a blocked stop's set waits at most this long for a map round its photo
+constexpr double kSetMapMarginM = 1.0;  // [m]   one that holds the photo's footprint and this much round it
+constexpr double kLineTriggerM = 0.5;  // [m] trigger_tolerance(): a line's photo flown to is taken this close,
+constexpr double kLineExactM = 0.1;    // [m]   at the closest approach, or at once within this (photo_reached)
 constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 // Speed profile: before a stop corner (the camera must look first) the heading leads the way toward the leg after
@@ -838,8 +843,8 @@ SetpointOut Master::detour_step(double t) {
   }
   // The speed profile rounds a node (up to corner_cut_m inside it) or overshoots its stop by the lag.
   const double accept = opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
-  const double tol = d->target.photo >= 0 ? (tour_stop ? stop_tolerance(d->target.photo) : opts_.photo_tolerance_m) : accept;
-  if (reached(d->target.position, tol)) {
+  const double tol = d->target.photo >= 0 ? (tour_stop ? stop_tolerance(d->target.photo) : trigger_tolerance()) : accept;
+  if (d->target.photo >= 0 ? photo_reached(d->target.position, tol) : reached(d->target.position, tol)) {
     if (tour_stop) {
       PhotoRecord& r = photos_[d->target.photo];
       // A substitute was chosen with the leg's heading: turn to it there (the position is free) before the trigger,
@@ -869,6 +874,18 @@ SetpointOut Master::detour_step(double t) {
       // More of the obstacle was seen and covers the re-fly position: the closest free one (or pair) again.
       const double limit = substitutes_on() ? 0.0 : refly_shift_limit_m();
       if (!d->target.via) {
+        // The set is chosen on the local map, which the mapper crops round the drone and its target: on a line, first
+        // a map that holds the photo's ground (for at most kSetMapWaitS; a survey's footprint seldom fits). World 1: the map round the stop before, still
+        // the master's when the tour turned to photo 3's, held half its ground; the new set saw 44.8 % and the
+        // photo was given up.
+        if (tight_triggers() && !ground_in_map(i)) {
+          if (set_map_wait_t_ < 0.0) set_map_wait_t_ = t;
+          if (t - set_map_wait_t_ < kSetMapWaitS) {
+            activity_ = "waiting for a map round photo " + std::to_string(i) + " to choose its set";
+            return setpoint_at(pos());
+          }
+        }
+        set_map_wait_t_ = -1.0;
         // The set is kept: this position is dropped and the set topped up (or, failing that, replaced).
         deactivate_request();
         const std::string where = "the re-fly position " + fmt_xy(p.head<2>()) + " of photo " + std::to_string(i);
@@ -965,7 +982,7 @@ SetpointOut Master::detour_step(double t) {
     const std::string cut = append_way_on(d->target, &way);
     set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo) + cut, way);
     if (d->target.via && substitutes_on()) hold_photo_heading(photo_leg_yaw(d->target.photo), t2);
-    return tour_stop ? stop_setpoint() : setpoint_at(d->target.position);
+    return tour_stop ? stop_setpoint() : through_setpoint(d->target.position, d->target.via && tight_triggers());
   }
   if (!d->request) send_request(t, true);
   else if (opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s) send_request(t, false);
@@ -975,7 +992,8 @@ SetpointOut Master::detour_step(double t) {
     for (;;) {
       const double d = (P.nodes[P.cur] - p2).norm();
       bool taken = false;
-      if (P.photo[P.cur] >= 0 && d <= opts_.photo_tolerance_m) {
+      if (P.photo[P.cur] >= 0 && photo_reached(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), pos().z()),
+                                               trigger_tolerance())) {
         take_photo_on_the_way(t, P, P.cur);
         taken = opts_.speed_profile;  // the node's photo is what it was there for (the profile rounds it)
       }
@@ -1011,7 +1029,9 @@ SetpointOut Master::detour_step(double t) {
       set_way("path " + std::to_string(P.plan_id) + " node " + std::to_string(P.cur) + cut, way);
       // A photo on the way is taken with its leg's heading, like the others of its stripe (not across a wedge).
       if (P.photo[P.cur] >= 0 && substitutes_on()) hold_photo_heading(photo_leg_yaw(P.photo[P.cur]), P.nodes[P.cur]);
-      return setpoint_at(Eigen::Vector3d(P.nodes[P.cur].x(), P.nodes[P.cur].y(), d->target.position.z()));
+      const Eigen::Vector3d node(P.nodes[P.cur].x(), P.nodes[P.cur].y(), d->target.position.z());
+      // A line's photo node, taken within trigger_tolerance(), is flown through (no creeping the last metre).
+      return through_setpoint(node, P.photo[P.cur] >= 0 && tight_triggers() && (node.head<2>() - p2).norm() <= opts_.photo_tolerance_m);
     }
     d->path.reset();
   }
@@ -1158,6 +1178,7 @@ void Master::take_photo(int i, bool reflown) {
   PhotoRecord& r = photos_[i];
   r.state = reflown ? PhotoRecord::State::kReflown : PhotoRecord::State::kTaken;
   r.actual = pos();
+  r.actual_yaw = vehicle_->yaw;
   triggers_out_.push_back({i, r.planned, r.actual, reflown});
 }
 
@@ -1166,8 +1187,12 @@ void Master::pass_inc(int j) {
   for (std::size_t i = 0; i < photos_.size(); ++i) {
     PhotoRecord& r = photos_[i];
     if (r.state != PhotoRecord::State::kPending || r.s > inc_[j].s + 1e-6) continue;
-    if (reached(r.planned, opts_.photo_tolerance_m)) {
+    if (reached(r.planned, trigger_tolerance())) {
       take_photo(static_cast<int>(i), false);
+    } else if (tight_triggers() && j + 1 < static_cast<int>(inc_.size()) && reached(r.planned, opts_.photo_tolerance_m) &&
+               (r.planned - pos()).head<2>().dot(vehicle_->velocity.head<2>()) > 0.0) {
+      // A line's photo still ahead, the waypoint at it passed within acceptance_m: taken at its closest approach
+      // (update_photos), not missed (world 2's photo 3, re-flown from the mission's end, 36 s).
     } else {
       r.state = PhotoRecord::State::kMissed;
       missed_order_.push_back(static_cast<int>(i));
@@ -1184,12 +1209,14 @@ void Master::update_photos(double dt) {
   const double speed = v.norm();
   for (std::size_t i = 0; i < photos_.size() && photos_[i].s <= s_limit; ++i) {
     const PhotoRecord& r = photos_[i];
-    if (r.state != PhotoRecord::State::kPending || !reached(r.planned, opts_.photo_tolerance_m)) continue;
+    if (r.state != PhotoRecord::State::kPending || !reached(r.planned, trigger_tolerance())) continue;
     // While avoiding, only a photo whose position is free (one in an inflated zone is re-flown from beside it).
     if (mode() == Mode::kAvoiding && map_->value_at(r.planned.x(), r.planned.y(), cell::kUnknown) >= rules_.rim_value) continue;
     // Trigger at the closest approach: when it falls within the next half step (or the drone hovers).
     const double ahead = (r.planned - pos()).dot(v) / std::max(speed, 1e-9);
-    if (speed < kSlow || ahead <= 0.5 * speed * dt) take_photo(static_cast<int>(i), false);
+    // (Hovering: at once, but a line's photo, still to be flown through, only within kLineExactM.)
+    if ((speed < kSlow && (!tight_triggers() || reached(r.planned, kLineExactM))) || ahead <= 0.5 * speed * dt)
+      take_photo(static_cast<int>(i), false);
   }
 }
 
@@ -1217,6 +1244,9 @@ std::string Master::queue_refly(bool all) {
                                            ") and " + no_replacement_reason(i));
       continue;
     }
+    if (q->partial)
+      notes += "; " + give_up_photo(i, "its position " + fmt_xy(planned) + " is in an inflated zone and " +
+                                           no_replacement_reason(i) + "; " + kPartialSetNote);
     for (const ReflyStop& s : assign_replacement(i, *q)) {
       stops.push_back(s);
       points.push_back(s.position.head<2>());
@@ -1260,7 +1290,26 @@ void Master::drop_stops(int photo) {
 double Master::stop_tolerance(int photo) const {
   // A substitute's footprint was counted substitute_margin_m smaller: it is triggered no farther off.
   return photos_[photo].substitute ? std::min(opts_.photo_tolerance_m, std::max(0.05, opts_.substitute_margin_m))
-                                   : opts_.photo_tolerance_m;
+                                   : trigger_tolerance();
+}
+
+bool Master::tight_triggers() const {
+  // A line's photos touch edge to edge: one taken d off its place leaves a strip d wide that no other photo sees
+  // (world 1: photos on the detours' way, 0.6-1 m off, cost 2.8 % of the corridor). With sets on lines the photos
+  // flown to (on a detour's way, through one beside the way, re-flown) are taken closer, and flown through.
+  return substitutes_on() && mission_.footprint_m <= 0.0;
+}
+
+double Master::trigger_tolerance() const {
+  return tight_triggers() ? std::min(opts_.photo_tolerance_m, kLineTriggerM) : opts_.photo_tolerance_m;
+}
+
+bool Master::photo_reached(const Eigen::Vector3d& at, double tol) const {
+  if (!reached(at, tol)) return false;
+  if (!tight_triggers() || reached(at, kLineExactM)) return true;
+  // Within tol but short of the closest approach: on (through_setpoint flies through it).
+  const Eigen::Vector2d v = vehicle_->velocity.head<2>();
+  return v.norm() >= kSlow && (at.head<2>() - pos2()).dot(v) <= 0.0;
 }
 
 bool Master::heading_fits(const ReflyStop& s) const {
@@ -1269,16 +1318,22 @@ bool Master::heading_fits(const ReflyStop& s) const {
 
 SetpointOut Master::stop_setpoint() {
   const ReflyStop& s = refly_.front();
-  const Eigen::Vector2d p2 = pos2(), t2 = s.position.head<2>();
-  const double dist = (t2 - p2).norm();
   const bool sub = photos_[s.photo].substitute;
-  if (sub) hold_photo_heading(s.yaw, t2);
-  Eigen::Vector3d at = s.position;
-  if (dist > 1e-3 && (!sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol)) {
+  // A substitute with its chosen heading; a line's photo re-flown in place with its leg's (its footprint's).
+  if (sub) hold_photo_heading(s.yaw, s.position.head<2>());
+  else if (tight_triggers()) hold_photo_heading(photo_leg_yaw(s.photo), s.position.head<2>());
+  return through_setpoint(s.position, !sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol);
+}
+
+SetpointOut Master::through_setpoint(const Eigen::Vector3d& at, bool lead) {
+  const Eigen::Vector2d p2 = pos2(), t2 = at.head<2>();
+  const double dist = (t2 - p2).norm();
+  Eigen::Vector3d sp = at;
+  if (dist > 1e-3 && lead) {
     const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * kStopLeadM;
-    if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) at.head<2>() = beyond;
+    if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) sp.head<2>() = beyond;
   }
-  return setpoint_at(at);
+  return setpoint_at(sp);
 }
 
 bool Master::known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
@@ -1305,6 +1360,7 @@ std::string Master::trigger_stop(const ReflyStop& s) {
     take_photo(s.photo, true);
   } else {  // a further position of its set: the record keeps the last one
     r.actual = pos();
+    r.actual_yaw = vehicle_->yaw;
     triggers_out_.push_back({s.photo, r.planned, r.actual, true});
   }
   r.set_taken.emplace_back(s.position, s.yaw);
@@ -1312,7 +1368,7 @@ std::string Master::trigger_stop(const ReflyStop& s) {
   if (r.refly_set_size > 0 || r.substitute)
     why += ", " + std::to_string(r.set_taken.size()) + " of " + std::to_string(std::max(r.refly_set_size, 1));
   // (The sweep's photo figures count a photo whose set is complete as taken: supervisor/metrics.cpp.)
-  if (r.substitute && stops_queued(s.photo) == 0) why += " (" + note_substituted(s.photo) + ")";
+  if (r.substitute && !r.refly_failed && stops_queued(s.photo) == 0) why += " (" + note_substituted(s.photo) + ")";
   return why;
 }
 
@@ -1335,6 +1391,12 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   refly_.pop_front();
   const int i = lost.photo;
   PhotoRecord& r = photos_[i];
+  // A line's partial set (the photo reported unreachable) is flown once: a lost position is only dropped (forest
+  // line: one photo's set of 6 chosen afresh after each lost position, 60 s).
+  if (r.refly_failed) {
+    *note = "; dropped (the photo's partial set goes on)";
+    return std::nullopt;
+  }
   if (r.substitute) {
     // What the rest of the set sees counts: only what it leaves short is sought, first with the positions
     // still queued kept, then with only those taken. The whole set must still see substitute_min_share of
@@ -1366,7 +1428,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
       push_front_tour(add);
       *note = "; its set kept" + std::string(keep_queued ? "" : " (the positions taken)") + ", " +
               std::to_string(add.size()) + " position(s) added";
-      if (stops_queued(i) == 0 && !r.set_taken.empty()) *note += " (" + note_substituted(i) + ")";
+      if (stops_queued(i) == 0 && !r.set_taken.empty() && !r.refly_failed) *note += " (" + note_substituted(i) + ")";
       return std::nullopt;
     }
   }
@@ -1376,6 +1438,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   if (!q) return no_replacement_reason(i);
   r.set_taken.clear();
   push_front_tour(assign_replacement(i, *q));
+  if (q->partial) return no_replacement_reason(i) + "; " + kPartialSetNote;
   *note = "; a new set";
   return std::nullopt;
 }
@@ -1401,6 +1464,33 @@ double Master::photo_leg_yaw(int i) const {
 bool Master::substitutes_on() const {
   return opts_.substitute_max_photos > 0 && mission_.footprint_front_per_m > 0.0 && mission_.footprint_side_per_m > 0.0 &&
          (mission_.footprint_m > 0.0 || opts_.substitute_lines);
+}
+
+bool Master::ground_in_map(int i) const {
+  const PhotoRecord& r = photos_[i];
+  const double yaw = photo_leg_yaw(i), z = r.planned.z();
+  const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
+  const double hf = 0.5 * mission_.footprint_front_per_m * z + kSetMapMarginM,
+               hs = 0.5 * mission_.footprint_side_per_m * z + kSetMapMarginM;
+  for (const double a : {-hf, hf})
+    for (const double c : {-hs, hs}) {
+      const Eigen::Vector2d q = r.planned.head<2>() + a * u + c * n;
+      if (!map_->contains(q.x(), q.y())) return false;
+    }
+  return true;
+}
+
+bool Master::in_coverage_area(const Eigen::Vector2d& p) const {
+  if (mission_.coverage_area.empty()) return true;
+  for (const auto& poly : mission_.coverage_area) {
+    bool in = false;  // crossings of the ray from p toward +x, by the even-odd rule
+    for (std::size_t a = 0, b = poly.size() - 1; a < poly.size(); b = a++)
+      if ((poly[a].y() > p.y()) != (poly[b].y() > p.y()) &&
+          p.x() < poly[b].x() + (p.y() - poly[b].y()) * (poly[a].x() - poly[b].x()) / (poly[a].y() - poly[b].y()))
+        in = !in;
+    if (in) return true;
+  }
+  return false;
 }
 
 SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also,
@@ -1447,17 +1537,34 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
     double hf, hs;
   };
   std::vector<Other> others;
-  auto add_view = [&](const Eigen::Vector2d& c, double yaw, double h) {
-    others.push_back({c, {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * h - opts_.substitute_margin_m,
-                      0.5 * mission_.footprint_side_per_m * h - opts_.substitute_margin_m});
+  auto add_view = [&](const Eigen::Vector2d& c, double yaw, double h, double margin = -1.0) {
+    const double m = margin < 0.0 ? opts_.substitute_margin_m : margin;
+    others.push_back({c, {std::cos(yaw), std::sin(yaw)}, 0.5 * mission_.footprint_front_per_m * h - m,
+                      0.5 * mission_.footprint_side_per_m * h - m});
   };
+  // A waypoint line (no survey footprint): its photos touch edge to edge, so every point of a photo's ground
+  // has that photo alone. The set is asked for the whole footprint, and photo_tolerance_m beyond its ends along
+  // the line what the photos beside it leave unseen: those taken count where they were taken (on a detour's way
+  // up to photo_tolerance_m off their place, turned with the flight), the others where planned; other sets'
+  // positions count from the first choice (one view a point: the fallback's rule is the line's own).
+  const bool line = mission_.footprint_m <= 0.0;
   const double reach = (mission_.footprint_front_per_m + mission_.footprint_side_per_m) * z;
+  std::vector<Other> taken_ground;  // a line: the planned footprints of the photos taken (beyond this one's, the
+                                    // set sees only what they left unseen of theirs, never a missed neighbour's)
   for (std::size_t j = 0; j < photos_.size(); ++j) {
     const PhotoRecord& o = photos_[j];
     const Eigen::Vector2d c = o.planned.head<2>();
     if (static_cast<int>(j) == i || o.refly_failed || (c - r.planned.head<2>()).norm() > reach) continue;
+    const bool taken = o.state == PhotoRecord::State::kTaken || o.state == PhotoRecord::State::kReflown;
+    if (line && taken && !o.substitute) {
+      add_view(c, photo_leg_yaw(static_cast<int>(j)), o.planned.z(), 0.0);
+      taken_ground.push_back(others.back());
+      others.back() = {o.actual.head<2>(), {std::cos(o.actual_yaw), std::sin(o.actual_yaw)}, others.back().hf,
+                       others.back().hs};
+      continue;
+    }
     if (map_->value_at(c.x(), c.y(), cell::kUnknown) >= rules_.rim_value) continue;
-    add_view(c, photo_leg_yaw(static_cast<int>(j)), o.planned.z());
+    add_view(c, photo_leg_yaw(static_cast<int>(j)), o.planned.z(), line ? 0.0 : -1.0);
   }
   // The set's own positions already given (`also`) see this ground too.
   for (const auto& [c, yaw] : also) add_view(c.head<2>(), yaw, z);
@@ -1469,12 +1576,21 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   // redundancy: 98.3 / 98.9 % instead of 100 % on world seeds 53 / 51.) A photo whose whole ground the others'
   // sets see is then reported unreachable with "nothing to substitute" (its ground is judged by the coverage metric).
   bool shared = false;
+  auto sees = [](const Other& o, const Eigen::Vector2d& p) {
+    const Eigen::Vector2d d = p - o.c;
+    return std::abs(d.dot(o.u)) <= o.hf && std::abs(o.u.x() * d.y() - o.u.y() * d.x()) <= o.hs;
+  };
+  const double leg_yaw = photo_leg_yaw(i), own_half_front = 0.5 * mission_.footprint_front_per_m * z;
+  const Eigen::Vector2d leg_u(std::cos(leg_yaw), std::sin(leg_yaw));
   auto needed = [&](const Eigen::Vector2d& p) {
-    int views = 0;
-    for (const Other& o : others) {
-      const Eigen::Vector2d d = p - o.c;
-      views += std::abs(d.dot(o.u)) <= o.hf && std::abs(o.u.x() * d.y() - o.u.y() * d.x()) <= o.hs;
+    if (line) {
+      if (!in_coverage_area(p)) return 0;
+      if (std::abs((p - r.planned.head<2>()).dot(leg_u)) > own_half_front &&
+          std::none_of(taken_ground.begin(), taken_ground.end(), [&](const Other& o) { return sees(o, p); }))
+        return 0;
     }
+    int views = 0;
+    for (const Other& o : others) views += sees(o, p);
     const int short_of = std::max(0, required - views);
     return shared ? std::min(1, short_of) : short_of;
   };
@@ -1492,16 +1608,29 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   cost.stop_m = opts_.substitute_stop_m;
   const int max_n = max_photos < 0 ? opts_.substitute_max_photos : max_photos;
   const double share = min_share < 0.0 ? opts_.substitute_min_share : min_share;
+  SubstituteGround ground;
+  if (line) {
+    ground.half_front_m = 0.5 * mission_.footprint_front_per_m * z + opts_.photo_tolerance_m;
+    ground.half_side_m = 0.5 * mission_.footprint_side_per_m * z;
+  }
   auto choose = [&] {
     return substitute_photo_set(*map_, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
                                 mission_.footprint_front_per_m * z, mission_.footprint_side_per_m * z,
-                                opts_.substitute_margin_m, max_n, share, opts_.yaw_mode != "mission", usable, needed, &cost);
+                                opts_.substitute_margin_m, max_n, share, opts_.yaw_mode != "mission", usable, needed, &cost,
+                                ground);
   };
+  auto count_elsewhere = [&] {
+    shared = true;
+    for (const auto& [c, yaw] : elsewhere)
+      if ((c.head<2>() - r.planned.head<2>()).norm() <= reach) add_view(c.head<2>(), yaw, z);
+  };
+  if (line) {
+    count_elsewhere();
+    return choose();
+  }
   SubstituteSet whole = choose();
   if (max_n == 0 || whole.share >= share) return whole;
-  shared = true;
-  for (const auto& [c, yaw] : elsewhere)
-    if ((c.head<2>() - r.planned.head<2>()).norm() <= reach) add_view(c.head<2>(), yaw, z);
+  count_elsewhere();
   return choose();
 }
 
@@ -1517,9 +1646,11 @@ std::optional<Master::Replacement> Master::replacement_for(int i) const {
       // buildings lines lost 2 such photos, 57.8 -> 54.1 %, before this fallback).
       if (const auto q = reachable_photo_position(*map_, rules_.rim_value, planned, refly_shift_limit_m()))
         return Replacement{at(*q)};
-      return std::nullopt;
+      // A line: the best set still sees its part of a ground no other photo sees (walls lines: 70-78 % with 6). It
+      // is flown, and the photo reported unreachable.
+      if (mission_.footprint_m > 0.0 || set.positions.empty()) return std::nullopt;
     }
-    Replacement q{at(set.positions[0]), {}, true, set.yaws};
+    Replacement q{at(set.positions[0]), {}, true, set.yaws, set.share < opts_.substitute_min_share};
     for (std::size_t k = 1; k < set.positions.size(); ++k) q.more.push_back(at(set.positions[k]));
     return q;
   }

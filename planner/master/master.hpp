@@ -65,7 +65,8 @@ struct MasterOptions {
   double substitute_margin_m = 0.5;    // every footprint counted this much smaller on each side (trigger offset)
   double substitute_stop_m = 5.0;      // the set choice weighs a substitute's way plus this (its stop) against its views
   // Substitute sets on waypoint lines too (a mission without a survey footprint, as the paper's worlds): off by
-  // default, since a line's photos barely overlap and the sets there cost minutes of re-fly (README).
+  // default, since a line's photos barely overlap and the sets there cost minutes of re-fly (README). On, a line's
+  // sets see whole footprints and its photos are taken close to their place (tight_triggers).
   bool substitute_lines = false;
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
@@ -240,6 +241,7 @@ struct PhotoRecord {
   double s = 0.0;  // arc length along the mission
   State state = State::kPending;
   Eigen::Vector3d actual = Eigen::Vector3d::Zero();
+  double actual_yaw = 0.0;  // the vehicle's heading at that trigger (its footprint's)
   bool refly_failed = false;  // a re-fly was attempted and given up (or the position is not reachable)
   std::string unreachable_reason;  // why, when refly_failed
   // Where the re-fly (or a detour taking the photo on its way) flew to: the planned position, or the
@@ -408,13 +410,25 @@ class Master {
     std::vector<Eigen::Vector3d> more;  // further positions of a set (a pair's second, the other substitutes)
     bool substitute = false;            // a substitute set: each trigger with its heading in `yaws` (first, more...)
     std::vector<double> yaws;
+    bool partial = false;  // a line's best set, short of substitute_min_share: flown, the photo reported unreachable
   };
   // The stripe's direction at photo i: that of the incremental waypoint nearest it along the mission.
   double photo_leg_yaw(int i) const;
   // Puts replacement q into photo i's record and returns its stops (unordered).
   std::vector<ReflyStop> assign_replacement(int i, const Replacement& q);
   std::optional<Replacement> replacement_for(int i) const;
-  bool substitutes_on() const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
+  // Whether p lies in the mission's coverage area (a survey polygon, a line's corridor; true when it has none).
+  bool in_coverage_area(const Eigen::Vector2d& p) const;
+  // Whether the local map holds photo i's planned footprint and kSetMapMarginM round it (to choose a set on).
+  bool ground_in_map(int i) const;
+  bool substitutes_on() const;
+  // A line with substitute sets: its photos are taken close to their place (trigger_tolerance) and flown through.
+  bool tight_triggers() const;
+  // How close to its place a photo is taken (photo_tolerance_m; on a line with sets kLineTriggerM: on the line, on
+  // a path's node, beside the way, re-flown in place; a photo passed farther off is missed and re-flown).
+  double trigger_tolerance() const;
+  // A photo flown to at `at` is taken now: within tol (on a line with sets: at the closest approach within it).
+  bool photo_reached(const Eigen::Vector3d& at, double tol) const;  // substitute sets (master.substitute_max_photos > 0, a camera footprint known)
   // Photo i's substitute set on the local map; `also` are footprints (position, heading) counted as views
   // already given (its set's positions taken or still queued, when one of them is replaced). No position is
   // chosen where another photo's set has one (taken, queued, or chosen earlier in the same queue_refly). When no
@@ -437,6 +451,9 @@ class Master {
   // The setpoint toward the queue's front stop on a free straight way: kStopLeadM beyond it (flown through,
   // not to, once the heading fits), and a substitute's heading held from kSubstituteAlignM before it.
   SetpointOut stop_setpoint();
+  // A setpoint at `at`, or with `lead` kStopLeadM beyond it on the drone's line through it where that is free (and
+  // known, when the heading is held): the drone passes it at speed instead of creeping up to it.
+  SetpointOut through_setpoint(const Eigen::Vector3d& at, bool lead);
   // Every cell from a to b known on the local map (free or not).
   bool known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
   // flight_direction: within kSubstituteAlignM of a photo position `at`, over known cells, the heading is
@@ -548,6 +565,7 @@ class Master {
 
   double last_yaw_ = 0.0;
   double last_step_t_ = -1.0;
+  double set_map_wait_t_ = -1.0;  // since when a blocked stop waits for a map round its photo (-1: not waiting)
   double path_cost_ = 0.0;
   std::vector<PlanRequestOut> requests_out_;
   std::vector<TriggerOut> triggers_out_;
