@@ -60,11 +60,12 @@ master:
   # Following (README "Faster detours"): a time-parametrised speed profile along the way ahead, streamed as a
   # moving setpoint with its velocity. Corners are rounded by arcs at the highest speed the limits allow;
   # corners sharper than look_before_turn_deg are stops where the drone turns in place first.
-  speed_profile: false      # off (default: with refly on, world 1's V-bar during RRT* is 2.26 of the 2.5 m/s target, see
-                            #   README): a setpoint the vehicle stops at, the lead setpoint_lead_m (the paper's master)
+  speed_profile: false      # off (default: world 1's V-bar during RRT* meets 2.5 m/s, but generated forest/poles lines still
+                            #   collide with it at 6 m/s, see README): a setpoint the vehicle stops at, the lead setpoint_lead_m
   corner_cut_m: 0.5         # [m] an arc passes at most this far inside its corner (clearance given up there)
   lateral_share: 0.6        # share of brake_accel / brake_jerk left to the arcs; the rest brakes and accelerates
-  yaw_rate_dps: 45.0        # [deg/s] MPC_YAWRAUTO_MAX: an arc turns the heading no faster
+  yaw_rate_dps: 45.0        # [deg/s] MPC_YAWRAUTO_MAX: the heading turns no faster (round a sharp arc it turns over the
+                            #   straights beside it too, within 80 % of look_before_turn_deg of the way)
   follow_lag_m: 1.0         # [m] the profile slows for a vehicle lagging more than this, stops at twice this
   seen_range_m: 8.0         # [m] a corner sharper than look_before_turn_deg is rounded, not a stop, where the camera has
                             #   looked along its way on (within this range and look_before_turn_deg of the heading, up to

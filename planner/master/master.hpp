@@ -82,7 +82,7 @@ struct MasterOptions {
   bool speed_profile = false;
   double corner_cut_m = 0.5;         // a corner is rounded by an arc passing at most this far inside it
   double lateral_share = 0.6;        // share of brake_accel / brake_jerk the arcs may use (the rest: along the way)
-  double yaw_rate_dps = 45.0;        // MPC_YAWRAUTO_MAX: an arc turns the heading no faster
+  double yaw_rate_dps = 45.0;        // MPC_YAWRAUTO_MAX: the heading turns no faster (spread beside sharp arcs)
   double follow_lag_m = 1.0;         // the profile slows its clock for a vehicle further behind than this,
                                      // and stops it at twice this (PX4's MPC_XY_ERR_MAX time stretch)
   double seen_range_m = 8.0;         // a corner sharper than look_before_turn_deg is rounded (no stop) where
