@@ -70,6 +70,18 @@ void validate_scenario(const config::Document& doc) {
   (void)config::load<faults::FaultOptions>(doc, "faults");
 }
 
+// The scenario with its --set values applied, its mission file resolved (the run folder's scenario.yaml must
+// still find a .plan) and every section checked.
+config::Document load_checked_scenario(const std::string& scenario, const std::vector<std::string>& sets) {
+  ProcessArgs args;
+  args.config_file = scenario;
+  args.sets = sets;
+  config::Document doc = load_scenario(args);
+  resolve_mission_file(doc);
+  validate_scenario(doc);
+  return doc;
+}
+
 // p50 / p95 / max of a sample, as JSON.
 std::string percentiles_json(std::vector<double> v) {
   std::ostringstream o;
@@ -159,12 +171,7 @@ class Run {
   Run(std::string scenario, std::vector<std::string> sets, std::string out, const std::atomic<bool>& stop,
       TransportFactory open_transport)
       : stop_(stop), scenario_(std::move(scenario)), open_transport_(std::move(open_transport)) {
-    ProcessArgs args;
-    args.config_file = scenario_;
-    args.sets = std::move(sets);
-    doc_ = load_scenario(args);
-    resolve_mission_file(doc_);  // the run folder's scenario.yaml must still find a .plan
-    validate_scenario(doc_);
+    doc_ = load_checked_scenario(scenario_, sets);
     opts_ = config::load<SupervisorOptions>(doc_, "supervisor");
     lockstep_ = scenario_lockstep(doc_);
     if (lockstep_) {
@@ -749,12 +756,7 @@ class Run {
 }  // namespace
 
 void check_scenario(const std::string& scenario, const std::vector<std::string>& sets) {
-  ProcessArgs args;
-  args.config_file = scenario;
-  args.sets = sets;
-  config::Document doc = load_scenario(args);
-  resolve_mission_file(doc);
-  validate_scenario(doc);
+  (void)load_checked_scenario(scenario, sets);
 }
 
 int run_main(int argc, char** argv, const std::atomic<bool>& stop, const char* usage, const TransportFactory& open_transport) {

@@ -1968,7 +1968,7 @@ bool Master::follow(double dt, SetpointOut* sp) {
   const double unseen = opts_.sight_margin_m > 0.0 ? first_unseen_along(pts) : kInf;
   const double sight = std::max(kSightFloor_m, unseen - opts_.sight_margin_m);
   const bool same_way = profile_ && way_key_ == profile_key_;
-  const bool sight_grew = same_way && profile_sight_ > 0.0 && sight > profile_->path().length() - profile_->s() + kSightStep_m;
+  const bool sight_grew = same_way && profile_cut_ && sight > profile_->path().length() - profile_->s() + kSightStep_m;
   const bool stop_passed = same_way && unseen < kInf && profile_->s() > profile_stop_s_;
   if (!profile_ || ((way_key_ != profile_key_ || sight_grew || stop_passed) && !near_arc())) {
     // From the vehicle, as the master checked the way (the reference is within follow_lag_m of it).
@@ -2022,7 +2022,7 @@ bool Master::follow(double dt, SetpointOut* sp) {
       }
       profile_.emplace(std::move(path), lim, v0, a0);
       profile_key_ = way_key_;
-      profile_sight_ = cut ? sight : 0.0;
+      profile_cut_ = cut;
       profile_stop_s_ = stop_out + kSightStep_m;
     }
   }

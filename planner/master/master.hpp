@@ -559,7 +559,7 @@ class Master {
   std::string way_key_;
   std::optional<SpeedProfile> profile_;
   std::string profile_key_;
-  double profile_sight_ = 0.0;   // where the profile's way was cut short of the unseen (s along it; 0: not cut)
+  bool profile_cut_ = false;     // the profile's way was cut short of the unseen (taken up again as the sight grows)
   double profile_stop_s_ = 0.0;  // just past the profile's first stop corner (its way on is looked at again there)
   std::unordered_set<int64_t> seen_;  // note_seen's cells (kSeenCell_m), x index << 32 | y index
 
