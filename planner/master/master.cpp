@@ -844,7 +844,10 @@ SetpointOut Master::detour_step(double t) {
   // The speed profile rounds a node (up to corner_cut_m inside it) or overshoots its stop by the lag.
   const double accept = opts_.acceptance_m + (profile_ ? opts_.corner_cut_m : 0.0);
   const double tol = d->target.photo >= 0 ? (tour_stop ? stop_tolerance(d->target.photo) : trigger_tolerance()) : accept;
-  if (d->target.photo >= 0 ? photo_reached(d->target.position, tol) : reached(d->target.position, tol)) {
+  const bool reached_now = !(d->target.photo >= 0)         ? reached(d->target.position, tol)
+                           : tour_stop && photos_[d->target.photo].substitute ? reached(d->target.position, tol)
+                                                                              : photo_reached(d->target.position, tol);
+  if (reached_now) {
     if (tour_stop) {
       PhotoRecord& r = photos_[d->target.photo];
       // A substitute was chosen with the leg's heading: turn to it there (the position is free) before the trigger,
@@ -1330,8 +1333,17 @@ SetpointOut Master::through_setpoint(const Eigen::Vector3d& at, bool lead) {
   const double dist = (t2 - p2).norm();
   Eigen::Vector3d sp = at;
   if (dist > 1e-3 && lead) {
-    const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * kStopLeadM;
-    if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) sp.head<2>() = beyond;
+    // On a line with sets, a stop at a zone's edge (most substitutes are) has no free way kStopLeadM beyond it: a
+    // shorter lead still keeps the drone from creeping up to its setpoint (PX4's position loop slows in proportion
+    // to the distance left: world 1's stops took 3-7 s for their last metre).
+    for (const double lead_m : {kStopLeadM, 1.0, 0.5}) {
+      const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * lead_m;
+      if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) {
+        sp.head<2>() = beyond;
+        break;
+      }
+      if (!tight_triggers()) break;
+    }
   }
   return setpoint_at(sp);
 }

@@ -196,6 +196,9 @@ struct LoopConfig {
   double range = 10.0;      // sensor range [m]
   double fov_deg = 360.0;   // 360: all around; 87: the D435 forward, along the vehicle's yaw
   double accel = 5.0;       // point-mass acceleration limit [m/s^2]
+  // > 0: toward a setpoint it stops at, the speed is at most this times the distance left [1/s], as the simulator's
+  // PX4-like jerk-limited approach creeps up to a setpoint (world 1: 0.5 m left at ~0.25 m/s, the last metre 3-7 s).
+  double approach_gain = 0.0;
   double yaw_rate = 0.785;  // [rad/s]
   double dt = 0.05;         // step period (20 Hz)
   double map_period = 0.1;
@@ -310,7 +313,8 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
     if (out.setpoint) {
       const Eigen::Vector3d d = out.setpoint->position - p;
       const double dist = d.norm();
-      const double speed = std::min(out.setpoint->max_speed, std::sqrt(2.0 * cfg.accel * dist));
+      double speed = std::min(out.setpoint->max_speed, std::sqrt(2.0 * cfg.accel * dist));
+      if (cfg.approach_gain > 0.0 && !out.setpoint->has_velocity) speed = std::min(speed, cfg.approach_gain * dist);
       Eigen::Vector3d want = dist > 1e-9 ? Eigen::Vector3d(d / dist * speed) : Eigen::Vector3d::Zero();
       if (out.setpoint->has_velocity) {  // a moving target (the speed profile), within the speed limit
         want += out.setpoint->velocity;
