@@ -50,6 +50,10 @@ constexpr double kSetMapMarginM = 1.0;  // [m]   one that holds the photo's foot
 constexpr double kLineTriggerM = 0.5;  // [m] trigger_tolerance(): a line's photo flown to is taken this close,
 constexpr double kLineExactM = 0.1;    // [m]   at the closest approach, or at once within this (photo_reached)
 constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way
+// A line with sets: a detour's pose is shot for a photo in a zone when it adds this share of the views the photo's
+// ground needs (passing_shots), at the peak of that gain.
+constexpr double kPassShareMin = 0.15;
+constexpr double kPassLeftMax = 0.01;  // such shots replace the photo whole when they leave at most this share unseen
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 // Speed profile: before a stop corner (the camera must look first) the heading leads the way toward the leg after
 // it by up to this share of look_before_turn_deg.
@@ -403,6 +407,7 @@ Master::Output Master::step(double t) {
     way_.clear();
     yaw_hold_.reset();
     sp = in_detour() ? detour_step(t) : mission_step(t);
+    if (in_detour() && tight_triggers()) passing_shots();
     sp->yaw = yaw_hold_ ? *yaw_hold_ : yaw_for(sp->position);
     followed = !yaw_hold_ && opts_.speed_profile && !way_.empty() && follow(dt, &*sp);
     if (!followed && !yaw_hold_) look_before_turning(&*sp);
@@ -1240,6 +1245,15 @@ std::string Master::queue_refly(bool all) {
   std::vector<Eigen::Vector2d> points{pos2()};
   for (int i : candidates) {
     const Eigen::Vector2d planned = photos_[i].planned.head<2>();
+    if (passing_shots_suffice(i)) {
+      PhotoRecord& r = photos_[i];
+      r.state = PhotoRecord::State::kReflown;
+      r.actual = r.set_taken.back().first;
+      r.actual_yaw = r.set_taken.back().second;
+      r.refly_set_size = static_cast<int>(r.set_taken.size());
+      notes += "; " + note_substituted(i) + " shot in passing";
+      continue;
+    }
     const auto q = replacement_for(i);
     if (!q) {
       notes += "; " + give_up_photo(i, "its position " + fmt_xy(planned) + " is in an inflated zone (cell " +
@@ -1384,6 +1398,50 @@ std::string Master::trigger_stop(const ReflyStop& s) {
   return why;
 }
 
+void Master::passing_shots() {
+  const Detour* d = detour();
+  if (!d || (d->target.inc < 0 && !d->target.via)) return;  // a detour round a zone, not a tour's stop
+  const double z = pos().z();
+  const double reach = (mission_.footprint_front_per_m + mission_.footprint_side_per_m) * z;
+  for (std::size_t k = 0; k < photos_.size(); ++k) {
+    PhotoRecord& r = photos_[k];
+    const int i = static_cast<int>(k);
+    const Eigen::Vector2d c = r.planned.head<2>();
+    const bool open = r.state == PhotoRecord::State::kPending || r.state == PhotoRecord::State::kMissed;
+    if (!open || r.refly_failed || stops_queued(i) > 0 || (c - pos2()).norm() > reach ||
+        static_cast<int>(r.set_taken.size()) >= opts_.substitute_max_photos ||
+        map_->value_at(c.x(), c.y(), cell::kUnknown) < rules_.rim_value || std::abs(z - r.planned.z()) > 0.5) {
+      r.pass_views = 0;
+      continue;
+    }
+    const long all = substitutes_for(i, {}, 0).views_needed;
+    const long left = r.set_taken.empty() ? all : substitutes_for(i, r.set_taken, 0).views_needed;
+    auto with_here = r.set_taken;
+    with_here.emplace_back(pos(), vehicle_->yaw);
+    const long gain = left - substitutes_for(i, with_here, 0).views_needed;
+    const long min_gain = static_cast<long>(std::ceil(kPassShareMin * static_cast<double>(all)));
+    // At the peak: the gain falls again (the last step's pose was the best on this way; this one is as good within
+    // a step's flight).
+    if (all > 0 && r.pass_views >= min_gain && gain < r.pass_views && gain >= min_gain) {
+      r.set_taken.emplace_back(pos(), vehicle_->yaw);
+      r.substitute = true;
+      triggers_out_.push_back({i, r.planned, pos(), true});
+      step_notes_.push_back("photo " + std::to_string(i) + " shot in passing (" + std::to_string(r.set_taken.size()) +
+                            " of its set)");
+      r.pass_views = 0;
+      continue;
+    }
+    r.pass_views = gain;
+  }
+}
+
+bool Master::passing_shots_suffice(int i) const {
+  const PhotoRecord& r = photos_[i];
+  if (!tight_triggers() || r.set_taken.empty() || r.state != PhotoRecord::State::kMissed) return false;
+  const long all = substitutes_for(i, {}, 0).views_needed;
+  return substitutes_for(i, r.set_taken, 0).views_needed <= static_cast<long>(kPassLeftMax * static_cast<double>(all));
+}
+
 std::string Master::stops_in_passing() {
   std::string out;
   for (std::size_t k = 1; k < refly_.size();) {
@@ -1448,7 +1506,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   drop_stops(i);
   const auto q = replacement_for(i);
   if (!q) return no_replacement_reason(i);
-  r.set_taken.clear();
+  if (!tight_triggers()) r.set_taken.clear();  // (a line's new set was chosen for what they leave)
   push_front_tour(assign_replacement(i, *q));
   if (q->partial) return no_replacement_reason(i) + "; " + kPartialSetNote;
   *note = "; a new set";
@@ -1513,7 +1571,9 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   // kBlockedLegFactor times the straight line plus kSubstituteDetourM. (World 2's photo 7 behind the U's back
   // wall: substitutes inside the U, 8 m away in a line and ~60 m round its arms, led the drone back into the
   // trap it had needed 75 s to leave, and the run timed out.)
-  const std::vector<double> way = way_lengths(*map_, rules_.blocked_value, pos2());
+  // (The ground only, max_photos 0, needs no way: passing_shots asks for it every step.)
+  const std::vector<double> way =
+      max_photos == 0 ? std::vector<double>{} : way_lengths(*map_, rules_.blocked_value, pos2());
   const Eigen::Vector2d from = pos2();
   // (A rule keeping positions one cell clear of the zones, so that none is swallowed when the map sees more of
   // the obstacle, cost world 1 two photos: the ground beside a pillar is seen only from the zone's very edge.)
@@ -1652,7 +1712,14 @@ std::optional<Master::Replacement> Master::replacement_for(int i) const {
   auto at = [&](const Eigen::Vector2d& q) { return Eigen::Vector3d(q.x(), q.y(), r.planned.z()); };
   if (substitutes_on()) {
     if (map_->value_at(planned.x(), planned.y(), cell::kUnknown) < rules_.rim_value) return Replacement{r.planned};
-    const SubstituteSet set = substitutes_for(i);
+    // A line's shots taken (in passing on a detour, or of a set that lost a position) see their part: the set is
+    // asked for the rest, and judged by what it and they see of the whole.
+    const auto taken = tight_triggers() ? r.set_taken : std::vector<std::pair<Eigen::Vector3d, double>>{};
+    SubstituteSet set = substitutes_for(i, taken);
+    if (!taken.empty()) {
+      const long all = substitutes_for(i, {}, 0).views_needed;
+      if (all > 0) set.share = (static_cast<double>(all - set.views_needed) + set.share * set.views_needed) / all;
+    }
     if (set.positions.empty() || set.share < opts_.substitute_min_share) {
       // No set sees enough: the closest free position within the shift limit still sees most of it (the
       // buildings lines lost 2 such photos, 57.8 -> 54.1 %, before this fallback).
@@ -1681,7 +1748,9 @@ std::vector<Master::ReflyStop> Master::assign_replacement(int i, const Replaceme
   for (std::size_t k = 0; k < q.more.size(); ++k) out.push_back({i, q.more[k], k + 1 < q.yaws.size() ? q.yaws[k + 1] : 0.0});
   r.refly_position = q.first;
   r.refly_shift_m = (q.first - r.planned).head<2>().norm();
-  r.refly_set_size = out.size() > 1 ? static_cast<int>(out.size()) : 0;
+  // (A line's set counts the shots already taken of it, in passing or before a lost position.)
+  const int n = static_cast<int>(out.size()) + (q.substitute && tight_triggers() ? static_cast<int>(r.set_taken.size()) : 0);
+  r.refly_set_size = n > 1 ? n : 0;
   r.substitute = q.substitute;
   r.substitute_yaw = out.front().yaw;
   r.turn_since = -1.0;

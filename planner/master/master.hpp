@@ -261,6 +261,9 @@ struct PhotoRecord {
   bool substitute = false;
   double substitute_yaw = 0.0;
   double turn_since = -1.0;
+  // A line with sets: the views of its ground a shot from the drone's pose would have added at the last step
+  // (Master::passing_shots takes one at the peak).
+  long pass_views = 0;
 };
 
 struct ModeChange {
@@ -444,6 +447,11 @@ class Master {
   // Returns why the photo is given up, or none (note: what was done).
   std::optional<std::string> replace_blocked_stop(std::string* note);
   void push_front_tour(const std::vector<ReflyStop>& add);  // stops put at the queue's front, nearest first from the drone
+  // A line with sets, on a detour round a zone: a photo in the zone is shot in passing where the drone's own pose
+  // sees much of its ground (kPassShareMin, at the peak); its set is chosen later for what those shots leave.
+  void passing_shots();
+  // Photo i (missed) needs no set: its shots in passing leave at most kPassLeftMax of its ground's views unseen.
+  bool passing_shots_suffice(int i) const;
   // Triggers stop s (popped from the queue): "re-flown photo N[, k of M][ ...replaced by M substitutes]".
   std::string trigger_stop(const ReflyStop& s);
   // Queued stops (not the front) the drone is at now with their heading: triggered in passing.

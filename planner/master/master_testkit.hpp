@@ -241,6 +241,7 @@ struct LoopResult {
   std::vector<double> trigger_yaws;  // the vehicle's yaw at each trigger (its footprint's heading)
   std::vector<PhotoRecord> photos;
   std::vector<ModeChange> history;
+  std::vector<std::string> reasons;  // every status reason published, in order (each once while it lasts)
   std::vector<SkippedSegment> skipped;
   std::vector<Eigen::Vector3d> trajectory;
   std::vector<double> yaw_errors;  // |vehicle yaw - flight direction| while moving fast
@@ -298,6 +299,7 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
       request = r;
     }
     for (const auto& tr : out.triggers) res.triggers.push_back(tr), res.trigger_yaws.push_back(yaw);
+    if (res.reasons.empty() || res.reasons.back() != out.status.reason) res.reasons.push_back(out.status.reason);
     if (res.modes.empty() || res.modes.back() != out.status.mode) res.modes.push_back(out.status.mode);
     if (out.status.mode == Mode::kAborted) {
       res.aborted = true;

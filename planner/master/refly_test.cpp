@@ -507,7 +507,10 @@ TEST(ReflyLoopTest, APhotoNoSubstituteSetSeesIsReportedUnreachable) {
     const auto r = testkit::run_loop(c);
     ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
     EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kReflown);
-    EXPECT_EQ(std::count_if(r.triggers.begin(), r.triggers.end(), [](const auto& t) { return t.index == 5; }), 1);
+    // (Its shots in passing on the detour, at most substitute_max_photos, and the set flown for what they leave.)
+    const auto shots = std::count_if(r.triggers.begin(), r.triggers.end(), [](const auto& t) { return t.index == 5; });
+    EXPECT_GE(shots, 1);
+    EXPECT_LE(shots, 2);
     EXPECT_TRUE(r.photos[5].refly_failed);
     EXPECT_THAT(r.photos[5].unreachable_reason, HasSubstr("no set of up to 1 free positions sees 90 %"));
     EXPECT_THAT(r.photos[5].unreachable_reason, HasSubstr("its best set is flown for what it sees"));
@@ -704,13 +707,34 @@ TEST(ReflyLoopTest, WorldOnesLineWithSetsSeesItsWholeCorridor) {
   EXPECT_GE(pct, 99.0);
 }
 
+TEST(ReflyLoopTest, ADetourRoundAZoneShootsItsPhotoInPassing) {
+  // Photo 5 on the box across the line: the detour's own way round the box sees much of its ground, so the drone
+  // shoots it there in passing (no stop), and the re-fly's set is chosen for what those shots leave.
+  testkit::LoopConfig c;
+  c.opts.refly_missed = true;
+  c.opts.substitute_lines = true;
+  c.mission = line_mission();
+  c.boxes = {{24, 26, -1, 1}};
+  c.fov_deg = 87.0;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_EQ(r.steps_safety, 0);
+  EXPECT_TRUE(std::any_of(r.reasons.begin(), r.reasons.end(),
+                          [](const std::string& s) { return s.find("photo 5 shot in passing") != std::string::npos; }));
+  EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kReflown);
+  EXPECT_FALSE(r.photos[5].refly_failed);
+  expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+  EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 99.0);
+}
+
 TEST(ReflyLoopTest, WorldOnesSetsAreFlownThroughNotCreptUpTo) {
   // The same world with a vehicle that creeps up to a setpoint it stops at, as the simulator's PX4-like approach
   // does (the speed at most 0.4/s times the distance left; lockstep world 1: the sets cost 154 s of mission
   // against 50 s without). Sets off, this loop flies 49.1 s (the simulator: 50.0 s).
   // Before: every stop at a zone's edge (no free way 2 m beyond it) was flown to and triggered within 0.1 m of
   // it, the last metre at a crawl: 141.1 s. Now a substitute counted substitute_margin_m smaller is triggered
-  // within that margin, and a stop without 2 m free beyond it gets a shorter lead: 130.0 s.
+  // within that margin, and a stop without 2 m free beyond it gets a shorter lead: 130.0 s; with shots in passing on
+  // the detours' way round the pillars (the sets chosen for what they leave): 100.3 s.
   testkit::LoopConfig c = testkit::paper_world_loop(line_mission(), testkit::world1_pillars());
   c.opts.substitute_lines = true;
   c.approach_gain = 0.4;
@@ -723,7 +747,7 @@ TEST(ReflyLoopTest, WorldOnesSetsAreFlownThroughNotCreptUpTo) {
   std::printf("world 1 line with sets, creeping approach: %.2f %% of the corridor, %zu triggers, %.1f m, %.1f s\n", pct,
               r.triggers.size(), r.distance, r.t);
   EXPECT_GE(pct, 99.0);
-  EXPECT_LT(r.t, 135.0);  // simulated seconds (deterministic), not wall time
+  EXPECT_LT(r.t, 110.0);  // simulated seconds (deterministic), not wall time
 }
 
 }  // namespace
