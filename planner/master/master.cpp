@@ -990,7 +990,9 @@ SetpointOut Master::detour_step(double t) {
     const std::string cut = append_way_on(d->target, &way);
     set_way("direct " + std::to_string(d->target.inc) + " " + std::to_string(d->target.photo) + cut, way);
     if (d->target.via && substitutes_on()) hold_photo_heading(photo_leg_yaw(d->target.photo), t2);
-    return tour_stop ? stop_setpoint() : through_setpoint(d->target.position, d->target.via && tight_triggers());
+    // (A line with sets: a detour's target on the line is flown through too, not crept up to: lockstep world 1 took
+    // 5-7 s for the last 1.5 m to each.)
+    return tour_stop ? stop_setpoint() : through_setpoint(d->target.position, tight_triggers() && (d->target.via || d->target.inc >= 0));
   }
   if (!d->request) send_request(t, true);
   else if (opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s) send_request(t, false);
@@ -1277,6 +1279,8 @@ std::string Master::queue_refly(bool all) {
   const int n = static_cast<int>(inc_.size());
   const bool has_end = !all && k_ < n;
   if (has_end) points.push_back(inc_[k_].position.head<2>());
+  tour_end_.reset();
+  if (has_end) tour_end_ = points.back();
   const LegMatrix legs = refly_legs(*map_, rules_, points);
   for (int k : refly_order(legs, static_cast<int>(stops.size()), has_end)) refly_.push_back(stops[k]);
   return notes;
@@ -1758,6 +1762,19 @@ std::vector<Master::ReflyStop> Master::assign_replacement(int i, const Replaceme
 }
 
 void Master::push_front_tour(const std::vector<ReflyStop>& add) {
+  if (tight_triggers()) {
+    // A line: the new stops and those still queued make one tour again, ending where the mission resumes (world 1:
+    // a top-up put in front of the tour west of pillar 2, with the mission east of it, cost a second loop round it).
+    std::vector<ReflyStop> all(add.begin(), add.end());
+    all.insert(all.end(), refly_.begin(), refly_.end());
+    std::vector<Eigen::Vector2d> points{pos2()};
+    for (const ReflyStop& s : all) points.push_back(s.position.head<2>());
+    if (tour_end_) points.push_back(*tour_end_);
+    refly_.clear();
+    for (int k : refly_order(refly_legs(*map_, rules_, points), static_cast<int>(all.size()), tour_end_.has_value()))
+      refly_.push_back(all[k]);
+    return;
+  }
   std::vector<Eigen::Vector2d> points{pos2()};
   for (const ReflyStop& s : add) points.push_back(s.position.head<2>());
   const std::vector<int> order = refly_order(refly_legs(*map_, rules_, points), static_cast<int>(add.size()), false);

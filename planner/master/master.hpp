@@ -446,7 +446,9 @@ class Master {
   // is kept), or, failing that, replaced whole.
   // Returns why the photo is given up, or none (note: what was done).
   std::optional<std::string> replace_blocked_stop(std::string* note);
-  void push_front_tour(const std::vector<ReflyStop>& add);  // stops put at the queue's front, nearest first from the drone
+  // Stops put at the queue's front, nearest first from the drone; on a line, ordered with the queued ones as one
+  // tour again (to tour_end_).
+  void push_front_tour(const std::vector<ReflyStop>& add);
   // A line with sets, on a detour round a zone: a photo in the zone is shot in passing where the drone's own pose
   // sees much of its ground (kPassShareMin, at the peak); its set is chosen later for what those shots leave.
   void passing_shots();
@@ -557,6 +559,7 @@ class Master {
   double last_path_t_ = -1.0;     // a SAFE_PATH (of any request) last arrived (step time)
   double deactivated_t_ = -1.0;   // step time a request was last withdrawn
   std::deque<ReflyStop> refly_;
+  std::optional<Eigen::Vector2d> tour_end_;  // where the last tour queued ends (the mission resumes), if it has an end
   std::vector<ReflyStop> assigning_;  // queue_refly: the stops chosen so far in this call, not yet in refly_
   std::vector<int> via_dropped_;  // photos whose via was given up (no path soon): not tried as a via again
   int paths_accepted_ = 0, paths_rejected_ = 0, paths_ignored_ = 0;
