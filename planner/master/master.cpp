@@ -51,8 +51,10 @@ constexpr double kLineTriggerM = 0.5;  // [m] trigger_tolerance(): a line's phot
 constexpr double kLineExactM = 0.1;    // [m]   at the closest approach, or at once within this (photo_reached)
 constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way
 // A line with sets: a detour's pose is shot for a photo in a zone when it adds this share of the views the photo's
-// ground needs (passing_shots), at the peak of that gain.
-constexpr double kPassShareMin = 0.15;
+// ground needs (passing_shots), at the peak of that gain. (Lockstep, sets on lines: 0.15 gave world 1 101.6 s and
+// world 2 98.6 %, photo 7 unreachable; 0.05 gives 96.8 s and 99.5 %: in world 2 the poses inside the U, where alone
+// photo 7's ground is seen, are shot while the drone is there.)
+constexpr double kPassShareMin = 0.05;
 constexpr double kPassLeftMax = 0.01;  // such shots replace the photo whole when they leave at most this share unseen
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 // Speed profile: before a stop corner (the camera must look first) the heading leads the way toward the leg after
@@ -1351,17 +1353,8 @@ SetpointOut Master::through_setpoint(const Eigen::Vector3d& at, bool lead) {
   const double dist = (t2 - p2).norm();
   Eigen::Vector3d sp = at;
   if (dist > 1e-3 && lead) {
-    // On a line with sets, a stop at a zone's edge (most substitutes are) has no free way kStopLeadM beyond it: a
-    // shorter lead still keeps the drone from creeping up to its setpoint (PX4's position loop slows in proportion
-    // to the distance left: world 1's stops took 3-7 s for their last metre).
-    for (const double lead_m : {kStopLeadM, 1.0, 0.5}) {
-      const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * lead_m;
-      if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) {
-        sp.head<2>() = beyond;
-        break;
-      }
-      if (!tight_triggers()) break;
-    }
+    const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * kStopLeadM;
+    if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) sp.head<2>() = beyond;
   }
   return setpoint_at(sp);
 }
@@ -1719,11 +1712,16 @@ std::optional<Master::Replacement> Master::replacement_for(int i) const {
     // A line's shots taken (in passing on a detour, or of a set that lost a position) see their part: the set is
     // asked for the rest, and judged by what it and they see of the whole.
     const auto taken = tight_triggers() ? r.set_taken : std::vector<std::pair<Eigen::Vector3d, double>>{};
-    SubstituteSet set = substitutes_for(i, taken);
-    if (!taken.empty()) {
-      const long all = substitutes_for(i, {}, 0).views_needed;
-      if (all > 0) set.share = (static_cast<double>(all - set.views_needed) + set.share * set.views_needed) / all;
+    // The rest is asked for all but kPassLeftMax of the whole (asked for substitute_min_share of the rest, a set after
+    // shots in passing left up to 10 % of it unseen: the box line's corridor fell to 98.3 %).
+    double want = -1.0;
+    const long all = taken.empty() ? 0 : substitutes_for(i, {}, 0).views_needed;
+    if (all > 0) {
+      const long rest = substitutes_for(i, taken, 0).views_needed;
+      if (rest > 0) want = std::clamp(1.0 - kPassLeftMax * static_cast<double>(all) / static_cast<double>(rest), 0.5, 1.0);
     }
+    SubstituteSet set = substitutes_for(i, taken, -1, want);
+    if (all > 0) set.share = (static_cast<double>(all - set.views_needed) + set.share * set.views_needed) / all;
     if (set.positions.empty() || set.share < opts_.substitute_min_share) {
       // No set sees enough: the closest free position within the shift limit still sees most of it (the
       // buildings lines lost 2 such photos, 57.8 -> 54.1 %, before this fallback).
