@@ -1765,12 +1765,10 @@ void Master::push_front_tour(const std::vector<ReflyStop>& add) {
     // a top-up put in front of the tour west of pillar 2, with the mission east of it, cost a second loop round it).
     std::vector<ReflyStop> all(add.begin(), add.end());
     all.insert(all.end(), refly_.begin(), refly_.end());
-    std::vector<Eigen::Vector2d> points{pos2()};
-    for (const ReflyStop& s : all) points.push_back(s.position.head<2>());
-    if (tour_end_) points.push_back(*tour_end_);
+    std::vector<Eigen::Vector2d> stops;
+    for (const ReflyStop& s : all) stops.push_back(s.position.head<2>());
     refly_.clear();
-    for (int k : refly_order(refly_legs(*map_, rules_, points), static_cast<int>(all.size()), tour_end_.has_value()))
-      refly_.push_back(all[k]);
+    for (int k : tour_order(*map_, rules_, pos2(), stops, tour_end_)) refly_.push_back(all[k]);
     return;
   }
   std::vector<Eigen::Vector2d> points{pos2()};

@@ -80,6 +80,14 @@ std::vector<int> refly_order(const LegMatrix& d, int n, bool has_end) {
   return out;
 }
 
+std::vector<int> tour_order(const Grid2D& g, const MapRules& rules, const Eigen::Vector2d& start,
+                            const std::vector<Eigen::Vector2d>& stops, const std::optional<Eigen::Vector2d>& end) {
+  std::vector<Eigen::Vector2d> points{start};
+  points.insert(points.end(), stops.begin(), stops.end());
+  if (end) points.push_back(*end);
+  return refly_order(refly_legs(g, rules, points), static_cast<int>(stops.size()), end.has_value());
+}
+
 std::optional<Eigen::Vector2d> reachable_photo_position(const Grid2D& g, int rim_value, const Eigen::Vector2d& planned,
                                                         double max_shift_m) {
   if (g.value_at(planned.x(), planned.y(), cell::kUnknown) < rim_value) return planned;

@@ -85,6 +85,18 @@ TEST(ReflyOrderTest, ABlockedLegCostsMoreThanItsLength) {
   EXPECT_NEAR(d[0][2], 10.0, 1e-9);
 }
 
+TEST(ReflyOrderTest, ATopUpJoinsTheQueuedStopsInOneTourToItsEnd) {
+  // The drone at (0, 0), a stop still queued at (2, 0), the tour's end (the mission) at (12, 0), and a top-up at
+  // (10, 0): put in front (the old rule) the tour flies 10 + 8 + 10 = 28 m; ordered with the queued stop, 12 m.
+  Grid2D g(-5.0, -5.0, 0.2, 100, 50);
+  std::fill(g.cells.begin(), g.cells.end(), cell::kFree);
+  const MapRules rules;
+  const std::vector<Eigen::Vector2d> stops{{10.0, 0.0}, {2.0, 0.0}};  // the top-up first, then the queued stop
+  EXPECT_EQ(tour_order(g, rules, {0.0, 0.0}, stops, Eigen::Vector2d(12.0, 0.0)), (std::vector<int>{1, 0}));
+  // Without an end the tour is open: nearest first.
+  EXPECT_EQ(tour_order(g, rules, {0.0, 0.0}, stops, std::nullopt), (std::vector<int>{1, 0}));
+}
+
 TEST(ReflyViaTest, PhotosAgainstMetresOnTheKnownMap) {
   // On a free map a photo 5 m beside the way from (0, 0) to (10, 0) adds 2 * sqrt(50) - 10 = 4.14 m:
   // worth it at photo_weight_m 15, not at 4.
