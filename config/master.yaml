@@ -45,8 +45,8 @@ master:
                               #   trigger distance of a substitute, at most photo_tolerance_m)
   substitute_stop_m: 5.0      # [m] the set choice: a position costs its way plus this (its stop) per views it adds
   substitute_lines: false     # substitute sets on waypoint lines too (the paper's worlds): off, a line's photos barely overlap and the
-                              #   sets cost minutes of re-fly there (world 1: 50 -> 154 s for 64 -> 99.7 %, README *Substitute
-                              #   sets on lines*); surveys have them. On, a line's photos are also taken within 0.5 m of their place
+                              #   sets cost about a minute of re-fly there (world 1: 50 -> 102 s for 64 -> 99.8 %, README *Sets on
+                              #   lines made cheaper*); surveys have them. On, a line's photos are also taken within 0.5 m of their place
   request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never
   escape_max_m: 1.5         # [m] a straight segment may start with at most this much safety zone (leaving it)
   # The no-path ladder: a detour with no valid path for escalate_after_s (or no progress_m closer to its

@@ -65,8 +65,9 @@ struct MasterOptions {
   double substitute_margin_m = 0.5;    // every footprint counted this much smaller on each side (trigger offset)
   double substitute_stop_m = 5.0;      // the set choice weighs a substitute's way plus this (its stop) against its views
   // Substitute sets on waypoint lines too (a mission without a survey footprint, as the paper's worlds): off by
-  // default, since a line's photos barely overlap and the sets there cost minutes of re-fly (README). On, a line's
-  // sets see whole footprints and its photos are taken close to their place (tight_triggers).
+  // default, since a line's photos barely overlap and the sets there cost about a minute of re-fly (README). On, a
+  // line's sets see whole footprints, its photos are taken close to their place (tight_triggers) and its zones'
+  // photos are shot in passing on the detours (passing_shots).
   bool substitute_lines = false;
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
