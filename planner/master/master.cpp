@@ -1246,7 +1246,6 @@ std::string Master::queue_refly(bool all) {
   missed_mark_ = missed_order_.size();
   std::string notes;
   std::vector<ReflyStop> stops;
-  std::vector<Eigen::Vector2d> points{pos2()};
   for (int i : candidates) {
     const Eigen::Vector2d planned = photos_[i].planned.head<2>();
     if (passing_shots_suffice(i)) {
@@ -1268,23 +1267,18 @@ std::string Master::queue_refly(bool all) {
     if (q->partial)
       notes += "; " + give_up_photo(i, "its position " + fmt_xy(planned) + " is in an inflated zone and " +
                                            no_replacement_reason(i) + "; " + kPartialSetNote);
-    for (const ReflyStop& s : assign_replacement(i, *q)) {
-      stops.push_back(s);
-      points.push_back(s.position.head<2>());
-    }
+    for (const ReflyStop& s : assign_replacement(i, *q)) stops.push_back(s);
     assigning_ = stops;  // the next photo's set chooses none of these positions (substitutes_for)
   }
   assigning_.clear();
   if (stops.empty()) return notes;
   // One tour over every position of every set. After a detour it ends where the mission resumes; at the
   // end of the mission it is open.
-  const int n = static_cast<int>(inc_.size());
-  const bool has_end = !all && k_ < n;
-  if (has_end) points.push_back(inc_[k_].position.head<2>());
   tour_end_.reset();
-  if (has_end) tour_end_ = points.back();
-  const LegMatrix legs = refly_legs(*map_, rules_, points);
-  for (int k : refly_order(legs, static_cast<int>(stops.size()), has_end)) refly_.push_back(stops[k]);
+  if (!all && k_ < static_cast<int>(inc_.size())) tour_end_ = inc_[k_].position.head<2>();
+  std::vector<Eigen::Vector2d> at;
+  for (const ReflyStop& s : stops) at.push_back(s.position.head<2>());
+  for (int k : tour_order(*map_, rules_, pos2(), at, tour_end_)) refly_.push_back(stops[k]);
   return notes;
 }
 
@@ -1760,21 +1754,17 @@ std::vector<Master::ReflyStop> Master::assign_replacement(int i, const Replaceme
 }
 
 void Master::push_front_tour(const std::vector<ReflyStop>& add) {
-  if (tight_triggers()) {
-    // A line: the new stops and those still queued make one tour again, ending where the mission resumes (world 1:
-    // a top-up put in front of the tour west of pillar 2, with the mission east of it, cost a second loop round it).
-    std::vector<ReflyStop> all(add.begin(), add.end());
-    all.insert(all.end(), refly_.begin(), refly_.end());
-    std::vector<Eigen::Vector2d> stops;
-    for (const ReflyStop& s : all) stops.push_back(s.position.head<2>());
-    refly_.clear();
-    for (int k : tour_order(*map_, rules_, pos2(), stops, tour_end_)) refly_.push_back(all[k]);
-    return;
-  }
-  std::vector<Eigen::Vector2d> points{pos2()};
-  for (const ReflyStop& s : add) points.push_back(s.position.head<2>());
-  const std::vector<int> order = refly_order(refly_legs(*map_, rules_, points), static_cast<int>(add.size()), false);
-  for (auto it = order.rbegin(); it != order.rend(); ++it) refly_.push_front(add[*it]);
+  // A line: the new stops and those still queued make one tour again, ending where the mission resumes (world 1:
+  // a top-up put in front of the tour west of pillar 2, with the mission east of it, cost a second loop round it).
+  // Else the new stops go in front of the queue, in an open tour from the drone.
+  const bool line = tight_triggers();
+  std::vector<ReflyStop> all(add.begin(), add.end());
+  if (line) all.insert(all.end(), refly_.begin(), refly_.end());
+  std::vector<Eigen::Vector2d> at;
+  for (const ReflyStop& s : all) at.push_back(s.position.head<2>());
+  const std::vector<int> order = tour_order(*map_, rules_, pos2(), at, line ? tour_end_ : std::nullopt);
+  if (line) refly_.clear();
+  for (auto it = order.rbegin(); it != order.rend(); ++it) refly_.push_front(all[*it]);
 }
 
 std::string Master::no_replacement_reason(int i) const {

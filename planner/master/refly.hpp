@@ -42,8 +42,8 @@ std::vector<int> nearest_first_order(const LegMatrix& d, int n);
 std::vector<int> refly_order(const LegMatrix& d, int n, bool has_end);
 
 // The order of a tour's stops from `start` over every stop to `end` (when given; else open): refly_order on
-// refly_legs. A line's set topped up after a lost position is ordered so with the stops still queued (the new ones
-// put in front of them cost world 1 a second loop round pillar 2).
+// refly_legs. Every tour the master queues is ordered so; a line's set topped up after a lost position with the
+// stops still queued (the new ones put in front of them cost world 1 a second loop round pillar 2).
 std::vector<int> tour_order(const Grid2D& g, const MapRules& rules, const Eigen::Vector2d& start,
                             const std::vector<Eigen::Vector2d>& stops, const std::optional<Eigen::Vector2d>& end);
 
