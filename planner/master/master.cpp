@@ -1523,8 +1523,10 @@ double Master::photo_leg_yaw(int i) const {
 }
 
 bool Master::substitutes_on() const {
+  // A line's sets (and its tight triggers) need the re-fly: without it a photo passed 0.5 m off would only be lost,
+  // so a line with refly_missed false flies the paper's master, whatever substitute_lines says.
   return opts_.substitute_max_photos > 0 && mission_.footprint_front_per_m > 0.0 && mission_.footprint_side_per_m > 0.0 &&
-         (mission_.footprint_m > 0.0 || opts_.substitute_lines);
+         (mission_.footprint_m > 0.0 || (opts_.substitute_lines && opts_.refly_missed));
 }
 
 bool Master::ground_in_map(int i) const {

@@ -64,11 +64,11 @@ struct MasterOptions {
   double substitute_min_share = 0.9;   // the set must see this share of the photo's obstacle-free ground (less the margin)
   double substitute_margin_m = 0.5;    // every footprint counted this much smaller on each side (trigger offset)
   double substitute_stop_m = 5.0;      // the set choice weighs a substitute's way plus this (its stop) against its views
-  // Substitute sets on waypoint lines too (a mission without a survey footprint, as the paper's worlds): off by
-  // default, since a line's photos barely overlap and the sets there cost about a minute of re-fly (README). On, a
-  // line's sets see whole footprints, its photos are taken close to their place (tight_triggers) and its zones'
-  // photos are shot in passing on the detours (passing_shots).
-  bool substitute_lines = false;
+  // Substitute sets on waypoint lines too (a mission without a survey footprint, as the paper's worlds): on by
+  // default, as on surveys (README, *Sets on lines by default*). A line's sets see whole footprints, its photos are
+  // taken close to their place (tight_triggers) and its zones' photos are shot in passing on the detours
+  // (passing_shots); false: the shift rule (refly_shift_max_m), photos in zones given up. Only with refly_missed.
+  bool substitute_lines = true;
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
   double escape_max_m = 1.5;         // a straight segment may start with at most this much safety zone

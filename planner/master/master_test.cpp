@@ -529,6 +529,7 @@ TEST(MasterTest, ADetourTakesAPhotoItPassesWithinTheTolerance) {
     o.speed_profile = profile;
     o.refly_missed = refly;
     o.photo_weight_m = 0.0;  // no bends: the pass alone takes it
+    o.substitute_lines = false;  // the shift rule's line: with sets a line's photo is taken within 0.5 m (refly_test)
     Master m = flying_at(o, line_mission(), g, {8.0, 0, 5}, {4, 0, 0});
     auto out = m.step(0.05);
     ASSERT_EQ(out.status.mode, Mode::kAvoiding);
@@ -621,6 +622,7 @@ TEST(MasterTest, AWayThroughAPhotoGoesOnToTheDetoursTarget) {
   MasterOptions o = paper_master();
   o.speed_profile = true;
   o.photo_tolerance_m = 0.3;  // the arc passes 0.21 m inside the photo's corner; a stop there is made 0.3 m short
+  o.substitute_lines = false;  // the shift rule's line (with sets the photo is flown through: refly_test)
   const double yaw = -M_PI / 4;
   double t = 0.0;
   Master m = flown_along_line_to(o, 36.0, &t);
@@ -1061,22 +1063,35 @@ TEST(MasterLoopTest, PapersWorldsWithAForwardCamera) {
   for (std::size_t w = 0; w < worlds.size(); ++w) {
     for (double cruise : {4.0, 6.0}) {
       for (const double weight : {MasterOptions{}.photo_weight_m, 0.0}) {
+       for (const bool sets : {true, false}) {
         SCOPED_TRACE("world" + std::to_string(w + 1) + " at " + std::to_string(cruise) + ", photo_weight_m " +
-                     std::to_string(weight));
+                     std::to_string(weight) + (sets ? ", sets on lines" : ", shift rule"));
         testkit::LoopConfig c = testkit::paper_world_loop(line_mission(cruise), worlds[w]);
         c.opts.photo_weight_m = weight;
+        c.opts.substitute_lines = sets;
         const auto r = testkit::run_loop(c);
         ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
         EXPECT_EQ(r.steps_occupied, 0);
-        EXPECT_EQ(r.steps_safety, 0);
+        // The shift rule's master never enters the safety zone here. With sets on lines a photo or stop is flown
+        // through (the setpoint 2 m beyond it), and where the way on turns round a pillar the drone brakes beyond
+        // it, into the zone's edge (world 1 at 6 m/s: 2.1 m from the pillar's face, hovering to turn). Requiring
+        // room for that braking (tried) made lockstep world 1 fly 118 s instead of 102 s; the bound here keeps it
+        // at the edge, well above the 1.36 m (1.0 m airframe) the sweeps require.
+        if (!sets) EXPECT_EQ(r.steps_safety, 0);
+        double closest = 1e9;
+        for (const auto& p : r.trajectory)
+          for (const auto& b : worlds[w])
+            closest = std::min(closest, std::hypot(std::max({b.x0 - p.x(), 0.0, p.x() - b.x1}),
+                                                   std::max({b.y0 - p.y(), 0.0, p.y() - b.y1})));
+        EXPECT_GE(closest, 2.0);
         expect_photos_accounted(r, 1.0);
         int taken = 0, unreachable = 0;
         for (const auto& p : r.photos) {
           taken += p.state == PhotoRecord::State::kTaken || p.state == PhotoRecord::State::kReflown;
           unreachable += p.refly_failed;
         }
-        std::printf("world%zu %.0f m/s photo_weight_m %.0f: D_trv %.1f m, %.1f s, photos %d taken, %d unreachable of %zu\n",
-                    w + 1, cruise, weight, r.distance, r.t, taken, unreachable, r.photos.size());
+        std::printf("world%zu %.0f m/s photo_weight_m %.0f%s: D_trv %.1f m, %.1f s, closest %.2f m, photos %d taken, %d unreachable of %zu\n",
+                    w + 1, cruise, weight, sets ? ", sets" : "", r.distance, r.t, closest, taken, unreachable, r.photos.size());
         if (w == 0 && weight == 0.0) {
           // The first pillar is seen from the front only: the first target (x = 21) turns out to be
           // inside its inflation and the master moves the detour on to the next free waypoint.
@@ -1084,6 +1099,7 @@ TEST(MasterLoopTest, PapersWorldsWithAForwardCamera) {
           for (const auto& h : r.history) moved |= h.reason.find("no longer free") != std::string::npos;
           EXPECT_TRUE(moved);
         }
+       }
       }
     }
   }
