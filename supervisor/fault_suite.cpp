@@ -189,6 +189,14 @@ int faults_main(int argc, char** argv, const std::atomic<bool>& stop) {
     std::cout << "fault " << kinds[k].name << ": " << kinds[k].description << "; " << pending << " of "
               << kinds[k].runs.size() << " runs to make" << std::endl;
   }
+  std::vector<std::string> kept_dirs;
+  for (const auto& kind : kinds)
+    for (const auto& r : kind.runs) kept_dirs.push_back((root / kind.name / r.dir).string());
+  // A suite resumed after the code changed would mix two codes' figures in one table: said, not hidden.
+  const std::string other_code = other_code_note(kept_dirs, source_git_revision());
+  if (!other_code.empty())
+    std::cout << "warning: " << root.string() << ": " << other_code
+              << "; they are kept, not flown again: give another --out for a suite of this code alone" << std::endl;
   const std::size_t total = queue[0].size() + queue[1].size() + queue[2].size();
   std::cout << "fault suite: " << total << " runs to make (" << kept << " kept from before): " << queue[PoolStart::kAlone].size()
             << " alone, " << queue[PoolStart::kTimed].size() << " at wall-clock time " << jobs << " at a time, "
@@ -282,6 +290,7 @@ int faults_main(int argc, char** argv, const std::atomic<bool>& stop) {
   md << "\nCommand: `detour-supervisor";
   for (int i = 1; i < argc; ++i) md << " " << argv[i];
   md << "` (tools/faults runs it; the same command resumes).\n";
+  if (!other_code.empty()) md << "\n**Mixed code:** " << other_code << ".\n";
   md << "\nWorlds " ;
   for (std::size_t i = 0; i < worlds.size(); ++i) md << (i ? ", " : "") << worlds[i];
   md << " at " << speed << " m/s, " << seeds << " seed(s) each. Detection: fault injected to the supervisor's "

@@ -80,7 +80,7 @@ void Manifest::write(const fs::path& dir) const {
   utsname u{};
   uname(&u);
   // Asked once per process: the manifest is written three times per run.
-  static const std::string git_revision = shell_line("git -C '" DETOUR_SOURCE_DIR "' rev-parse HEAD 2>/dev/null");
+  const std::string& git_revision = source_git_revision();
   static const bool git_dirty = !shell_line("git -C '" DETOUR_SOURCE_DIR "' status --porcelain 2>/dev/null | head -1").empty();
   std::ostringstream o;
   o << "{\n  \"tool\": \"detour-supervisor\",\n"

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -295,6 +296,47 @@ bool run_finished(const std::string& run_dir) {
   } catch (const YAML::Exception&) {
     return false;
   }
+}
+
+const std::string& source_git_revision() {
+  static const std::string revision = [] {
+    std::string out;
+    if (FILE* p = popen("git -C '" DETOUR_SOURCE_DIR "' rev-parse HEAD 2>/dev/null", "r")) {
+      char buf[128];
+      while (fgets(buf, sizeof buf, p)) out += buf;
+      pclose(p);
+    }
+    while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+    return out;
+  }();
+  return revision;
+}
+
+std::string other_code_note(const std::vector<std::string>& run_dirs, const std::string& revision) {
+  if (revision.empty()) return "";
+  std::map<std::string, int> other;  // revision -> runs
+  int kept = 0, differ = 0;
+  for (const auto& dir : run_dirs) {
+    if (!run_finished(dir)) continue;
+    ++kept;
+    std::string rev;
+    try {
+      const YAML::Node m = YAML::LoadFile((fs::path(dir) / "manifest.json").string());
+      if (m["git_revision"] && m["git_revision"].IsScalar()) rev = m["git_revision"].as<std::string>();
+    } catch (const YAML::Exception&) {
+    }
+    if (rev.empty() || rev == revision) continue;
+    ++other[rev];
+    ++differ;
+  }
+  if (differ == 0) return "";
+  std::string o = std::to_string(differ) + " of " + std::to_string(kept) + " runs kept from before were made by other code (";
+  bool first = true;
+  for (const auto& [rev, n] : other) {
+    o += (first ? "commit " : ", commit ") + rev.substr(0, 7) + " x" + std::to_string(n);
+    first = false;
+  }
+  return o + "; this source is at " + revision.substr(0, 7) + ")";
 }
 
 int auto_jobs() {
@@ -719,6 +761,13 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop, const RunCh
     if (!run_finished((root / runs[i].dir).string()) &&
         (!only || std::binary_search(only->begin(), only->end(), i)))
       pending.push_back(i);
+  std::vector<std::string> kept_dirs;
+  for (const auto& r : runs) kept_dirs.push_back((root / r.dir).string());
+  // A sweep resumed after the code changed would mix two codes' figures in one table: said, not hidden.
+  const std::string other_code = only ? "" : other_code_note(kept_dirs, source_git_revision());
+  if (!other_code.empty())
+    std::cout << "warning: " << root.string() << ": " << other_code
+              << "; they are kept, not flown again: give another --out for a sweep of this code alone" << std::endl;
   const std::size_t chosen = only ? only->size() : runs.size();
   std::cout << spec.name << ": " << runs.size() << " runs" << (only ? ", " + std::to_string(chosen) + " of them chosen by --only" : "")
             << ", " << chosen - pending.size() << (only ? " of those" : "") << " already done, " << pending.size()
@@ -783,6 +832,7 @@ int sweep_main(int argc, char** argv, const std::atomic<bool>& stop, const RunCh
        << " kept from before). Wall time of this sweep: " << fmt_duration(wall) << " with " << spec.jobs
        << " job(s) at a time.";
   note << cli_sets_note(cli_sets);
+  if (!other_code.empty()) note << " **Mixed code:** " << other_code << ".";
   write_sweep_results(spec, runs, root.string(), note.str());
   return 0;
 }

@@ -98,6 +98,15 @@ std::string cpu_model();
 // True when the run folder holds a finished, complete run (so a resumed sweep skips it).
 bool run_finished(const std::string& run_dir);
 
+// The git revision of the source tree (HEAD of DETOUR_SOURCE_DIR, asked once per process; "" outside git): a run
+// manifest's git_revision.
+const std::string& source_git_revision();
+
+// Of the finished runs in `run_dirs` (kept by a resumed sweep or fault suite), those whose manifest names another
+// git revision than `revision` (this source's): "K of N runs kept from before were made by other code (commit
+// abc1234 ×K): ..." naming the revisions, else "" (none, or no revision known on either side).
+std::string other_code_note(const std::vector<std::string>& run_dirs, const std::string& revision);
+
 // The runs a sweep starts at once for `jobs: auto` / `--jobs auto`: the cores this process may use (nproc).
 int auto_jobs();
 // `jobs: auto` for a sweep whose every run is in lockstep: one more than auto_jobs(). A lockstep run

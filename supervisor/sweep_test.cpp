@@ -360,6 +360,28 @@ TEST_F(SweepTest, ListOnlyCollectRoundTripWithoutFlights) {
   }
 }
 
+// A sweep (or fault suite) resumed after the code changed keeps the runs made before: it says how many came from
+// which other commit, so that one table does not silently mix two codes' figures.
+TEST_F(SweepTest, RunsKeptFromOtherCodeAreNamed) {
+  const std::string here(40, 'a'), other(40, 'b');
+  auto run = [&](const std::string& rel, const std::string& rev, bool finished) {
+    fs::create_directories(dir_ / rel);
+    std::ofstream(dir_ / rel / "manifest.json")
+        << "{\"outcome\": \"completed\", \"partial\": false" << (rev.empty() ? "" : ", \"git_revision\": \"" + rev + "\"")
+        << "}\n";
+    if (finished) write_metrics_json(RunMetrics{}, (dir_ / rel / kMetricsFile).string());
+    return (dir_ / rel).string();
+  };
+  const std::vector<std::string> dirs = {run("a", here, true), run("b1", other, true), run("b2", other, true),
+                                         run("c", other, false), run("d", "", true), (dir_ / "none").string()};
+  EXPECT_EQ(other_code_note(dirs, here),
+            "2 of 4 runs kept from before were made by other code (commit bbbbbbb x2; this source is at aaaaaaa)");
+  EXPECT_EQ(other_code_note(dirs, other), "1 of 4 runs kept from before were made by other code (commit aaaaaaa x1; "
+                                          "this source is at bbbbbbb)");
+  EXPECT_EQ(other_code_note({dirs[0], dirs[3], dirs[4]}, here), "");  // same code, unfinished, or no revision
+  EXPECT_EQ(other_code_note(dirs, ""), "");                             // this source is not a git checkout
+}
+
 TEST(RunIndices, ListsAndRangesInOrderWithoutRepeats) {
   EXPECT_EQ(parse_run_indices("4"), (std::vector<std::size_t>{4}));
   EXPECT_EQ(parse_run_indices("20,0"), (std::vector<std::size_t>{0, 20}));
