@@ -20,7 +20,7 @@ sweep:
     - kinds: [forest, walls, buildings, utrap, poles, mixed]
       mission: line
       world_seeds: [11, 12, 13, 14]
-      set: [supervisor.timeout_s=150]
+      set: [supervisor.timeout_s=300]   # lines: up to 203 s with the substitute sets re-flown (sets on lines, README)
     # Surveys of the 40 × 30 m field with tall and low obstacles on the stripes.
     - kinds: [field]
       mission: survey

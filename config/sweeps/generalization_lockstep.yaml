@@ -7,7 +7,7 @@ sweep:
     - kinds: [forest, walls, buildings, utrap, poles, mixed]
       mission: line
       world_seeds: [11, 12, 13, 14]
-      set: [supervisor.timeout_s=150]
+      set: [supervisor.timeout_s=300]   # lines: up to 203 s with the substitute sets re-flown (sets on lines, README)
     - kinds: [field]
       mission: survey
       altitudes: [20, 40]
