@@ -144,6 +144,54 @@ std::optional<double> obstacle_free_overlap_ok_pct(const Coverage& c,
   return 100.0 * static_cast<double>(ok) / static_cast<double>(free);
 }
 
+std::optional<double> obstacle_free_seeable_pct(const Coverage& c,
+                                                const std::function<bool(const Eigen::Vector2d&)>& ground_free,
+                                                const std::function<bool(const Eigen::Vector2d&)>& position_free,
+                                                const std::function<double(const Eigen::Vector2d&)>& yaw_at,
+                                                double half_front_m, double half_side_m, double step_m) {
+  if (!(step_m > 0.0) || !(half_front_m > 0.0) || !(half_side_m > 0.0) || c.nx <= 0 || c.ny <= 0) return std::nullopt;
+  // Positions on a lattice over the area grown by the footprint, each asked once (lazily: -1 not yet asked).
+  const double reach = std::ceil(std::hypot(half_front_m, half_side_m) / step_m) * step_m;
+  const Eigen::Vector2d lo = c.origin - Eigen::Vector2d::Constant(reach);  // lattice points k * step_m from the origin
+  const int mx = static_cast<int>(std::ceil((c.nx * c.res + 2.0 * reach) / step_m)) + 1;
+  const int my = static_cast<int>(std::ceil((c.ny * c.res + 2.0 * reach) / step_m)) + 1;
+  std::vector<signed char> free(static_cast<std::size_t>(mx) * my, -1);
+  auto free_at = [&](const Eigen::Vector2d& p) {
+    const int i = static_cast<int>(std::lround((p.x() - lo.x()) / step_m));
+    const int j = static_cast<int>(std::lround((p.y() - lo.y()) / step_m));
+    if (i < 0 || j < 0 || i >= mx || j >= my) return false;
+    signed char& f = free[static_cast<std::size_t>(j) * mx + i];
+    if (f < 0) f = position_free(lo + Eigen::Vector2d(i, j) * step_m) ? 1 : 0;
+    return f == 1;
+  };
+  // Offsets in the footprint's frame (a along the heading, b across), nearest first: most cells end at the first.
+  std::vector<Eigen::Vector2d> offsets;
+  const double hmax = std::max(half_front_m, half_side_m);
+  for (double a = -hmax; a <= hmax + 1e-9; a += step_m)
+    for (double b = -hmax; b <= hmax + 1e-9; b += step_m) {
+      const bool along = std::abs(a) <= half_front_m && std::abs(b) <= half_side_m;
+      const bool across = std::abs(a) <= half_side_m && std::abs(b) <= half_front_m;
+      if (along || across) offsets.emplace_back(a, b);
+    }
+  std::sort(offsets.begin(), offsets.end(), [](const auto& x, const auto& y) { return x.squaredNorm() < y.squaredNorm(); });
+  long ground = 0, seeable = 0;
+  for (int j = 0; j < c.ny; ++j)
+    for (int i = 0; i < c.nx; ++i) {
+      const Eigen::Vector2d q = c.origin + Eigen::Vector2d(i + 0.5, j + 0.5) * c.res;
+      if (c.views[static_cast<std::size_t>(j) * c.nx + i] < 0 || !ground_free(q)) continue;
+      ++ground;
+      const double yaw = yaw_at(q);
+      const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
+      for (const auto& o : offsets)
+        if (free_at(q + o.x() * u + o.y() * n)) {
+          ++seeable;
+          break;
+        }
+    }
+  if (ground == 0) return std::nullopt;
+  return 100.0 * static_cast<double>(seeable) / static_cast<double>(ground);
+}
+
 Quad inset_rectangle(const Quad& q, double d_m) {
   const Eigen::Vector2d a = q[1] - q[0], b = q[3] - q[0];
   const double la = a.norm(), lb = b.norm();

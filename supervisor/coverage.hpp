@@ -53,6 +53,18 @@ std::optional<double> overlap_vs_plan_pct(const Coverage& actual, const Coverage
 std::optional<double> obstacle_free_overlap_ok_pct(const Coverage& c,
                                                    const std::function<bool(const Eigen::Vector2d&)>& ground_free);
 
+// The honest ceiling of obstacle_free_overlap_ok_pct on a waypoint line (one view a point): of the area's cells
+// where `ground_free` holds, the share that one photo at least can see from a position `position_free` accepts
+// (at the flight altitude, clear of the true obstacles inflated as the mapper inflates them): a footprint
+// 2 half_front_m along the heading yaw_at(cell) gives, or across it, holds the cell. Ground no such photo sees is
+// genuinely unreachable. Positions are tried on a step_m lattice round each cell (each lattice point's freedom
+// asked once). Nullopt when no cell qualifies.
+std::optional<double> obstacle_free_seeable_pct(const Coverage& c,
+                                                const std::function<bool(const Eigen::Vector2d&)>& ground_free,
+                                                const std::function<bool(const Eigen::Vector2d&)>& position_free,
+                                                const std::function<double(const Eigen::Vector2d&)>& yaw_at,
+                                                double half_front_m, double half_side_m, double step_m = 0.25);
+
 // A footprint rectangle (corners as footprint() gives them) with every edge moved inward by d_m: the
 // ground a photo sees wherever within d_m of its position it is taken. Degenerates to its centre.
 Quad inset_rectangle(const Quad& q, double d_m);

@@ -103,6 +103,26 @@ TEST(Coverage, ObstacleFreeAreaWithThePlannedOverlap) {
   EXPECT_FALSE(obstacle_free_overlap_ok_pct(compute_coverage({}, {}, 1), everywhere));
 }
 
+TEST(Coverage, GroundNoPhotoFromAFreePositionSeesIsTheCeiling) {
+  // A 10 x 10 m corridor; ground free for x < 8 (an obstacle's ground beyond). Positions free only for x < 2.1
+  // (lattice 0.25 m from the corner: the last free one at x = 2.0). A 4 m (along x) x 2 m footprint reaches 2 m
+  // ahead along the heading (yaw 0), 1 m turned across: the ground up to x = 4 is seen, half of the 8 m.
+  const Coverage c = compute_coverage(kSquare, {}, 1);
+  auto ground = [](const Eigen::Vector2d& q) { return q.x() < 8.0; };
+  auto pos = [](const Eigen::Vector2d& p) { return p.x() < 2.1; };
+  auto yaw0 = [](const Eigen::Vector2d&) { return 0.0; };
+  const auto pct = obstacle_free_seeable_pct(c, ground, pos, yaw0, 2.0, 1.0);
+  ASSERT_TRUE(pct.has_value());
+  EXPECT_NEAR(*pct, 50.0, 1e-9);
+  // Heading north the photo turned across is the same footprint: the same ground.
+  EXPECT_NEAR(*obstacle_free_seeable_pct(c, ground, pos, [](const Eigen::Vector2d&) { return kPi / 2; }, 2.0, 1.0), 50.0,
+              1e-9);
+  EXPECT_NEAR(*obstacle_free_seeable_pct(c, ground, [](const Eigen::Vector2d&) { return true; }, yaw0, 2.0, 1.0), 100.0,
+              1e-9);
+  EXPECT_FALSE(obstacle_free_seeable_pct(c, [](const Eigen::Vector2d&) { return false; }, pos, yaw0, 2.0, 1.0));
+  EXPECT_FALSE(obstacle_free_seeable_pct(c, ground, pos, yaw0, 0.0, 1.0));  // no footprint: nothing to say
+}
+
 TEST(Coverage, APlannedPhotoFacesAlongItsLeg) {
   const std::vector<Eigen::Vector3d> w = {{0, 0, 20}, {40, 0, 20}, {40, 10, 20}, {0, 10, 20}};
   EXPECT_NEAR(nearest_leg_yaw(w, {20, 0.5, 20}), 0.0, 1e-9);

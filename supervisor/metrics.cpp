@@ -706,6 +706,7 @@ std::string metrics_json(const RunMetrics& m) {
       .add("obstacle_free_overlap_ok_pct", json_number(m.obstacle_free_overlap_ok_pct))
       .add("obstacle_free_overlap_ok_plan_pct", json_number(m.obstacle_free_overlap_ok_plan_pct))
       .add("obstacle_free_overlap_ok_taken_as_planned_pct", json_number(m.obstacle_free_overlap_ok_taken_as_planned_pct))
+      .add("obstacle_free_seeable_pct", json_number(m.obstacle_free_seeable_pct))
       .add("largest_gap_m2", json_number(m.largest_gap_m2))
       .add("refly_extra_m", json_number(m.refly_extra_m))
       .add("refly_extra_s", json_number(m.refly_extra_s))
@@ -795,6 +796,7 @@ RunMetrics read_metrics_json(const std::string& path) {
       DETOUR_FIELD(cruise_speed), DETOUR_FIELD(photo_error_max_m), DETOUR_FIELD(coverage_pct),
       DETOUR_FIELD(overlap_ok_pct), DETOUR_FIELD(overlap_vs_plan_pct), DETOUR_FIELD(obstacle_free_overlap_ok_pct),
       DETOUR_FIELD(obstacle_free_overlap_ok_plan_pct), DETOUR_FIELD(obstacle_free_overlap_ok_taken_as_planned_pct),
+      DETOUR_FIELD(obstacle_free_seeable_pct),
       DETOUR_FIELD(largest_gap_m2), DETOUR_FIELD(refly_extra_m), DETOUR_FIELD(refly_extra_s),
       DETOUR_FIELD(planner_time_p50_ms), DETOUR_FIELD(planner_time_p95_ms), DETOUR_FIELD(sim_duration_s)};
   static const std::pair<const char*, int RunMetrics::*> kCounts[] = {

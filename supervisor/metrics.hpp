@@ -141,6 +141,9 @@ struct RunMetrics {
   // And for the photos taken, each as if exactly where planned: plan − this is what the photos never taken
   // cost, this − obstacle_free_overlap_ok_pct what taking the others off their place and heading cost.
   std::optional<double> obstacle_free_overlap_ok_taken_as_planned_pct;
+  // A waypoint line: the share of that obstacle-free area one photo at least sees from a position outside the true
+  // obstacles inflated by d_safe_m (obstacle_free_seeable_pct): the ceiling of obstacle_free_overlap_ok_pct there.
+  std::optional<double> obstacle_free_seeable_pct;
   std::optional<double> largest_gap_m2;     // largest connected unseen region (0.25 m raster)
   std::optional<double> refly_extra_m;      // distance flown while the master's reason says re-flying
   std::optional<double> refly_extra_s;      // and the sim time

@@ -136,6 +136,7 @@ std::string summary_markdown(const RunMetrics& m, const RunInfo& info) {
       {"obstacle-free area with the planned overlap", opt(m.obstacle_free_overlap_ok_pct, "%.1f"), "%"},
       {"obstacle-free area with the planned overlap, photos exactly as planned", opt(m.obstacle_free_overlap_ok_plan_pct, "%.1f"), "%"},
       {"the same, photos taken as if exactly where planned", opt(m.obstacle_free_overlap_ok_taken_as_planned_pct, "%.1f"), "%"},
+      {"obstacle-free area a photo from a free position sees (a line's ceiling)", opt(m.obstacle_free_seeable_pct, "%.1f"), "%"},
       {"photos within 1 m of their position", std::to_string(m.photos_within_1m), ""},
       {"photos replaced by their substitute set", opt(m.photos_substituted), ""},
       {"largest uncovered region", opt(m.largest_gap_m2, "%.2f"), "m²"},
@@ -394,6 +395,13 @@ RunAnalysis write_run_report(const std::string& run_dir, const sim::World& world
         taken_as_planned.push_back(exact[i]);
     a.metrics.obstacle_free_overlap_ok_taken_as_planned_pct =
         obstacle_free_overlap_ok_pct(compute_coverage(mission.coverage_area, taken_as_planned, c.required), ground_free);
+    if (mission.footprint_m <= 0.0 && !a.trace.photo_positions.empty()) {
+      const double z = a.trace.photo_positions.front().z(), d_safe = options.d_safe_m;
+      a.metrics.obstacle_free_seeable_pct = obstacle_free_seeable_pct(
+          c, ground_free, [&](const Eigen::Vector2d& p) { return world.clearance_2d(p.x(), p.y(), z) > d_safe; },
+          [&](const Eigen::Vector2d& q) { return nearest_leg_yaw(a.trace.mission_waypoints, Eigen::Vector3d(q.x(), q.y(), 0.0)); },
+          0.5 * mission.footprint_front_per_m * z, 0.5 * mission.footprint_side_per_m * z);
+    }
     plot_coverage(c, mission.coverage_area, quads, (dir / kCoveragePlot).string(), title + " - coverage");
     info.plots.push_back(kCoveragePlot);
   }
