@@ -1144,7 +1144,8 @@ SetpointOut Master::after_via(double t, Target via, const std::string& why) {
   return next_leg(t, w);
 }
 
-SetpointOut Master::next_leg(double t, const std::string& why) {
+SetpointOut Master::next_leg(double t, const std::string& why_in) {
+  const std::string why = why_in + rechoose_sets();
   if (!refly_.empty()) {
     const ReflyStop& s = refly_.front();
     const int i = s.photo;
@@ -1264,9 +1265,11 @@ std::string Master::queue_refly(bool all) {
                                            ") and " + no_replacement_reason(i));
       continue;
     }
-    if (q->partial)
-      notes += "; " + give_up_photo(i, "its position " + fmt_xy(planned) + " is in an inflated zone and " +
-                                           no_replacement_reason(i) + "; " + kPartialSetNote);
+    if (q->partial) {
+      const std::string why = "its position " + fmt_xy(planned) + " is in an inflated zone and " +
+                              no_replacement_reason(i) + "; " + kPartialSetNote;
+      if (!fly_partial_first(i, why, &notes)) notes += "; " + give_up_photo(i, why);
+    }
     for (const ReflyStop& s : assign_replacement(i, *q)) stops.push_back(s);
     assigning_ = stops;  // the next photo's set chooses none of these positions (substitutes_for)
   }
@@ -1385,7 +1388,8 @@ std::string Master::trigger_stop(const ReflyStop& s) {
   if (r.refly_set_size > 0 || r.substitute)
     why += ", " + std::to_string(r.set_taken.size()) + " of " + std::to_string(std::max(r.refly_set_size, 1));
   // (The sweep's photo figures count a photo whose set is complete as taken: supervisor/metrics.cpp.)
-  if (r.substitute && !r.refly_failed && stops_queued(s.photo) == 0) why += " (" + note_substituted(s.photo) + ")";
+  if (r.substitute && !r.refly_failed && !r.partial_set && stops_queued(s.photo) == 0)
+    why += " (" + note_substituted(s.photo) + ")";
   return why;
 }
 
@@ -1454,7 +1458,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   PhotoRecord& r = photos_[i];
   // A line's partial set (the photo reported unreachable) is flown once: a lost position is only dropped (forest
   // line: one photo's set of 6 chosen afresh after each lost position, 60 s).
-  if (r.refly_failed) {
+  if (r.refly_failed || r.partial_set) {
     *note = "; dropped (the photo's partial set goes on)";
     return std::nullopt;
   }
@@ -1498,10 +1502,51 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   const auto q = replacement_for(i);
   if (!q) return no_replacement_reason(i);
   if (!tight_triggers()) r.set_taken.clear();  // (a line's new set was chosen for what they leave)
+  const std::string short_reason = q->partial ? no_replacement_reason(i) + "; " + kPartialSetNote : "";
   push_front_tour(assign_replacement(i, *q));
-  if (q->partial) return no_replacement_reason(i) + "; " + kPartialSetNote;
-  *note = "; a new set";
+  if (q->partial && !fly_partial_first(i, "its position is no longer free and " + short_reason, note)) return short_reason;
+  if (!q->partial) *note = "; a new set";
   return std::nullopt;
+}
+
+bool Master::fly_partial_first(int i, const std::string& why, std::string* note) {
+  PhotoRecord& r = photos_[i];
+  if (!tight_triggers() || r.rechosen) return false;
+  r.partial_set = true;
+  r.unreachable_reason = why;  // the reason if the second choice is short too (the photo is not given up yet)
+  *note += "; photo " + std::to_string(i) + "'s best set is flown, then chosen again for what it leaves";
+  return true;
+}
+
+std::string Master::rechoose_sets() {
+  // The first set was chosen on the local map of that moment, cropped round the drone and its target: on buildings
+  // lines it often held little of the photo's ground and of the free positions round it (world seed 42: a set of 0
+  // positions, 50 % with 6), and the photo was given up. Its flight has since mapped that neighbourhood.
+  std::string notes;
+  for (std::size_t k = 0; k < photos_.size(); ++k) {
+    PhotoRecord& r = photos_[k];
+    const int i = static_cast<int>(k);
+    if (!r.partial_set || stops_queued(i) > 0) continue;
+    r.partial_set = false;
+    r.rechosen = true;
+    if (r.refly_failed) continue;
+    const std::string first = r.unreachable_reason;
+    const int flown = static_cast<int>(r.set_taken.size());
+    if (flown >= 2 * opts_.substitute_max_photos) {  // (as many as a set topped up after lost positions)
+      notes += "; " + give_up_photo(i, first + " (not chosen again: " + std::to_string(flown) + " positions taken)");
+      continue;
+    }
+    const auto q = replacement_for(i);
+    if (!q || q->partial) {
+      notes += "; " + give_up_photo(i, first + " (chosen again after its flight: " + no_replacement_reason(i) + ")");
+      if (!q) continue;
+    }
+    std::vector<ReflyStop> add = assign_replacement(i, *q);
+    if (q->substitute) r.substitute = true;
+    notes += "; photo " + std::to_string(i) + "'s set chosen again: " + std::to_string(add.size()) + " position(s)";
+    push_front_tour(add);
+  }
+  return notes;
 }
 
 std::string Master::give_up_photo(int i, const std::string& why) {

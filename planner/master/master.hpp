@@ -265,6 +265,11 @@ struct PhotoRecord {
   // A line with sets: the views of its ground a shot from the drone's pose would have added at the last step
   // (Master::passing_shots takes one at the peak).
   long pass_views = 0;
+  // A line with sets: its first set saw less than substitute_min_share (chosen on a map that held little of its
+  // ground): it is flown, then chosen once more for what it left, on the map its flight saw (Master::rechoose_sets),
+  // before the photo is given up. `rechosen`: that second choice was made.
+  bool partial_set = false;
+  bool rechosen = false;
 };
 
 struct ModeChange {
@@ -407,6 +412,11 @@ class Master {
   // refly_order() over them all. With all, every missed photo never tried (end of mission), else the current
   // detour's. Returns "; photo N unreachable: ..." for each one that cannot be reached.
   std::string queue_refly(bool all);
+  // A line's partial set chosen once (PhotoRecord::partial_set): true when it is flown again after its flight
+  // (the photo not given up yet), with `note` for the status; false: the photo is to be given up now.
+  bool fly_partial_first(int i, const std::string& why, std::string* note);
+  // Photos whose partial set has been flown (no stop queued): the set chosen again for what it left.
+  std::string rechoose_sets();
   // Where missed photo i can be re-flown from: the planned position when free, else the closest free one
   // within the shift limit, else a pair either side along its stripe (second set); none when neither.
   struct Replacement {

@@ -761,5 +761,30 @@ TEST(ReflyLoopTest, WorldOnesSetsAreFlownThroughNotCreptUpTo) {
   EXPECT_LT(r.t, 115.0);  // simulated seconds (deterministic), not wall time
 }
 
+TEST(ReflyLoopTest, ALinesPartialSetIsChosenAgainOnceFlown) {
+  // A 4 m box across the line and a forward camera that sees 6 m: when photo 5's set is chosen after the detour the
+  // map holds little of its ground beyond the box, and no 3 positions see 90 % of it. Before, the photo was given up
+  // there and its partial set flown once: 96.97 % of the corridor. Now the partial set is flown, then chosen again
+  // for what it left on the map its flight saw: the photo is substituted, 99.76 %.
+  testkit::LoopConfig c;
+  c.opts.refly_missed = true;
+  c.opts.substitute_lines = true;
+  c.opts.substitute_max_photos = 3;
+  c.mission = line_mission();
+  c.boxes = {{23, 27, -1.5, 1.5}};
+  c.fov_deg = 87.0;
+  c.range = 6.0;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_EQ(r.steps_safety, 0);
+  EXPECT_TRUE(history_has(r, "photo 5's best set is flown, then chosen again"));
+  EXPECT_TRUE(history_has(r, "photo 5's set chosen again"));
+  EXPECT_FALSE(r.photos[5].refly_failed) << r.photos[5].unreachable_reason;
+  EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kReflown);
+  expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+  EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 99.0);
+}
+
 }  // namespace
 }  // namespace detour
