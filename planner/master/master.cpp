@@ -40,6 +40,10 @@ constexpr double kSubstituteTurnS = 8.0;
 // A stop of the re-fly tour is flown through: the setpoint lies kStopLeadM beyond it (where free), and within
 // kSubstituteAlignM of a substitute the drone turns to its heading on the way (the straight way there free).
 constexpr double kStopLeadM = 2.0;
+// A tour's stop on a line with sets is flown through farther: the simulator's approach passes a stop at about 0.4/s
+// times the distance left to the setpoint (2 m: 0.8 m/s). (Lockstep world 1 with sets on lines: 2 m 102.1 s, 4 m
+// 97.9 s, 6 m 99.3 s; a detour's target kept at 2 m: 4 m there too gave 120.1 s, other detours.)
+constexpr double kTourLeadM = 4.0;
 constexpr double kSubstituteAlignM = 3.0;
 constexpr double kStopLeadYawTol = 15.0 * M_PI / 180.0;  // flown through only with the heading this close
 constexpr double kSubstituteDetourM = 10.0;  // [m] a substitute's way may be this much longer than kBlockedLegFactor x straight
@@ -994,7 +998,7 @@ SetpointOut Master::detour_step(double t) {
     if (d->target.via && substitutes_on()) hold_photo_heading(photo_leg_yaw(d->target.photo), t2);
     // (A line with sets: a detour's target on the line is flown through too, not crept up to: lockstep world 1 took
     // 5-7 s for the last 1.5 m to each.)
-    return tour_stop ? stop_setpoint() : through_setpoint(d->target.position, tight_triggers() && (d->target.via || d->target.inc >= 0));
+    return tour_stop ? stop_setpoint() : through_setpoint(d->target.position, tight_triggers() && (d->target.via || d->target.inc >= 0), kStopLeadM);
   }
   if (!d->request) send_request(t, true);
   else if (opts_.request_resend_s > 0.0 && t - d->request->sent_t >= opts_.request_resend_s) send_request(t, false);
@@ -1043,7 +1047,7 @@ SetpointOut Master::detour_step(double t) {
       if (P.photo[P.cur] >= 0 && substitutes_on()) hold_photo_heading(photo_leg_yaw(P.photo[P.cur]), P.nodes[P.cur]);
       const Eigen::Vector3d node(P.nodes[P.cur].x(), P.nodes[P.cur].y(), d->target.position.z());
       // A line's photo node, taken within trigger_tolerance(), is flown through (no creeping the last metre).
-      return through_setpoint(node, P.photo[P.cur] >= 0 && tight_triggers() && (node.head<2>() - p2).norm() <= opts_.photo_tolerance_m);
+      return through_setpoint(node, P.photo[P.cur] >= 0 && tight_triggers() && (node.head<2>() - p2).norm() <= opts_.photo_tolerance_m, kStopLeadM);
     }
     d->path.reset();
   }
@@ -1339,15 +1343,15 @@ SetpointOut Master::stop_setpoint() {
   // A substitute with its chosen heading; a line's photo re-flown in place with its leg's (its footprint's).
   if (sub) hold_photo_heading(s.yaw, s.position.head<2>());
   else if (tight_triggers()) hold_photo_heading(photo_leg_yaw(s.photo), s.position.head<2>());
-  return through_setpoint(s.position, !sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol);
+  return through_setpoint(s.position, !sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol, tight_triggers() ? kTourLeadM : kStopLeadM);
 }
 
-SetpointOut Master::through_setpoint(const Eigen::Vector3d& at, bool lead) {
+SetpointOut Master::through_setpoint(const Eigen::Vector3d& at, bool lead, double lead_m) {
   const Eigen::Vector2d p2 = pos2(), t2 = at.head<2>();
   const double dist = (t2 - p2).norm();
   Eigen::Vector3d sp = at;
   if (dist > 1e-3 && lead) {
-    const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * kStopLeadM;
+    const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * lead_m;
     if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) sp.head<2>() = beyond;
   }
   return setpoint_at(sp);
@@ -1824,6 +1828,13 @@ void Master::look_before_turning(SetpointOut* sp) const {
   if (d.norm() < opts_.acceptance_m) return;
   const double err = std::abs(std::remainder(sp->yaw - vehicle_->yaw, 2 * M_PI)) * 180.0 / M_PI;
   if (err <= opts_.look_before_turn_deg) return;
+  // A line with sets: toward a stop of the re-fly tour over cells the map knows free (the way back along a pillar
+  // the detour has just flown, round its end), the heading turns on the way. (Lockstep world 1: 15 s of its 102 s
+  // were turns in place, three of them U-turns of 4 s; 97.9 -> 93.4 s. In every detour, not only the tour's, world
+  // 2 flew 88.7 s instead of 104.5 s, but 1.11 m from the U's wall instead of 2.04 m: not taken.)
+  if (const Detour* d = detour(); tight_triggers() && d && d->target.photo >= 0 && !d->target.via && map_ &&
+                                  known_way(pos2(), sp->position.head<2>()))
+    return;
   if (opts_.turn_in_place && map_) {
     const Eigen::Vector2d v = vehicle_->velocity.head<2>();
     const double speed = v.norm();

@@ -462,9 +462,9 @@ class Master {
   // The setpoint toward the queue's front stop on a free straight way: kStopLeadM beyond it (flown through,
   // not to, once the heading fits), and a substitute's heading held from kSubstituteAlignM before it.
   SetpointOut stop_setpoint();
-  // A setpoint at `at`, or with `lead` kStopLeadM beyond it on the drone's line through it where that is free (and
+  // A setpoint at `at`, or with `lead` lead_m beyond it on the drone's line through it where that is free (and
   // known, when the heading is held): the drone passes it at speed instead of creeping up to it.
-  SetpointOut through_setpoint(const Eigen::Vector3d& at, bool lead);
+  SetpointOut through_setpoint(const Eigen::Vector3d& at, bool lead, double lead_m);
   // Every cell from a to b known on the local map (free or not).
   bool known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
   // flight_direction: within kSubstituteAlignM of a photo position `at`, over known cells, the heading is

@@ -739,6 +739,15 @@ TEST(ReflyLoopTest, ADetourRoundAZoneShootsItsPhotoInPassing) {
   EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 99.0);
 }
 
+// World 1 with sets on the line and a vehicle that creeps up to a setpoint it stops at, as the simulator's PX4-like
+// approach does (the speed at most 0.4/s times the distance left).
+testkit::LoopConfig world1_creeping_loop() {
+  testkit::LoopConfig c = testkit::paper_world_loop(line_mission(), testkit::world1_pillars());
+  c.opts.substitute_lines = true;
+  c.approach_gain = 0.4;
+  return c;
+}
+
 TEST(ReflyLoopTest, WorldOnesSetsAreFlownThroughNotCreptUpTo) {
   // The same world with a vehicle that creeps up to a setpoint it stops at, as the simulator's PX4-like approach
   // does (the speed at most 0.4/s times the distance left; lockstep world 1: the sets cost 154 s of mission
@@ -746,9 +755,7 @@ TEST(ReflyLoopTest, WorldOnesSetsAreFlownThroughNotCreptUpTo) {
   // Before: every substitute was crept up to and triggered within 0.1 m of it: 141.1 s. Now a substitute, counted
   // substitute_margin_m smaller, is triggered within that margin; the detours' way round the pillars is shot in
   // passing (the sets chosen for what those shots leave); a detour's target is flown through: 108.9 s.
-  testkit::LoopConfig c = testkit::paper_world_loop(line_mission(), testkit::world1_pillars());
-  c.opts.substitute_lines = true;
-  c.approach_gain = 0.4;
+  const testkit::LoopConfig c = world1_creeping_loop();
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   EXPECT_EQ(r.steps_occupied, 0);
@@ -758,7 +765,32 @@ TEST(ReflyLoopTest, WorldOnesSetsAreFlownThroughNotCreptUpTo) {
   std::printf("world 1 line with sets, creeping approach: %.2f %% of the corridor, %zu triggers, %.1f m, %.1f s\n", pct,
               r.triggers.size(), r.distance, r.t);
   EXPECT_GE(pct, 99.0);
-  EXPECT_LT(r.t, 115.0);  // simulated seconds (deterministic), not wall time
+  // A tour's stop is flown through 4 m beyond it (2 m before: 108.9 s) and turned to on the way over known cells
+  // (MasterTourTest below): 103.9 s.
+  EXPECT_LT(r.t, 106.0);  // simulated seconds (deterministic), not wall time
+}
+
+// Seconds the vehicle turned in place (slower than 0.3 m/s, its heading turning) in a loop's flight.
+double turn_in_place_s(const testkit::LoopResult& r, double dt) {
+  double s = 0.0;
+  for (std::size_t k = 1; k < r.trajectory.size() && k < r.yaws.size(); ++k)
+    if ((r.trajectory[k] - r.trajectory[k - 1]).head<2>().norm() < 0.3 * dt &&
+        std::abs(std::remainder(r.yaws[k] - r.yaws[k - 1], 2 * M_PI)) > 0.2 * dt)
+      s += dt;
+  return s;
+}
+
+TEST(ReflyLoopTest, WorldOnesTourTurnsOnTheWayOverKnownCells) {
+  // Toward a stop of the re-fly tour over cells the map knows free (back along the pillar the detour has just
+  // passed), the heading turns on the way instead of in place: lockstep world 1 turned in place for 15 s of its
+  // 102 s, three U-turns of 4 s each. In this loop (creeping approach) before: 13.4 s; now 6.6 s (the detours' own).
+  const testkit::LoopConfig c = world1_creeping_loop();
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_EQ(r.steps_safety, 0);
+  const double turning = turn_in_place_s(r, c.dt);
+  std::printf("world 1 line with sets, creeping approach: %.1f s turned in place\n", turning);
+  EXPECT_LT(turning, 10.0);
 }
 
 }  // namespace
