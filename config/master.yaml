@@ -46,7 +46,7 @@ master:
   substitute_stop_m: 5.0      # [m] the set choice: a position costs its way plus this (its stop) per views it adds
   substitute_lines: true      # substitute sets on waypoint lines too (the paper's worlds), as on surveys: a line's photos
                               #   are then taken within 0.5 m of their place and a zone's photos are shot in passing. World 1
-                              #   flies 102 s instead of 50 s for 99.8 % instead of 64 % (README *Sets on lines by default*);
+                              #   flies 93 s instead of 50 s for 99.9 % instead of 64 % (README *Sets on lines by default*);
                               #   false: a line keeps the shift rule (refly_shift_max_m) and gives up photos in zones
   request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never
   escape_max_m: 1.5         # [m] a straight segment may start with at most this much safety zone (leaving it)
