@@ -1875,8 +1875,9 @@ void Master::look_before_turning(SetpointOut* sp) const {
   if (d.norm() < opts_.acceptance_m) return;
   const double err = std::abs(std::remainder(sp->yaw - vehicle_->yaw, 2 * M_PI)) * 180.0 / M_PI;
   if (err <= opts_.look_before_turn_deg) return;
-  // A line with sets: toward a stop of the re-fly tour over cells the map knows free (the way back along a pillar
-  // the detour has just flown, round its end), the heading turns on the way. (Lockstep world 1: 15 s of its 102 s
+  // A line with sets: toward a stop of the re-fly tour over cells the map knows (known_way: none unknown; the way
+  // itself was checked free where the setpoint was chosen; the way back along a pillar the detour has just flown,
+  // round its end), the heading turns on the way. (Lockstep world 1: 15 s of its 102 s
   // were turns in place, three of them U-turns of 4 s; 97.9 -> 93.4 s. In every detour, not only the tour's, world
   // 2 flew 88.7 s instead of 104.5 s, but 1.11 m from the U's wall instead of 2.04 m: not taken.)
   if (const Detour* d = detour(); tight_triggers() && d && d->target.photo >= 0 && !d->target.via && map_ &&
