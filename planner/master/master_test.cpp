@@ -775,7 +775,9 @@ void expect_photos_accounted(const testkit::LoopResult& r, double tol) {
     EXPECT_NE(r.photos[i].state, PhotoRecord::State::kPending) << "photo " << i << " neither taken nor missed";
   // (A substitute set's triggers are taken beside the photo: refly_test checks where.)
   for (const auto& tr : r.triggers)
-    if (!r.photos[tr.index].substitute) EXPECT_LE((tr.actual - tr.planned).norm(), tol + 1e-9) << tr.index;
+    if (!r.photos[tr.index].substitute) {
+      EXPECT_LE((tr.actual - tr.planned).norm(), tol + 1e-9) << tr.index;
+    }
 }
 
 bool saw(const testkit::LoopResult& r, Mode m) { return std::find(r.modes.begin(), r.modes.end(), m) != r.modes.end(); }
@@ -1077,7 +1079,9 @@ TEST(MasterLoopTest, PapersWorldsWithAForwardCamera) {
         // it, into the zone's edge (world 1 at 6 m/s: 2.1 m from the pillar's face, hovering to turn). Requiring
         // room for that braking (tried) made lockstep world 1 fly 118 s instead of 102 s; the bound here keeps it
         // at the edge, well above the 1.36 m (1.0 m airframe) the sweeps require.
-        if (!sets) EXPECT_EQ(r.steps_safety, 0);
+        if (!sets) {
+          EXPECT_EQ(r.steps_safety, 0);
+        }
         double closest = 1e9;
         for (const auto& p : r.trajectory)
           for (const auto& b : worlds[w])
