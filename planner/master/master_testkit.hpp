@@ -207,7 +207,23 @@ struct LoopConfig {
   std::optional<Gust> gust;
   std::optional<double> map_outage_from;  // no map updates from this time for map_outage_s
   double map_outage_s = 0.0;
+  // > 0: the master gets the map cropped, like the mapper's LOCAL_MAP, to the box round the drone and its target (the
+  // active request's, else the status target) grown by this much [m]; 0: the whole frame.
+  double crop_m = 0.0;
 };
+
+// The cells of g within the box round a and b grown by margin (on g's lattice, clipped to g).
+inline Grid2D crop_round(const Grid2D& g, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double margin) {
+  const int x0 = std::max(0, g.cell_x(std::min(a.x(), b.x()) - margin));
+  const int y0 = std::max(0, g.cell_y(std::min(a.y(), b.y()) - margin));
+  const int x1 = std::min(g.width - 1, g.cell_x(std::max(a.x(), b.x()) + margin));
+  const int y1 = std::min(g.height - 1, g.cell_y(std::max(a.y(), b.y()) + margin));
+  Grid2D out(g.origin_x + x0 * g.resolution, g.origin_y + y0 * g.resolution, g.resolution, std::max(0, x1 - x0 + 1),
+             std::max(0, y1 - y0 + 1));
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) out.at(x, y) = g.at(x0 + x, y0 + y);
+  return out;
+}
 
 // The paper's worlds in the loop: world 1's four pillars (2 m x 1 m; shared/paper.md), its frame wide enough
 // for world 2's U, and the D435-like forward camera.
@@ -265,6 +281,7 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
   double next_plan_t = 0.0, next_map_t = 0.0;
   int64_t plan_id = 0, last_request_id = 0;
   bool gust_done = false;
+  std::optional<Eigen::Vector2d> status_target;
   master.start(0.0);
   for (double t = 0.0; t < cfg.t_max; t += cfg.dt) {
     if (cfg.gust && !gust_done && t >= cfg.gust->t) {
@@ -275,7 +292,14 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
     const bool outage = cfg.map_outage_from && t >= *cfg.map_outage_from && t < *cfg.map_outage_from + cfg.map_outage_s;
     if (t >= next_map_t - 1e-9 && !outage) {
       world.observe(p.head<2>(), yaw, cfg.range, cfg.fov_deg);
-      master.on_local_map(world.map(), t);
+      if (cfg.crop_m > 0.0) {
+        const Eigen::Vector2d target = request && request->active ? Eigen::Vector2d(request->target.head<2>())
+                                       : status_target                  ? *status_target
+                                                                        : Eigen::Vector2d(p.head<2>());
+        master.on_local_map(crop_round(world.map(), p.head<2>(), target, cfg.crop_m), t);
+      } else {
+        master.on_local_map(world.map(), t);
+      }
       next_map_t = t + cfg.map_period;
     }
     if (request && request->active && t >= next_plan_t - 1e-9) {
@@ -288,6 +312,7 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
     }
     const auto w0 = std::chrono::steady_clock::now();
     Master::Output out = master.step(t);
+    status_target = out.status.target.head<2>();
     res.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - w0).count());
     for (const auto& r : out.plan_requests) {
       if (r.active && r.request_id != last_request_id) {

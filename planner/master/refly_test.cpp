@@ -339,6 +339,43 @@ TEST(ReflyShiftTest, TheLimitComesFromTheFootprint) {
   EXPECT_NEAR(m.footprint_m, 20.0, 0.1);  // 20 * 8.8 mm / 8.8 mm: the sensor's short side
 }
 
+TEST(RememberCellsTest, CellsOutsideTheNewestCropKeepTheirLastValue) {
+  // Two crops of one lattice (0.2 m), the second 4 m further on and 1 m higher: the memory holds both, the newest
+  // where they overlap, the first's cells beyond it as they were; the unseen corner of the union stays unknown.
+  Grid2D first(0.0, 0.0, 0.2, 30, 20, cell::kFree), second(4.0, 1.0, 0.2, 30, 20, cell::kFree);
+  first.at(2, 2) = cell::kOccupied;    // (0.5, 0.5): only in the first
+  first.at(25, 10) = cell::kOccupied;  // (5.1, 2.1): in both, free in the newest
+  second.at(29, 19) = cell::kSafety;   // (9.9, 4.9): only in the second
+  Grid2D memory;
+  remember_cells(&memory, first);
+  EXPECT_EQ(memory.cells, first.cells);
+  remember_cells(&memory, second);
+  EXPECT_DOUBLE_EQ(memory.origin_x, 0.0);
+  EXPECT_DOUBLE_EQ(memory.origin_y, 0.0);
+  EXPECT_EQ(memory.width, 50);
+  EXPECT_EQ(memory.height, 25);
+  EXPECT_EQ(memory.value_at(0.5, 0.5), cell::kOccupied);
+  EXPECT_EQ(memory.value_at(5.1, 2.1), cell::kFree);
+  EXPECT_EQ(memory.value_at(9.9, 4.9), cell::kSafety);
+  EXPECT_EQ(memory.value_at(0.5, 4.5), cell::kUnknown);  // in neither crop
+  EXPECT_EQ(memory.value_at(9.9, 0.5), cell::kUnknown);
+  // Growing toward negative x and y too.
+  remember_cells(&memory, Grid2D(-2.0, -1.0, 0.2, 5, 5, cell::kSafety));
+  EXPECT_DOUBLE_EQ(memory.origin_x, -2.0);
+  EXPECT_DOUBLE_EQ(memory.origin_y, -1.0);
+  EXPECT_EQ(memory.value_at(-1.9, -0.9), cell::kSafety);
+  EXPECT_EQ(memory.value_at(0.5, 0.5), cell::kOccupied);
+  EXPECT_EQ(memory.value_at(9.9, 4.9), cell::kSafety);
+  // Another lattice (off by half a cell), or a union beyond max_cells: the memory starts again from the newest.
+  const Grid2D off(0.1, 0.0, 0.2, 4, 4, cell::kFree);
+  remember_cells(&memory, off);
+  EXPECT_EQ(memory.width, 4);
+  EXPECT_DOUBLE_EQ(memory.origin_x, 0.1);
+  remember_cells(&memory, Grid2D(100.1, 0.0, 0.2, 4, 4, cell::kFree), 1000);
+  EXPECT_EQ(memory.width, 4);
+  EXPECT_DOUBLE_EQ(memory.origin_x, 100.1);
+}
+
 // ---- closed loops ----
 
 Mission line_mission(double cruise = 4.0) {
@@ -815,6 +852,27 @@ TEST(ReflyLoopTest, ALinesPartialSetIsChosenAgainOnceFlown) {
   EXPECT_FALSE(r.photos[5].refly_failed) << r.photos[5].unreachable_reason;
   EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kReflown);
   expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+  EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 99.0);
+}
+
+TEST(ReflyLoopTest, ALinesSetIsChosenOnTheCellsEarlierCropsHeld) {
+  // The mapper crops its local map round the drone and its target (6 m beyond the box of both), so a set chosen after
+  // the second box's detour, the drone ahead of it, was chosen on a map that no longer held much of photo 6's ground
+  // behind the drone: before, its second choice saw 49.1 % with 4 and photo 6 was given up (1 photo unreachable).
+  // The master now chooses a line's sets on the cells of all the maps it got (the newest where it reaches).
+  testkit::LoopConfig c;
+  c.opts.refly_missed = true;
+  c.opts.substitute_lines = true;
+  c.mission = line_mission();
+  c.boxes = {{15, 19, -2, 2}, {28, 32, -2, 2}};
+  c.fov_deg = 87.0;
+  c.range = 6.0;
+  c.crop_m = 6.0;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_EQ(r.steps_occupied, 0);
+  for (std::size_t i = 0; i < r.photos.size(); ++i) EXPECT_FALSE(r.photos[i].refly_failed) << i << ": " << r.photos[i].unreachable_reason;
+  EXPECT_EQ(r.photos[6].state, PhotoRecord::State::kReflown);
   EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 99.0);
 }
 
