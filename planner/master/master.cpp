@@ -1464,6 +1464,21 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   // A line's partial set (the photo reported unreachable) is flown once: a lost position is only dropped (forest
   // line: one photo's set of 6 chosen afresh after each lost position, 60 s).
   if (r.refly_failed || r.partial_set) {
+    // The lost position is replaced by the one that sees most of what the rest of the set leaves, up to
+    // 2 x substitute_max_photos positions in all (buildings lines: the growing zones round the roofs swallowed the
+    // positions of short sets, and what they would have seen stayed unseen).
+    const int flown = static_cast<int>(r.set_taken.size()) + stops_queued(i);
+    if (tight_triggers() && r.substitute && flown < 2 * opts_.substitute_max_photos) {
+      std::vector<std::pair<Eigen::Vector3d, double>> rest = r.set_taken;
+      for (const ReflyStop& s : refly_)
+        if (s.photo == i) rest.emplace_back(s.position, s.yaw);
+      const SubstituteSet top = substitutes_for(i, rest, 1, 1.0);
+      if (!top.positions.empty()) {
+        push_front_tour({{i, Eigen::Vector3d(top.positions[0].x(), top.positions[0].y(), r.planned.z()), top.yaws[0]}});
+        *note = "; replaced by " + fmt_xy(top.positions[0]) + " (the photo's partial set goes on)";
+        return std::nullopt;
+      }
+    }
     *note = "; dropped (the photo's partial set goes on)";
     return std::nullopt;
   }

@@ -876,5 +876,25 @@ TEST(ReflyLoopTest, ALinesSetIsChosenOnTheCellsEarlierCropsHeld) {
   EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 99.0);
 }
 
+TEST(ReflyLoopTest, APartialSetsLostPositionIsReplacedByOneThatSeesWhatTheRestLeaves) {
+  // Two boxes on the line, a forward camera seeing 6 m, maps cropped like LOCAL_MAP: the photos on the boxes get sets
+  // short of substitute_min_share, flown for what they see, and the growing zones swallow some of their positions.
+  // Before, a lost position was only dropped: 86.6 % of the corridor seen. Now it is replaced by the position that
+  // sees most of what the rest of the set leaves: 94.3 % (4 photos stay short of their share, reported unreachable).
+  testkit::LoopConfig c;
+  c.opts.refly_missed = true;
+  c.opts.substitute_lines = true;
+  c.mission = line_mission();
+  c.boxes = {{14, 20, -3, 3}, {26, 31, -2, 2}};
+  c.fov_deg = 87.0;
+  c.range = 6.0;
+  c.crop_m = 6.0;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_TRUE(history_has(r, "is no longer free; replaced by ("));
+  EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 93.0);
+}
+
 }  // namespace
 }  // namespace detour
