@@ -855,19 +855,25 @@ TEST(ReflyLoopTest, ALinesPartialSetIsChosenAgainOnceFlown) {
   EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 99.0);
 }
 
+// A line with sets, a forward camera seeing 6 m, the maps cropped like LOCAL_MAP (6 m beyond the drone and its target).
+testkit::LoopConfig cropped_line_loop(std::vector<Box> boxes) {
+  testkit::LoopConfig c;
+  c.opts.refly_missed = true;
+  c.opts.substitute_lines = true;
+  c.mission = line_mission();
+  c.boxes = std::move(boxes);
+  c.fov_deg = 87.0;
+  c.range = 6.0;
+  c.crop_m = 6.0;
+  return c;
+}
+
 TEST(ReflyLoopTest, ALinesSetIsChosenOnTheCellsEarlierCropsHeld) {
   // The mapper crops its local map round the drone and its target (6 m beyond the box of both), so a set chosen after
   // the second box's detour, the drone ahead of it, was chosen on a map that no longer held much of photo 6's ground
   // behind the drone: before, its second choice saw 49.1 % with 4 and photo 6 was given up (1 photo unreachable).
   // The master now chooses a line's sets on the cells of all the maps it got (the newest where it reaches).
-  testkit::LoopConfig c;
-  c.opts.refly_missed = true;
-  c.opts.substitute_lines = true;
-  c.mission = line_mission();
-  c.boxes = {{15, 19, -2, 2}, {28, 32, -2, 2}};
-  c.fov_deg = 87.0;
-  c.range = 6.0;
-  c.crop_m = 6.0;
+  const testkit::LoopConfig c = cropped_line_loop({{15, 19, -2, 2}, {28, 32, -2, 2}});
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   EXPECT_EQ(r.steps_occupied, 0);
@@ -881,14 +887,7 @@ TEST(ReflyLoopTest, APartialSetsLostPositionIsReplacedByOneThatSeesWhatTheRestLe
   // short of substitute_min_share, flown for what they see, and the growing zones swallow some of their positions.
   // Before, a lost position was only dropped: 86.6 % of the corridor seen. Now it is replaced by the position that
   // sees most of what the rest of the set leaves: 94.3 % (4 photos stay short of their share, reported unreachable).
-  testkit::LoopConfig c;
-  c.opts.refly_missed = true;
-  c.opts.substitute_lines = true;
-  c.mission = line_mission();
-  c.boxes = {{14, 20, -3, 3}, {26, 31, -2, 2}};
-  c.fov_deg = 87.0;
-  c.range = 6.0;
-  c.crop_m = 6.0;
+  const testkit::LoopConfig c = cropped_line_loop({{14, 20, -3, 3}, {26, 31, -2, 2}});
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   EXPECT_EQ(r.steps_occupied, 0);
