@@ -195,7 +195,6 @@ void Master::on_vehicle(const VehicleIn& v) {
 
 void Master::on_local_map(const Grid2D& g, double t, double published_t) {
   map_ = g;
-  if (tight_triggers()) remember_cells(&seen_map_, g);
   map_t_ = t;
   if (map_recovery_after_ && published_t > *map_recovery_after_) map_recovery_after_.reset();
 }
@@ -1594,9 +1593,7 @@ bool Master::substitutes_on() const {
          (mission_.footprint_m > 0.0 || (opts_.substitute_lines && opts_.refly_missed));
 }
 
-bool Master::ground_in_map(int i) const { return ground_in(set_map(i), i); }
-
-bool Master::ground_in(const Grid2D& map, int i) const {
+bool Master::ground_in_map(int i) const {
   const PhotoRecord& r = photos_[i];
   const double yaw = photo_leg_yaw(i), z = r.planned.z();
   const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
@@ -1605,14 +1602,9 @@ bool Master::ground_in(const Grid2D& map, int i) const {
   for (const double a : {-hf, hf})
     for (const double c : {-hs, hs}) {
       const Eigen::Vector2d q = r.planned.head<2>() + a * u + c * n;
-      if (!map.contains(q.x(), q.y())) return false;
+      if (!map_->contains(q.x(), q.y())) return false;
     }
   return true;
-}
-
-const Grid2D& Master::set_map(int i) const {
-  if (!tight_triggers() || seen_map_.cells.empty() || ground_in(*map_, i)) return *map_;
-  return seen_map_;
 }
 
 bool Master::in_coverage_area(const Eigen::Vector2d& p) const {
@@ -1631,9 +1623,6 @@ bool Master::in_coverage_area(const Eigen::Vector2d& p) const {
 SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also,
                                      int max_photos, double min_share) const {
   const PhotoRecord& r = photos_[i];
-  // (A line's set: on the cells every local map has held when the newest one, cropped round the drone and its target,
-  // does not hold the photo's ground. See set_map.)
-  const Grid2D& map = set_map(i);
   const double z = r.planned.z();
   // Only positions the drone reaches by a short way on the local map (outside the safety zone): at most
   // kBlockedLegFactor times the straight line plus kSubstituteDetourM. (World 2's photo 7 behind the U's back
@@ -1641,7 +1630,7 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   // trap it had needed 75 s to leave, and the run timed out.)
   // (The ground only, max_photos 0, needs no way: passing_shots asks for it every step.)
   const std::vector<double> way =
-      max_photos == 0 ? std::vector<double>{} : way_lengths(map, rules_.blocked_value, pos2());
+      max_photos == 0 ? std::vector<double>{} : way_lengths(*map_, rules_.blocked_value, pos2());
   const Eigen::Vector2d from = pos2();
   // (A rule keeping positions one cell clear of the zones, so that none is swallowed when the map sees more of
   // the obstacle, cost world 1 two photos: the ground beside a pillar is seen only from the zone's very edge.)
@@ -1659,15 +1648,12 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   add_stops(refly_);
   add_stops(assigning_);
   auto usable = [&](const Eigen::Vector2d& p) {
-    if (!map.contains(p.x(), p.y())) return false;
-    // Free on the newest map too where it reaches (a point on a cell's edge may fall in the next cell of the memory,
-    // on another origin): else the stop is found blocked there, topped up with itself, again and again.
-    if (map_->contains(p.x(), p.y()) && map_->value_at(p.x(), p.y()) >= rules_.rim_value) return false;
+    if (!map_->contains(p.x(), p.y())) return false;
     for (const auto& a : also)
       if ((a.first.head<2>() - p).norm() < kSamePositionM) return false;
     for (const auto& q : elsewhere)
       if ((q.first.head<2>() - p).norm() < kSamePositionM) return false;
-    const double w = way[map.index(map.cell_x(p.x()), map.cell_y(p.y()))];
+    const double w = way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))];
     return w <= kBlockedLegFactor * (p - from).norm() + kSubstituteDetourM;
   };
   // What the set must give each point: the planned views less those of the other photos taken in place (their
@@ -1706,7 +1692,7 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
                        others.back().hs};
       continue;
     }
-    if (map.value_at(c.x(), c.y(), cell::kUnknown) >= rules_.rim_value) continue;
+    if (map_->value_at(c.x(), c.y(), cell::kUnknown) >= rules_.rim_value) continue;
     add_view(c, photo_leg_yaw(static_cast<int>(j)), o.planned.z(), line ? 0.0 : -1.0);
   }
   // The set's own positions already given (`also`) see this ground too.
@@ -1742,11 +1728,11 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   // straight line does not give needs a plan, worth kPlanWaitM more (walls lines: 13-16 s per crossing).
   SubstituteReach cost;
   cost.from = [&](const Eigen::Vector2d& p) {
-    return way[map.index(map.cell_x(p.x()), map.cell_y(p.y()))] +
-           (scan_segment(map, from, p, rules_).blocked ? kPlanWaitM : 0.0);
+    return way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))] +
+           (scan_segment(*map_, from, p, rules_).blocked ? kPlanWaitM : 0.0);
   };
   cost.leg = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return scan_segment(map, a, b, rules_).blocked ? kBlockedLegFactor * (b - a).norm() + kPlanWaitM : (b - a).norm();
+    return scan_segment(*map_, a, b, rules_).blocked ? kBlockedLegFactor * (b - a).norm() + kPlanWaitM : (b - a).norm();
   };
   cost.stop_m = opts_.substitute_stop_m;
   const int max_n = max_photos < 0 ? opts_.substitute_max_photos : max_photos;
@@ -1757,7 +1743,7 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
     ground.half_side_m = 0.5 * mission_.footprint_side_per_m * z;
   }
   auto choose = [&] {
-    return substitute_photo_set(map, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
+    return substitute_photo_set(*map_, rules_.rim_value, r.planned.head<2>(), photo_leg_yaw(i),
                                 mission_.footprint_front_per_m * z, mission_.footprint_side_per_m * z,
                                 opts_.substitute_margin_m, max_n, share, opts_.yaw_mode != "mission", usable, needed, &cost,
                                 ground);

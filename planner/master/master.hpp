@@ -433,14 +433,8 @@ class Master {
   std::optional<Replacement> replacement_for(int i) const;
   // Whether p lies in the mission's coverage area (a survey polygon, a line's corridor; true when it has none).
   bool in_coverage_area(const Eigen::Vector2d& p) const;
-  // Whether the map photo i's set is chosen on (set_map) holds its planned footprint and kSetMapMarginM round it.
+  // Whether the local map holds photo i's planned footprint and kSetMapMarginM round it (to choose a set on).
   bool ground_in_map(int i) const;
-  bool ground_in(const Grid2D& map, int i) const;
-  // The map photo i's set is chosen on: the local map when it holds the photo's ground (ground_in), else, on a line
-  // with sets, the cells of every local map, the newest where it reaches (seen_map_; buildings lines: the newest
-  // map, cropped round the drone and its target, held none of the ground of a photo behind the drone, and the set
-  // was empty or short).
-  const Grid2D& set_map(int i) const;
   bool substitutes_on() const;
   // A line with substitute sets: its photos are taken close to their place (trigger_tolerance) and flown through.
   bool tight_triggers() const;
@@ -561,7 +555,6 @@ class Master {
 
   std::optional<VehicleIn> vehicle_;
   std::optional<Grid2D> map_;
-  Grid2D seen_map_;  // on a line with sets: the cells of every local map, the newest kept (remember_cells)
   double map_t_ = 0.0;
   std::optional<double> map_recovery_after_;  // a respawned mapper's first map not here yet
   MasterState state_;  // Idle first

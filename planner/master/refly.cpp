@@ -251,37 +251,6 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
   return most.share > cheap.share ? most : cheap;
 }
 
-void remember_cells(Grid2D* memory, const Grid2D& newest, std::size_t max_cells) {
-  Grid2D& m = *memory;
-  const double res = newest.resolution;
-  const double fx = (newest.origin_x - m.origin_x) / res, fy = (newest.origin_y - m.origin_y) / res;
-  const long ox = std::lround(fx), oy = std::lround(fy);
-  if (m.cells.empty() || m.resolution != res || std::abs(fx - ox) > 1e-3 || std::abs(fy - oy) > 1e-3) {
-    m = newest;
-    return;
-  }
-  // The union's bounds, in cells of the memory.
-  const long x0 = std::min(0L, ox), y0 = std::min(0L, oy);
-  const long x1 = std::max(static_cast<long>(m.width), ox + newest.width);
-  const long y1 = std::max(static_cast<long>(m.height), oy + newest.height);
-  if (static_cast<std::size_t>((x1 - x0) * (y1 - y0)) > max_cells) {
-    m = newest;
-    return;
-  }
-  if (x0 < 0 || y0 < 0 || x1 > m.width || y1 > m.height) {
-    Grid2D grown(m.origin_x + static_cast<double>(x0) * res, m.origin_y + static_cast<double>(y0) * res, res,
-                 static_cast<int>(x1 - x0), static_cast<int>(y1 - y0));
-    for (int y = 0; y < m.height; ++y)
-      std::copy_n(m.cells.begin() + static_cast<long>(m.index(0, y)), m.width,
-                  grown.cells.begin() + static_cast<long>(grown.index(static_cast<int>(-x0), static_cast<int>(y - y0))));
-    m = std::move(grown);
-  }
-  const int dx = static_cast<int>(ox - x0), dy = static_cast<int>(oy - y0);
-  for (int y = 0; y < newest.height; ++y)
-    std::copy_n(newest.cells.begin() + static_cast<long>(newest.index(0, y)), newest.width,
-                m.cells.begin() + static_cast<long>(m.index(dx, y + dy)));
-}
-
 std::vector<double> way_lengths(const Grid2D& g, int pass_value, const Eigen::Vector2d& from) {
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> d(g.cells.size(), inf);

@@ -110,12 +110,6 @@ SubstituteSet substitute_photo_set(const Grid2D& g, int rim_value, const Eigen::
                                    const std::function<int(const Eigen::Vector2d&)>& needed = nullptr,
                                    const SubstituteReach* reach = nullptr, const SubstituteGround& ground = {});
 
-// The cells of an earlier local map that a newer one no longer holds (the mapper crops each round the drone and its
-// target): `newest` is copied into `memory`, which grows to hold both; cells outside it keep their last value. A
-// memory on another lattice (resolution or origin off by a fraction of a cell), or one that would grow beyond
-// max_cells, starts again from `newest`.
-void remember_cells(Grid2D* memory, const Grid2D& newest, std::size_t max_cells = 4000000);
-
 // Length of the shortest 8-connected way from `from` to every cell over cells below pass_value (unknown
 // cells pass), in metres; infinity where none (or off the map). Row-major like the grid.
 std::vector<double> way_lengths(const Grid2D& g, int pass_value, const Eigen::Vector2d& from);

@@ -339,43 +339,6 @@ TEST(ReflyShiftTest, TheLimitComesFromTheFootprint) {
   EXPECT_NEAR(m.footprint_m, 20.0, 0.1);  // 20 * 8.8 mm / 8.8 mm: the sensor's short side
 }
 
-TEST(RememberCellsTest, CellsOutsideTheNewestCropKeepTheirLastValue) {
-  // Two crops of one lattice (0.2 m), the second 4 m further on and 1 m higher: the memory holds both, the newest
-  // where they overlap, the first's cells beyond it as they were; the unseen corner of the union stays unknown.
-  Grid2D first(0.0, 0.0, 0.2, 30, 20, cell::kFree), second(4.0, 1.0, 0.2, 30, 20, cell::kFree);
-  first.at(2, 2) = cell::kOccupied;    // (0.5, 0.5): only in the first
-  first.at(25, 10) = cell::kOccupied;  // (5.1, 2.1): in both, free in the newest
-  second.at(29, 19) = cell::kSafety;   // (9.9, 4.9): only in the second
-  Grid2D memory;
-  remember_cells(&memory, first);
-  EXPECT_EQ(memory.cells, first.cells);
-  remember_cells(&memory, second);
-  EXPECT_DOUBLE_EQ(memory.origin_x, 0.0);
-  EXPECT_DOUBLE_EQ(memory.origin_y, 0.0);
-  EXPECT_EQ(memory.width, 50);
-  EXPECT_EQ(memory.height, 25);
-  EXPECT_EQ(memory.value_at(0.5, 0.5), cell::kOccupied);
-  EXPECT_EQ(memory.value_at(5.1, 2.1), cell::kFree);
-  EXPECT_EQ(memory.value_at(9.9, 4.9), cell::kSafety);
-  EXPECT_EQ(memory.value_at(0.5, 4.5), cell::kUnknown);  // in neither crop
-  EXPECT_EQ(memory.value_at(9.9, 0.5), cell::kUnknown);
-  // Growing toward negative x and y too.
-  remember_cells(&memory, Grid2D(-2.0, -1.0, 0.2, 5, 5, cell::kSafety));
-  EXPECT_DOUBLE_EQ(memory.origin_x, -2.0);
-  EXPECT_DOUBLE_EQ(memory.origin_y, -1.0);
-  EXPECT_EQ(memory.value_at(-1.9, -0.9), cell::kSafety);
-  EXPECT_EQ(memory.value_at(0.5, 0.5), cell::kOccupied);
-  EXPECT_EQ(memory.value_at(9.9, 4.9), cell::kSafety);
-  // Another lattice (off by half a cell), or a union beyond max_cells: the memory starts again from the newest.
-  const Grid2D off(0.1, 0.0, 0.2, 4, 4, cell::kFree);
-  remember_cells(&memory, off);
-  EXPECT_EQ(memory.width, 4);
-  EXPECT_DOUBLE_EQ(memory.origin_x, 0.1);
-  remember_cells(&memory, Grid2D(100.1, 0.0, 0.2, 4, 4, cell::kFree), 1000);
-  EXPECT_EQ(memory.width, 4);
-  EXPECT_DOUBLE_EQ(memory.origin_x, 100.1);
-}
-
 // ---- closed loops ----
 
 Mission line_mission(double cruise = 4.0) {
@@ -868,31 +831,17 @@ testkit::LoopConfig cropped_line_loop(std::vector<Box> boxes) {
   return c;
 }
 
-TEST(ReflyLoopTest, ALinesSetIsChosenOnTheCellsEarlierCropsHeld) {
-  // The mapper crops its local map round the drone and its target (6 m beyond the box of both), so a set chosen after
-  // the second box's detour, the drone ahead of it, was chosen on a map that no longer held much of photo 6's ground
-  // behind the drone: before, its second choice saw 49.1 % with 4 and photo 6 was given up (1 photo unreachable).
-  // The master now chooses a line's sets on the cells of all the maps it got (the newest where it reaches).
-  const testkit::LoopConfig c = cropped_line_loop({{15, 19, -2, 2}, {28, 32, -2, 2}});
-  const auto r = testkit::run_loop(c);
-  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
-  EXPECT_EQ(r.steps_occupied, 0);
-  for (std::size_t i = 0; i < r.photos.size(); ++i) EXPECT_FALSE(r.photos[i].refly_failed) << i << ": " << r.photos[i].unreachable_reason;
-  EXPECT_EQ(r.photos[6].state, PhotoRecord::State::kReflown);
-  EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 99.0);
-}
-
 TEST(ReflyLoopTest, APartialSetsLostPositionIsReplacedByOneThatSeesWhatTheRestLeaves) {
   // Two boxes on the line, a forward camera seeing 6 m, maps cropped like LOCAL_MAP: the photos on the boxes get sets
   // short of substitute_min_share, flown for what they see, and the growing zones swallow some of their positions.
-  // Before, a lost position was only dropped: 86.6 % of the corridor seen. Now it is replaced by the position that
-  // sees most of what the rest of the set leaves: 94.3 % (4 photos stay short of their share, reported unreachable).
+  // Before, a lost position was only dropped: 87.5 % of the corridor seen. Now it is replaced by the position that
+  // sees most of what the rest of the set leaves: 89.2 % (the photos on the boxes stay short of their share).
   const testkit::LoopConfig c = cropped_line_loop({{14, 20, -3, 3}, {26, 31, -2, 2}});
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   EXPECT_EQ(r.steps_occupied, 0);
   EXPECT_TRUE(history_has(r, "is no longer free; replaced by ("));
-  EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 93.0);
+  EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 88.5);
 }
 
 }  // namespace
