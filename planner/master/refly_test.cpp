@@ -818,5 +818,31 @@ TEST(ReflyLoopTest, ALinesPartialSetIsChosenAgainOnceFlown) {
   EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 99.0);
 }
 
+// A line with sets, a forward camera seeing 6 m, the maps cropped like LOCAL_MAP (6 m beyond the drone and its target).
+testkit::LoopConfig cropped_line_loop(std::vector<Box> boxes) {
+  testkit::LoopConfig c;
+  c.opts.refly_missed = true;
+  c.opts.substitute_lines = true;
+  c.mission = line_mission();
+  c.boxes = std::move(boxes);
+  c.fov_deg = 87.0;
+  c.range = 6.0;
+  c.crop_m = 6.0;
+  return c;
+}
+
+TEST(ReflyLoopTest, APartialSetsLostPositionIsReplacedByOneThatSeesWhatTheRestLeaves) {
+  // Two boxes on the line, a forward camera seeing 6 m, maps cropped like LOCAL_MAP: the photos on the boxes get sets
+  // short of substitute_min_share, flown for what they see, and the growing zones swallow some of their positions.
+  // Before, a lost position was only dropped: 87.5 % of the corridor seen. Now it is replaced by the position that
+  // sees most of what the rest of the set leaves: 89.2 % (the photos on the boxes stay short of their share).
+  const testkit::LoopConfig c = cropped_line_loop({{14, 20, -3, 3}, {26, 31, -2, 2}});
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_TRUE(history_has(r, "is no longer free; replaced by ("));
+  EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 88.5);
+}
+
 }  // namespace
 }  // namespace detour
