@@ -60,6 +60,7 @@ constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked le
 // photo 7's ground is seen, are shot while the drone is there.)
 constexpr double kPassShareMin = 0.05;
 constexpr double kPassLeftMax = 0.01;  // such shots replace the photo whole when they leave at most this share unseen
+constexpr double kDeadEndCheckS = 0.5;  // [s] a detour looks for a dead end's positions (dead_end_stops) this often
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 // Speed profile: before a stop corner (the camera must look first) the heading leads the way toward the leg after
 // it by up to this share of look_before_turn_deg.
@@ -485,10 +486,9 @@ SetpointOut Master::mission_step(double t) {
   const Block b = check_ahead();
   if (b.blocked) {
     const int j = next_free_inc(b.end_inc);
-    begin_detour(t, Target{inc_[j].position, j, -1},
-                 "straight path blocked at " + fmt_xy(b.at) + " (cell " + std::to_string(b.value) + ", " +
-                     fmt(b.distance, 1) + " m ahead); detour to incremental waypoint " + std::to_string(j),
-                 true);
+    const std::string why = "straight path blocked at " + fmt_xy(b.at) + " (cell " + std::to_string(b.value) + ", " +
+                            fmt(b.distance, 1) + " m ahead)";
+    begin_detour(t, Target{inc_[j].position, j, -1}, why + "; detour to incremental waypoint " + std::to_string(j), true);
     return detour_step(t);
   }
   if (const Projection pr = project(); pr.distance > opts_.off_course_m) {
@@ -936,6 +936,8 @@ SetpointOut Master::detour_step(double t) {
     if (!why.empty()) {
       drop_stops(i);
       deactivate_request();
+      if (r.state == PhotoRecord::State::kPending)  // a dead end's stops (dead_end_stops): the rest after the detour
+        return next_leg(t, "photo " + std::to_string(i) + "'s dead-end stops dropped: " + why);
       return next_leg(t, give_up_photo(i, why));
     }
   }
@@ -962,6 +964,15 @@ SetpointOut Master::detour_step(double t) {
   d = &active_detour();  // the ladder's skip begins a new detour
   // A new detour or target (cause set) is recorded even in the same mode (one re-fly after another).
   auto reason = [&](const std::string& what) { return d->cause.empty() ? what : d->cause + "; " + what; };
+  // A detour to the line (not a photo's) may be about to leave a dead end that sees a photo's ground: checked as the
+  // map shows more of it (in the U the way out is found only after 20-40 s).
+  if (d->target.inc >= 0 && !d->target.via && t - dead_end_check_t_ >= kDeadEndCheckS) {
+    dead_end_check_t_ = t;
+    if (const std::string early = dead_end_stops(d->target.inc); !refly_.empty()) {
+      deactivate_request();
+      return next_leg(t, reason("the way to incremental waypoint " + std::to_string(d->target.inc) + " leaves a dead end") + early);
+    }
+  }
   const Eigen::Vector2d p2 = pos2(), t2 = d->target.position.head<2>();
   consume_incoming();
 
@@ -1157,7 +1168,9 @@ SetpointOut Master::next_leg(double t, const std::string& why_in) {
     at_stop(s);
     r.substitute_yaw = s.yaw;
     std::string what = "; re-flying missed photo " + std::to_string(i);
-    if (r.refly_set_size > 0 || r.substitute) {
+    if (r.state == PhotoRecord::State::kPending) {
+      what = "; flying to photo " + std::to_string(i) + "'s dead-end position " + fmt_xy(s.position.head<2>());
+    } else if (r.refly_set_size > 0 || r.substitute) {
       const int k = static_cast<int>(r.set_taken.size()) + 1;
       what += ", " + std::to_string(k) + " of " + std::to_string(std::max(r.refly_set_size, 1)) +
               (r.substitute ? " substitutes " : " ") + fmt_xy(s.position.head<2>());
@@ -1380,6 +1393,11 @@ std::string Master::trigger_stop(const ReflyStop& s) {
   PhotoRecord& r = photos_[s.photo];
   const std::string n = std::to_string(s.photo);
   at_stop(s);
+  if (r.state == PhotoRecord::State::kPending) {  // a dead end's position (dead_end_stops): a shot like one in passing
+    r.set_taken.emplace_back(s.position, s.yaw);
+    triggers_out_.push_back({s.photo, r.planned, pos(), true});
+    return "photo " + n + " shot in its dead end (" + std::to_string(r.set_taken.size()) + " of its set)";
+  }
   if (r.state == PhotoRecord::State::kMissed) {
     take_photo(s.photo, true);
   } else {  // a further position of its set: the record keeps the last one
@@ -1441,6 +1459,46 @@ bool Master::passing_shots_suffice(int i) const {
   return substitutes_for(i, r.set_taken, 0).views_needed <= static_cast<long>(kPassLeftMax * static_cast<double>(all));
 }
 
+std::string Master::dead_end_stops(int j) {
+  // Utrap lines: photo 6's ground in front of the U's back wall is seen only from inside the U, and walls lines:
+  // photo 3's behind the first wall only from between the walls. After the detour (beside j, out of the U or past
+  // the second wall) the way rule excludes those positions, and the photo was given up (97.5-97.8 % of the
+  // corridor). So they are flown now, while the drone is in front of them; what else the photo needs is chosen
+  // after the detour as before.
+  const Eigen::Vector2d later = inc_[j].position.head<2>();
+  if (!tight_triggers() || !opts_.refly_missed || !map_ || !map_->contains(later.x(), later.y())) return "";
+  const double s_from = project().s - opts_.photo_tolerance_m, s_to = inc_[j].s + 1e-6;
+  std::string notes;
+  std::vector<ReflyStop> stops;
+  for (std::size_t k = 0; k < photos_.size(); ++k) {
+    PhotoRecord& r = photos_[k];
+    const int i = static_cast<int>(k);
+    const Eigen::Vector2d c = r.planned.head<2>();
+    if (r.state != PhotoRecord::State::kPending || r.s < s_from || r.s > s_to ||
+        static_cast<int>(r.set_taken.size()) >= 2 * opts_.substitute_max_photos ||
+        map_->value_at(c.x(), c.y(), cell::kUnknown) < rules_.rim_value || !ground_in_map(i))
+      continue;
+    // Again as the map shows more of the dead end, while a round adds at least kPassShareMin of the views its ground
+    // needs (utrap w86: the first round, chosen while the U's back wall was half seen, left a corner of it).
+    const SubstituteSet set = substitutes_for(i, r.set_taken, -1, 1.0, later);
+    const double all = static_cast<double>(substitutes_for(i, {}, 0).views_needed);
+    if (set.positions.empty() || set.share * static_cast<double>(set.views_needed) < kPassShareMin * all) continue;
+    r.substitute = true;
+    for (std::size_t q = 0; q < set.positions.size(); ++q)
+      stops.push_back({i, Eigen::Vector3d(set.positions[q].x(), set.positions[q].y(), r.planned.z()), set.yaws[q]});
+    assigning_ = stops;
+    notes += "; photo " + std::to_string(i) + "'s ground in a dead end: " + std::to_string(set.positions.size()) +
+             " position(s) shot before the detour leaves it";
+  }
+  assigning_.clear();
+  if (stops.empty()) return notes;
+  tour_end_.reset();
+  std::vector<Eigen::Vector2d> at;
+  for (const ReflyStop& s : stops) at.push_back(s.position.head<2>());
+  for (int q : tour_order(*map_, rules_, pos2(), at, std::nullopt)) refly_.push_back(stops[q]);
+  return notes;
+}
+
 std::string Master::stops_in_passing() {
   std::string out;
   for (std::size_t k = 1; k < refly_.size();) {
@@ -1464,6 +1522,10 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   // line: one photo's set of 6 chosen afresh after each lost position, 60 s).
   if (r.refly_failed || r.partial_set) {
     *note = "; dropped (the photo's partial set goes on)";
+    return std::nullopt;
+  }
+  if (r.state == PhotoRecord::State::kPending) {  // a dead end's stop (dead_end_stops): the set comes after the detour
+    *note = "; dropped (the photo's set is chosen after the detour)";
     return std::nullopt;
   }
   if (r.substitute) {
@@ -1606,7 +1668,8 @@ bool Master::in_coverage_area(const Eigen::Vector2d& p) const {
 }
 
 SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also,
-                                     int max_photos, double min_share) const {
+                                     int max_photos, double min_share,
+                                     const std::optional<Eigen::Vector2d>& dead_end_of) const {
   const PhotoRecord& r = photos_[i];
   const double z = r.planned.z();
   // Only positions the drone reaches by a short way on the local map (outside the safety zone): at most
@@ -1617,6 +1680,8 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   const std::vector<double> way =
       max_photos == 0 ? std::vector<double>{} : way_lengths(*map_, rules_.blocked_value, pos2());
   const Eigen::Vector2d from = pos2();
+  const std::vector<double> later =
+      dead_end_of ? way_lengths(*map_, rules_.blocked_value, *dead_end_of) : std::vector<double>{};
   // (A rule keeping positions one cell clear of the zones, so that none is swallowed when the map sees more of
   // the obstacle, cost world 1 two photos: the ground beside a pillar is seen only from the zone's very edge.)
   // Not again where the set has a position (the same picture).
@@ -1638,8 +1703,9 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
       if ((a.first.head<2>() - p).norm() < kSamePositionM) return false;
     for (const auto& q : elsewhere)
       if ((q.first.head<2>() - p).norm() < kSamePositionM) return false;
-    const double w = way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))];
-    return w <= kBlockedLegFactor * (p - from).norm() + kSubstituteDetourM;
+    const std::size_t k = map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()));
+    if (way[k] > kBlockedLegFactor * (p - from).norm() + kSubstituteDetourM) return false;
+    return !dead_end_of || later[k] > kBlockedLegFactor * (p - *dead_end_of).norm() + kSubstituteDetourM;
   };
   // What the set must give each point: the planned views less those of the other photos taken in place (their
   // positions free on the local map; a photo itself replaced or given up counts for nothing), all counted

@@ -450,8 +450,16 @@ class Master {
   // one view per ground cell (its photo's own share; neighbours missing too give theirs with their own sets).
   // max_photos: substitute_max_photos when < 0 (0: the ground and the views it needs only); min_share:
   // substitute_min_share when < 0. Positions within kSamePositionM of one in `also` are not chosen.
+  // dead_end_of: when given, only positions that the way rule excludes from there (a dead end seen from the
+  // detour's target: Master::dead_end_stops).
   SubstituteSet substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also = {},
-                                int max_photos = -1, double min_share = -1.0) const;
+                                int max_photos = -1, double min_share = -1.0,
+                                const std::optional<Eigen::Vector2d>& dead_end_of = std::nullopt) const;
+  // A line with sets, a detour about to begin toward incremental waypoint j: for each pending photo up to it whose
+  // position is in a zone, the positions seeing its ground that the set chosen after the detour (from beside j)
+  // could not take are queued now, shot before the detour leaves them (kept in set_taken like shots in passing).
+  // Returns the notes; the stops go to the (empty) re-fly queue.
+  std::string dead_end_stops(int j);
   // The stop at the queue's front can no longer be flown to (its cell is in a zone now): it is dropped and
   // its photo's set topped up with the positions that see what the rest of the set leaves short (the set
   // is kept), or, failing that, replaced whole.
@@ -571,6 +579,7 @@ class Master {
   double deactivated_t_ = -1.0;   // step time a request was last withdrawn
   std::deque<ReflyStop> refly_;
   std::optional<Eigen::Vector2d> tour_end_;  // where the last tour queued ends (the mission resumes), if it has an end
+  double dead_end_check_t_ = -1e9;  // detour_step: when dead_end_stops last looked
   std::vector<ReflyStop> assigning_;  // queue_refly: the stops chosen so far in this call, not yet in refly_
   std::vector<int> via_dropped_;  // photos whose via was given up (no path soon): not tried as a via again
   int paths_accepted_ = 0, paths_rejected_ = 0, paths_ignored_ = 0;

@@ -818,5 +818,31 @@ TEST(ReflyLoopTest, ALinesPartialSetIsChosenAgainOnceFlown) {
   EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 99.0);
 }
 
+TEST(ReflyLoopTest, ALinesGroundInADeadEndIsShotBeforeTheDetourLeavesIt) {
+  // A U opening toward the start round the line (the generated utrap lines): photo 6 at (30, 0) lies in its back
+  // wall's zone, and the part of its ground in front of the wall is seen only from inside the U. After the detour,
+  // out round an arm and past the back wall, those positions' way from the drone is longer than the way rule
+  // allows, and the photo was given up. Now they are flown when the detour begins, while the drone is in the U.
+  testkit::LoopConfig c;
+  c.opts.refly_missed = true;
+  c.opts.substitute_lines = true;
+  c.mission = line_mission();
+  c.boxes = {{28.6, 28.8, -7.0, 7.0}, {18.0, 28.8, 7.0, 7.2}, {18.0, 28.8, -7.2, -7.0}};
+  c.frame = Grid2D(-10.0, -30.0, 0.2, 350, 300);
+  c.fov_deg = 87.0;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_TRUE(history_has(r, "photo 6's ground in a dead end"));
+  EXPECT_FALSE(r.photos[6].refly_failed) << r.photos[6].unreachable_reason;
+  EXPECT_EQ(r.photos[6].state, PhotoRecord::State::kReflown);
+  EXPECT_TRUE(history_has(r, "photo 6 shot in its dead end (1 of its set)"));
+  expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
+  // (This corridor counts the ground beside the walls that no free position sees: 98.23 % before, 97.58 % now, with
+  // photo 4 passed on the way back to the line and re-flown at the end.)
+  std::printf("U: %.2f %% of the obstacle-free corridor seen, %.1f m, %.1f s\n", corridor_seen_pct(r, c.mission, c.boxes),
+              r.distance, r.t);
+}
+
 }  // namespace
 }  // namespace detour
