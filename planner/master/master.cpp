@@ -1467,6 +1467,11 @@ std::string Master::dead_end_stops(int j) {
   // after the detour as before.
   const Eigen::Vector2d later = inc_[j].position.head<2>();
   if (!tight_triggers() || !opts_.refly_missed || !map_ || !map_->contains(later.x(), later.y())) return "";
+  // Only where the map shows the way out (from j to the drone): a wall with none is the ladder's business.
+  const Eigen::Vector2d here = pos2();
+  if (!map_->contains(here.x(), here.y()) ||
+      !std::isfinite(way_lengths(*map_, rules_.blocked_value, later)[map_->index(map_->cell_x(here.x()), map_->cell_y(here.y()))]))
+    return "";
   const double s_from = project().s - opts_.photo_tolerance_m, s_to = inc_[j].s + 1e-6;
   std::string notes;
   std::vector<ReflyStop> stops;
