@@ -1466,7 +1466,8 @@ std::string Master::dead_end_stops(int j) {
   // corridor). So they are flown now, while the drone is in front of them; what else the photo needs is chosen
   // after the detour as before.
   const Eigen::Vector2d later = inc_[j].position.head<2>();
-  if (!tight_triggers() || !opts_.refly_missed || !map_ || !map_->contains(later.x(), later.y())) return "";
+  if (!opts_.dead_end_stops || !tight_triggers() || !opts_.refly_missed || !map_ || !map_->contains(later.x(), later.y()))
+    return "";
   // Only where the map shows the way out (from j to the drone): a wall with none is the ladder's business.
   const Eigen::Vector2d here = pos2();
   if (!map_->contains(here.x(), here.y()) ||

@@ -69,6 +69,10 @@ struct MasterOptions {
   // taken close to their place (tight_triggers) and its zones' photos are shot in passing on the detours
   // (passing_shots); false: the shift rule (refly_shift_max_m), photos in zones given up. Only with refly_missed.
   bool substitute_lines = true;
+  // A line with sets: a detour still in a dead end first flies the positions there that see a photo's ground and that
+  // the set after the detour could not take (Master::dead_end_stops; README *A dead end's ground is shot before the
+  // detour leaves it*). Off by default: utrap lines 97.5-97.8 -> 99.6 %, but world 2 104.5 -> 131.3 s.
+  bool dead_end_stops = false;
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
   double escape_max_m = 1.5;         // a straight segment may start with at most this much safety zone
@@ -140,6 +144,8 @@ struct MasterOptions {
             "substitutes: the set choice takes the most views per metre of way, each position costing this much more (its stop)");
     v.param("substitute_lines", substitute_lines,
             "substitute sets on waypoint lines as well as on surveys (false: lines keep the shift rule)");
+    v.param("dead_end_stops", dead_end_stops,
+            "lines with sets: a detour in a dead end first flies the positions there that see a photo's ground");
     v.param("request_resend_s", request_resend_s, 0.0, 60.0, "s", "repeat the active plan request (0: never)");
     v.param("escape_max_m", escape_max_m, 0.0, 100.0, "m",
             "straight segments from inside the safety zone: longest run of safety cells allowed before leaving it");

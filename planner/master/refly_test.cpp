@@ -826,6 +826,7 @@ TEST(ReflyLoopTest, ALinesGroundInADeadEndIsShotBeforeTheDetourLeavesIt) {
   testkit::LoopConfig c;
   c.opts.refly_missed = true;
   c.opts.substitute_lines = true;
+  c.opts.dead_end_stops = true;
   c.mission = line_mission();
   c.boxes = {{28.6, 28.8, -7.0, 7.0}, {18.0, 28.8, 7.0, 7.2}, {18.0, 28.8, -7.2, -7.0}};
   c.frame = Grid2D(-10.0, -30.0, 0.2, 350, 300);
@@ -838,10 +839,13 @@ TEST(ReflyLoopTest, ALinesGroundInADeadEndIsShotBeforeTheDetourLeavesIt) {
   EXPECT_EQ(r.photos[6].state, PhotoRecord::State::kReflown);
   EXPECT_TRUE(history_has(r, "photo 6 shot in its dead end (1 of its set)"));
   expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
-  // (This corridor counts the ground beside the walls that no free position sees: 98.23 % before, 97.58 % now, with
+  // (This corridor counts the ground beside the walls that no free position sees: 98.23 % before, 98.08 % now, with
   // photo 4 passed on the way back to the line and re-flown at the end.)
-  std::printf("U: %.2f %% of the obstacle-free corridor seen, %.1f m, %.1f s\n", corridor_seen_pct(r, c.mission, c.boxes),
-              r.distance, r.t);
+  const auto rounds = std::count_if(r.history.begin(), r.history.end(), [](const ModeChange& h) {
+    return h.reason.find("photo 6's ground in a dead end") != std::string::npos;
+  });
+  std::printf("U: %.2f %% of the obstacle-free corridor seen, %.1f m, %.1f s, %ld dead-end round(s)\n",
+              corridor_seen_pct(r, c.mission, c.boxes), r.distance, r.t, static_cast<long>(rounds));
 }
 
 }  // namespace
