@@ -69,6 +69,10 @@ struct MasterOptions {
   // taken close to their place (tight_triggers) and its zones' photos are shot in passing on the detours
   // (passing_shots); false: the shift rule (refly_shift_max_m), photos in zones given up. Only with refly_missed.
   bool substitute_lines = true;
+  // A line with sets: a detour still in a dead end first flies the positions there that see a photo's ground and that
+  // the set after the detour could not take (Master::dead_end_stops; README *A dead end's ground is shot before the
+  // detour leaves it*). Off by default: utrap lines 97.5-97.8 -> 99.6 %, but world 2 104.5 -> 131.3 s.
+  bool dead_end_stops = false;
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
   double escape_max_m = 1.5;         // a straight segment may start with at most this much safety zone
@@ -140,6 +144,8 @@ struct MasterOptions {
             "substitutes: the set choice takes the most views per metre of way, each position costing this much more (its stop)");
     v.param("substitute_lines", substitute_lines,
             "substitute sets on waypoint lines as well as on surveys (false: lines keep the shift rule)");
+    v.param("dead_end_stops", dead_end_stops,
+            "lines with sets: a detour in a dead end first flies the positions there that see a photo's ground");
     v.param("request_resend_s", request_resend_s, 0.0, 60.0, "s", "repeat the active plan request (0: never)");
     v.param("escape_max_m", escape_max_m, 0.0, 100.0, "m",
             "straight segments from inside the safety zone: longest run of safety cells allowed before leaving it");
@@ -450,8 +456,16 @@ class Master {
   // one view per ground cell (its photo's own share; neighbours missing too give theirs with their own sets).
   // max_photos: substitute_max_photos when < 0 (0: the ground and the views it needs only); min_share:
   // substitute_min_share when < 0. Positions within kSamePositionM of one in `also` are not chosen.
+  // dead_end_of: when given, only positions that the way rule excludes from there (a dead end seen from the
+  // detour's target: Master::dead_end_stops).
   SubstituteSet substitutes_for(int i, const std::vector<std::pair<Eigen::Vector3d, double>>& also = {},
-                                int max_photos = -1, double min_share = -1.0) const;
+                                int max_photos = -1, double min_share = -1.0,
+                                const std::optional<Eigen::Vector2d>& dead_end_of = std::nullopt) const;
+  // A line with sets, a detour about to begin toward incremental waypoint j: for each pending photo up to it whose
+  // position is in a zone, the positions seeing its ground that the set chosen after the detour (from beside j)
+  // could not take are queued now, shot before the detour leaves them (kept in set_taken like shots in passing).
+  // Returns the notes; the stops go to the (empty) re-fly queue.
+  std::string dead_end_stops(int j);
   // The stop at the queue's front can no longer be flown to (its cell is in a zone now): it is dropped and
   // its photo's set topped up with the positions that see what the rest of the set leaves short (the set
   // is kept), or, failing that, replaced whole.
@@ -571,6 +585,7 @@ class Master {
   double deactivated_t_ = -1.0;   // step time a request was last withdrawn
   std::deque<ReflyStop> refly_;
   std::optional<Eigen::Vector2d> tour_end_;  // where the last tour queued ends (the mission resumes), if it has an end
+  double dead_end_check_t_ = -1e9;  // detour_step: when dead_end_stops last looked
   std::vector<ReflyStop> assigning_;  // queue_refly: the stops chosen so far in this call, not yet in refly_
   std::vector<int> via_dropped_;  // photos whose via was given up (no path soon): not tried as a via again
   int paths_accepted_ = 0, paths_rejected_ = 0, paths_ignored_ = 0;
