@@ -50,7 +50,8 @@ master:
                               #   false: a line keeps the shift rule (refly_shift_max_m) and gives up photos in zones
   dead_end_stops: false       # lines with sets: a detour still in a dead end first flies the positions there that see a
                               #   photo's ground (utrap lines 97.5-97.8 -> 99.6 %; world 2 104.5 -> 131.3 s: README
-                              #   *A dead end's ground is shot before the detour leaves it*)
+                              #   *A dead end's ground is shot before the detour leaves it*); experimental: on the held-back
+                              #   utrap line w87 it timed out (300 s) flying to a dead-end position
   request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never
   escape_max_m: 1.5         # [m] a straight segment may start with at most this much safety zone (leaving it)
   # The no-path ladder: a detour with no valid path for escalate_after_s (or no progress_m closer to its
