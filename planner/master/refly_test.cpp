@@ -324,7 +324,9 @@ TEST(SubstituteSetTest, ThePositionsReachCostIsWeighedAgainstTheViewsTheyAdd) {
   // The position turned across the line, which sees the ground beside the box along the line, is taken on
   // the drone's side (west of the zone) by the weighed choice; the plain one takes the first of equal gains.
   for (std::size_t k = 0; k < costed.positions.size(); ++k)
-    if (std::abs(std::remainder(costed.yaws[k], M_PI)) > 1.0) EXPECT_LT(costed.positions[k].x(), 24.0);
+    if (std::abs(std::remainder(costed.yaws[k], M_PI)) > 1.0) {
+      EXPECT_LT(costed.positions[k].x(), 24.0);
+    }
 }
 
 TEST(ReflyShiftTest, TheLimitComesFromTheFootprint) {
@@ -711,8 +713,9 @@ TEST(ReflyLoopTest, WorldOnesLineWithSetsSeesItsWholeCorridor) {
   // Photos flown to (on a detour's way, through one beside it) are taken at their closest approach within 0.5 m,
   // not on entering photo_tolerance_m (world 1's photos 2 and 6, 1 m short, left 1 m x 7.5 m unseen each).
   for (std::size_t i = 0; i < r.photos.size(); ++i)
-    if (r.photos[i].state == PhotoRecord::State::kTaken)
+    if (r.photos[i].state == PhotoRecord::State::kTaken) {
       EXPECT_LE((r.photos[i].actual - r.photos[i].planned).norm(), 0.5) << "photo " << i;
+    }
   const double pct = corridor_seen_pct(r, c.mission, c.boxes);
   std::printf("world 1 line with sets: %.2f %% of the obstacle-free corridor seen, %zu triggers, %.1f m, %.1f s\n", pct,
               r.triggers.size(), r.distance, r.t);
