@@ -486,9 +486,10 @@ SetpointOut Master::mission_step(double t) {
   const Block b = check_ahead();
   if (b.blocked) {
     const int j = next_free_inc(b.end_inc);
-    const std::string why = "straight path blocked at " + fmt_xy(b.at) + " (cell " + std::to_string(b.value) + ", " +
-                            fmt(b.distance, 1) + " m ahead)";
-    begin_detour(t, Target{inc_[j].position, j, -1}, why + "; detour to incremental waypoint " + std::to_string(j), true);
+    begin_detour(t, Target{inc_[j].position, j, -1},
+                 "straight path blocked at " + fmt_xy(b.at) + " (cell " + std::to_string(b.value) + ", " +
+                     fmt(b.distance, 1) + " m ahead); detour to incremental waypoint " + std::to_string(j),
+                 true);
     return detour_step(t);
   }
   if (const Projection pr = project(); pr.distance > opts_.off_course_m) {
@@ -1490,8 +1491,8 @@ std::string Master::dead_end_stops(int j) {
     const double all = static_cast<double>(substitutes_for(i, {}, 0).views_needed);
     if (set.positions.empty() || set.share * static_cast<double>(set.views_needed) < kPassShareMin * all) continue;
     r.substitute = true;
-    for (std::size_t q = 0; q < set.positions.size(); ++q)
-      stops.push_back({i, Eigen::Vector3d(set.positions[q].x(), set.positions[q].y(), r.planned.z()), set.yaws[q]});
+    const std::vector<ReflyStop> more = set_stops(i, set);
+    stops.insert(stops.end(), more.begin(), more.end());
     assigning_ = stops;
     notes += "; photo " + std::to_string(i) + "'s ground in a dead end: " + std::to_string(set.positions.size()) +
              " position(s) shot before the detour leaves it";
@@ -1519,6 +1520,21 @@ std::string Master::stops_in_passing() {
   return out;
 }
 
+std::vector<std::pair<Eigen::Vector3d, double>> Master::set_so_far(int i, bool queued) const {
+  std::vector<std::pair<Eigen::Vector3d, double>> out = photos_[i].set_taken;
+  if (queued)
+    for (const ReflyStop& s : refly_)
+      if (s.photo == i) out.emplace_back(s.position, s.yaw);
+  return out;
+}
+
+std::vector<Master::ReflyStop> Master::set_stops(int i, const SubstituteSet& set) const {
+  std::vector<ReflyStop> out;
+  for (std::size_t k = 0; k < set.positions.size(); ++k)
+    out.push_back({i, Eigen::Vector3d(set.positions[k].x(), set.positions[k].y(), photos_[i].planned.z()), set.yaws[k]});
+  return out;
+}
+
 std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   const ReflyStop lost = refly_.front();
   refly_.pop_front();
@@ -1526,18 +1542,15 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   PhotoRecord& r = photos_[i];
   // A line's partial set (the photo reported unreachable) is flown once: a lost position is only dropped (forest
   // line: one photo's set of 6 chosen afresh after each lost position, 60 s).
+  const int flown = static_cast<int>(r.set_taken.size()) + stops_queued(i);  // positions taken or queued
   if (r.refly_failed || r.partial_set) {
     // The lost position is replaced by the one that sees most of what the rest of the set leaves, up to
     // 2 x substitute_max_photos positions in all (buildings lines: the growing zones round the roofs swallowed the
     // positions of short sets, and what they would have seen stayed unseen).
-    const int flown = static_cast<int>(r.set_taken.size()) + stops_queued(i);
     if (tight_triggers() && r.substitute && flown < 2 * opts_.substitute_max_photos) {
-      std::vector<std::pair<Eigen::Vector3d, double>> rest = r.set_taken;
-      for (const ReflyStop& s : refly_)
-        if (s.photo == i) rest.emplace_back(s.position, s.yaw);
-      const SubstituteSet top = substitutes_for(i, rest, 1, 1.0);
+      const SubstituteSet top = substitutes_for(i, set_so_far(i, true), 1, 1.0);
       if (!top.positions.empty()) {
-        push_front_tour({{i, Eigen::Vector3d(top.positions[0].x(), top.positions[0].y(), r.planned.z()), top.yaws[0]}});
+        push_front_tour(set_stops(i, top));
         *note = "; replaced by " + fmt_xy(top.positions[0]) + " (the photo's partial set goes on)";
         return std::nullopt;
       }
@@ -1554,16 +1567,13 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
     // still queued kept, then with only those taken. The whole set must still see substitute_min_share of
     // the photo's ground (of the views it needs with none of the set taken).
     // At most twice substitute_max_photos positions in all: a zone that keeps swallowing them gives the photo up.
-    const int flown = static_cast<int>(r.set_taken.size()) + stops_queued(i);
     if (flown >= 2 * opts_.substitute_max_photos) {
       drop_stops(i);
       return "its set lost positions to the growing zone until " + std::to_string(flown) + " were taken or queued";
     }
     const long all = substitutes_for(i, {}, 0).views_needed;
     for (const bool keep_queued : {true, false}) {
-      std::vector<std::pair<Eigen::Vector3d, double>> rest = r.set_taken;
-      for (const ReflyStop& s : refly_)
-        if (s.photo == i && keep_queued) rest.emplace_back(s.position, s.yaw);
+      const std::vector<std::pair<Eigen::Vector3d, double>> rest = set_so_far(i, keep_queued);
       // Only the shortfall: what the whole set needs to see substitute_min_share of the photo's ground.
       const long short_views = substitutes_for(i, rest, 0).views_needed;
       const double want = short_views > 0 ? (opts_.substitute_min_share * all - (all - short_views)) / short_views : 0.0;
@@ -1574,9 +1584,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
       if (all > 0 && seen < opts_.substitute_min_share * all - 1e-9) continue;
       if (!keep_queued) drop_stops(i);
       r.refly_set_size = static_cast<int>(r.set_taken.size()) + stops_queued(i) + static_cast<int>(top.positions.size());
-      std::vector<ReflyStop> add;
-      for (std::size_t k = 0; k < top.positions.size(); ++k)
-        add.push_back({i, Eigen::Vector3d(top.positions[k].x(), top.positions[k].y(), r.planned.z()), top.yaws[k]});
+      const std::vector<ReflyStop> add = set_stops(i, top);
       push_front_tour(add);
       *note = "; its set kept" + std::string(keep_queued ? "" : " (the positions taken)") + ", " +
               std::to_string(add.size()) + " position(s) added";

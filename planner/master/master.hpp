@@ -466,6 +466,10 @@ class Master {
   // could not take are queued now, shot before the detour leaves them (kept in set_taken like shots in passing).
   // Returns the notes; the stops go to the (empty) re-fly queue.
   std::string dead_end_stops(int j);
+  // Photo i's set so far: the positions taken, and with queued those still in the re-fly queue.
+  std::vector<std::pair<Eigen::Vector3d, double>> set_so_far(int i, bool queued) const;
+  // The re-fly stops of photo i for a chosen set's positions, at the photo's altitude.
+  std::vector<ReflyStop> set_stops(int i, const SubstituteSet& set) const;
   // The stop at the queue's front can no longer be flown to (its cell is in a zone now): it is dropped and
   // its photo's set topped up with the positions that see what the rest of the set leaves short (the set
   // is kept), or, failing that, replaced whole.
