@@ -405,7 +405,8 @@ Master::Output Master::step(double t) {
   } else {
     if (auto* hold = std::get_if<ms::Holding>(&state_)) go(t, from_resume(std::move(hold->resume)), "inputs fresh again");
     if (inc_.empty()) build(pos());
-    if (opts_.speed_profile) note_seen();
+    // (Always: known_way asks it too. The mapper shows never-seen cells free by default, unknown_as: free.)
+    note_seen();
     // With the profile (and refly), a detour that passes a pending photo within the tolerance takes it (else it
     // would be flown back to).
     const bool on_pass = opts_.speed_profile && opts_.refly_missed && mode() == Mode::kAvoiding;
@@ -1363,13 +1364,21 @@ SetpointOut Master::stop_setpoint() {
   return through_setpoint(s.position, !sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol, tight_triggers() ? kTourLeadM : kStopLeadM);
 }
 
+namespace {
+constexpr double kKnownNear_m = 1.0;  // known_way: the drone's own surroundings need not have been looked at
+}  // namespace
+
 SetpointOut Master::through_setpoint(const Eigen::Vector3d& at, bool lead, double lead_m) {
   const Eigen::Vector2d p2 = pos2(), t2 = at.head<2>();
   const double dist = (t2 - p2).norm();
   Eigen::Vector3d sp = at;
   if (dist > 1e-3 && lead) {
     const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * lead_m;
+    // Held to a photo's heading, the lead goes beyond only over cells the camera has looked at; else (the way
+    // beyond behind the camera) only within the drone's own surroundings (kKnownNear_m), enough not to creep.
+    const Eigen::Vector2d near = t2 + (t2 - p2) / dist * std::min(lead_m, std::max(0.0, kKnownNear_m - dist));
     if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) sp.head<2>() = beyond;
+    else if (yaw_hold_ && dist < kKnownNear_m && !escape_scan(p2, near).blocked) sp.head<2>() = near;
   }
   return setpoint_at(sp);
 }
@@ -1378,7 +1387,10 @@ bool Master::known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const
   const double len = (b - a).norm(), step = 0.25 * map_->resolution;
   for (double u = 0.0; u <= len + 1e-9; u += step) {
     const Eigen::Vector2d q = len > 1e-9 ? Eigen::Vector2d(a + (b - a) * (u / len)) : a;
-    if (map_->value_at(q.x(), q.y(), cell::kUnknown) < cell::kFree) return false;
+    // Cells the camera has looked at (note_seen), not only mapped ones: with unknown_as: free (the default) the
+    // local map shows never-seen cells free. Held-back mixed line w88 at 6 m/s turned toward a tour stop beyond
+    // such cells, flew 1.4 m/s with the camera 110 deg off its way, and came within 0.83 m of a pillar it saw late.
+    if (map_->value_at(q.x(), q.y(), cell::kUnknown) < cell::kFree || (u > kKnownNear_m && !seen(q))) return false;
   }
   return true;
 }
@@ -2077,6 +2089,8 @@ RoundedPath Master::rounded_way(const std::vector<Eigen::Vector2d>& points, cons
 
 namespace {
 constexpr double kSeenCell_m = 0.25;
+constexpr double kSeenMove_m = 0.05;    // note_seen looks again once the drone has moved this far
+constexpr double kSeenTurn_rad = 0.02;  // or turned this far
 int64_t seen_key(const Eigen::Vector2d& p) {
   const auto ix = static_cast<int64_t>(std::floor(p.x() / kSeenCell_m));
   const auto iy = static_cast<int64_t>(std::floor(p.y() / kSeenCell_m));
@@ -2086,6 +2100,13 @@ int64_t seen_key(const Eigen::Vector2d& p) {
 
 void Master::note_seen() {
   if (opts_.seen_range_m <= 0.0 || opts_.look_before_turn_deg <= 0.0 || !vehicle_ || !map_) return;
+  // Not again before the view has moved (a hover, a hold): kSeenMove_m or kSeenTurn_rad, or a new map.
+  const Eigen::Vector3d pose(vehicle_->position.x(), vehicle_->position.y(), vehicle_->yaw);
+  if (seen_map_t_ == map_t_ && (pose.head<2>() - seen_pose_.head<2>()).norm() < kSeenMove_m &&
+      std::abs(std::remainder(pose.z() - seen_pose_.z(), 2 * M_PI)) < kSeenTurn_rad)
+    return;
+  seen_map_t_ = map_t_;
+  seen_pose_ = pose;
   // Rays across the camera's view (seen_half_angle_deg each side of the heading), each up to seen_range_m
   // or the first occupied (or unmapped) cell; cells the local map shows unknown are not counted seen.
   const double half = opts_.seen_half_angle_deg * M_PI / 180.0, range = opts_.seen_range_m;

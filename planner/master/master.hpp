@@ -603,6 +603,8 @@ class Master {
   bool profile_cut_ = false;     // the profile's way was cut short of the unseen (taken up again as the sight grows)
   double profile_stop_s_ = 0.0;  // just past the profile's first stop corner (its way on is looked at again there)
   std::unordered_set<int64_t> seen_;  // note_seen's cells (kSeenCell_m), x index << 32 | y index
+  double seen_map_t_ = -1.0;          // the map and view (x, y, yaw) note_seen last looked with
+  Eigen::Vector3d seen_pose_ = Eigen::Vector3d::Constant(1e18);
 
   double last_yaw_ = 0.0;
   double last_step_t_ = -1.0;

@@ -47,6 +47,11 @@ class RevealedWorld {
     std::fill(map_.cells.begin(), map_.cells.end(), cell::kUnknown);
   }
   const Grid2D& map() const { return map_; }
+  // Whether the camera has looked at p's cell (outside the frame: no).
+  bool seen(const Eigen::Vector2d& p) const {
+    const int ix = map_.cell_x(p.x()), iy = map_.cell_y(p.y());
+    return map_.inside(ix, iy) && seen_[map_.index(ix, iy)];
+  }
 
   void observe(const Eigen::Vector2d& p, double yaw, double range, double fov_deg) {
     bool new_obstacle = false;
@@ -210,6 +215,8 @@ struct LoopConfig {
   // > 0: the master gets the map cropped, like the mapper's LOCAL_MAP, to the box round the drone and its target (the
   // active request's, else the status target) grown by this much [m]; 0: the whole frame.
   double crop_m = 0.0;
+  // The master gets never-seen cells as free, like the mapper's default (unknown_as: free), not unknown.
+  bool unknown_as_free = false;
 };
 
 // The cells of g within the box round a and b grown by margin (on g's lattice, clipped to g).
@@ -265,7 +272,11 @@ struct LoopResult {
   int paths_accepted = 0, paths_rejected = 0;
   std::vector<double> step_us;  // wall time of each Master::step (benchmark only; tests never assert on it)
   double avoid_time = 0.0, avoid_distance = 0.0;  // while avoiding or returning
+  // Metres flown faster than kBlindSpeed into cells the camera had not looked at (flying blind).
+  double blind_m = 0.0;
 };
+
+constexpr double kBlindSpeed = 1.25;  // [m/s] a little above MasterOptions::look_speed_mps
 
 inline LoopResult run_loop(const LoopConfig& cfg) {
   Master master(cfg.opts, cfg.mission);
@@ -282,6 +293,10 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
   int64_t plan_id = 0, last_request_id = 0;
   bool gust_done = false;
   std::optional<Eigen::Vector2d> status_target;
+  auto as_published = [&](Grid2D g) {
+    if (cfg.unknown_as_free) std::replace(g.cells.begin(), g.cells.end(), cell::kUnknown, cell::kFree);
+    return g;
+  };
   master.start(0.0);
   for (double t = 0.0; t < cfg.t_max; t += cfg.dt) {
     if (cfg.gust && !gust_done && t >= cfg.gust->t) {
@@ -296,9 +311,9 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
         const Eigen::Vector2d target = request && request->active ? Eigen::Vector2d(request->target.head<2>())
                                        : status_target                  ? *status_target
                                                                         : Eigen::Vector2d(p.head<2>());
-        master.on_local_map(crop_round(world.map(), p.head<2>(), target, cfg.crop_m), t);
+        master.on_local_map(as_published(crop_round(world.map(), p.head<2>(), target, cfg.crop_m)), t);
       } else {
-        master.on_local_map(world.map(), t);
+        master.on_local_map(as_published(world.map()), t);
       }
       next_map_t = t + cfg.map_period;
     }
@@ -357,6 +372,7 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
     const Eigen::Vector3d before = p;
     p += v * cfg.dt;
     res.distance += (p - before).norm();
+    if (v.head<2>().norm() > kBlindSpeed && !world.seen(p.head<2>())) res.blind_m += (p - before).norm();
     if (out.status.mode == Mode::kAvoiding || out.status.mode == Mode::kReturning) {
       res.avoid_time += cfg.dt;
       res.avoid_distance += (p - before).norm();

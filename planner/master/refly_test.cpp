@@ -769,8 +769,9 @@ TEST(ReflyLoopTest, WorldOnesSetsAreFlownThroughNotCreptUpTo) {
               r.triggers.size(), r.distance, r.t);
   EXPECT_GE(pct, 99.0);
   // A tour's stop is flown through 4 m beyond it (2 m before: 108.9 s) and turned to on the way over known cells
-  // (MasterTourTest below): 103.9 s.
-  EXPECT_LT(r.t, 106.0);  // simulated seconds (deterministic), not wall time
+  // (MasterTourTest below): 103.9 s. Known now means looked at by the camera (not only mapped: the mapper shows
+  // never-seen cells free), and a photo's heading held beyond them leads only within 1 m of the drone: 106.2 s.
+  EXPECT_LT(r.t, 107.5);  // simulated seconds (deterministic), not wall time
 }
 
 // Seconds the vehicle turned in place (slower than 0.3 m/s, its heading turning) in a loop's flight.
@@ -834,6 +835,24 @@ testkit::LoopConfig cropped_line_loop(std::vector<Box> boxes) {
   return c;
 }
 
+TEST(ReflyLoopTest, NeverSeenCellsPublishedFreeAreNotFlownBlindOnTheTour) {
+  // The mapper shows never-seen cells free by default (unknown_as: free). The tour turned its heading on the way
+  // toward a stop over cells the map showed free, as if the camera knew them: held-back mixed line w88 at 6 m/s
+  // flew at 1.4 m/s with the camera 110 deg off its way and came within 0.83 m of a pillar it saw late. Now the
+  // way must have been looked at (the master's own record of the camera's view). Three staggered boxes, maps
+  // cropped like LOCAL_MAP, never-seen cells free: before, 2.3 m flown faster than 1.25 m/s into cells never
+  // looked at and 64 steps inside a safety zone; now none.
+  testkit::LoopConfig c = cropped_line_loop({{15, 16, -4, 1}, {25, 26, -1, 4}, {35, 37, -2, 2}});
+  c.unknown_as_free = true;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  std::printf("three boxes, never-seen cells free: %.1f m flown blind, %d steps in a safety zone, %.1f s, %.2f %%\n",
+              r.blind_m, r.steps_safety, r.t, corridor_seen_pct(r, c.mission, c.boxes));
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_EQ(r.steps_safety, 0);
+  EXPECT_LT(r.blind_m, 1.0);
+}
+
 TEST(ReflyLoopTest, APartialSetsLostPositionIsReplacedByOneThatSeesWhatTheRestLeaves) {
   // Two boxes on the line, a forward camera seeing 6 m, maps cropped like LOCAL_MAP: the photos on the boxes get sets
   // short of substitute_min_share, flown for what they see, and the growing zones swallow some of their positions.
@@ -866,7 +885,7 @@ TEST(ReflyLoopTest, ALinesGroundInADeadEndIsShotBeforeTheDetourLeavesIt) {
   EXPECT_TRUE(history_has(r, "photo 6's ground in a dead end"));
   EXPECT_FALSE(r.photos[6].refly_failed) << r.photos[6].unreachable_reason;
   EXPECT_EQ(r.photos[6].state, PhotoRecord::State::kReflown);
-  EXPECT_TRUE(history_has(r, "photo 6 shot in its dead end (1 of its set)"));
+  EXPECT_TRUE(history_has(r, "photo 6 shot in its dead end ("));  // (which of its set: as many as were shot in passing)
   expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
   // (This corridor counts the ground beside the walls that no free position sees: 98.23 % before, 98.08 % now, with
   // photo 4 passed on the way back to the line and re-flown at the end.)
