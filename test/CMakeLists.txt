@@ -35,6 +35,11 @@ detour_test(supervisor_test SOURCES supervisor_test.cpp LIBS detour_child_proces
 if(TARGET supervisor_test)
   add_dependencies(supervisor_test ${FLIGHT_DEPS})
 endif()
+detour_test(supervisor_files_test SOURCES supervisor_files_test.cpp LIBS detour_child_process detour_runtime yaml-cpp ISOLATED LABELS integration
+            TIMEOUT 450)
+if(TARGET supervisor_files_test)
+  add_dependencies(supervisor_files_test ${FLIGHT_DEPS})
+endif()
 
 # Fault injection (supervisor/faults.*): the schedule and the figures, linked into detour-supervisor.
 # (Defined here because supervisor/CMakeLists.txt belongs to another part; move it there when convenient.)

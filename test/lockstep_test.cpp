@@ -80,9 +80,12 @@ TEST(LockstepFlight, SameSeedSameTrajectoryAndMetricsWithABusyCore) {
 }
 
 TEST(LockstepFlight, SlowMapperCompletesWithoutHoldOrFault) {
-  const std::string out = fly("lockstep-slow-mapper", {"mapper.debug_delay_ms=50"});
+  // 12 m (the first pillar not reached): the delay, not the detour, is what is tested here, and the slow flight
+  // takes 1.5 times its sim time in wall time.
+  const std::string twelve = "mission.waypoints=[[0, 0, 5], [12, 0, 5]]";
+  const std::string out = fly("lockstep-slow-mapper", {"mapper.debug_delay_ms=50", twelve});
   // Slower, but the same flight as without the delay.
-  const std::string ref = fly("lockstep-fast-mapper");
+  const std::string ref = fly("lockstep-fast-mapper", {twelve});
   EXPECT_EQ(read_file(out + "/metrics.json"), read_file(ref + "/metrics.json"));
   YAML::Node m = read_json(out + "/metrics.json");
   EXPECT_TRUE(m["completed"].as<bool>()) << read_file(out + ".log");
