@@ -934,6 +934,11 @@ SetpointOut Master::detour_step(double t) {
       }
     } else if (why.empty() && t - d->start_t > opts_.refly_timeout_s) {
       why = "re-fly timed out after " + fmt(opts_.refly_timeout_s, 0) + " s";
+    } else if (why.empty() && opts_.refly_no_path_s > 0.0 && d->no_path_since >= 0.0 &&
+               t - d->no_path_since >= opts_.refly_no_path_s) {
+      // A re-fly does not climb the no-path ladder (the map is not grown for it): waiting out the whole timeout at
+      // each such stop cost held-back buildings line w90 two minutes, and the mission its time limit.
+      why = "no valid path to its stop for " + fmt(t - d->no_path_since, 1) + " s";
     }
     if (!why.empty()) {
       drop_stops(i);

@@ -1007,6 +1007,31 @@ TEST(MasterLoopTest, ReflysMissedPhotosWhereReachable) {
   }
 }
 
+TEST(MasterLoopTest, AReflyStopWithoutAPathIsGivenUpAfterReflyNoPathS) {
+  // A re-fly does not climb the no-path ladder: a tour stop the planner finds no way to was waited for the whole
+  // refly_timeout_s (60 s); held-back buildings line w90 waited so at two photos in a row and timed out (300 s).
+  // Now after refly_no_path_s (10 s). Here the stand-in planner finds nothing from 10 s on, when the re-fly begins.
+  auto c = box_world(4.0);
+  c.opts.refly_missed = true;
+  c.opts.substitute_max_photos = 6;
+  c.opts.substitute_lines = true;
+  c.opts.photo_weight_m = 0.0;
+  c.planner_fails_from = 10.0;
+  auto has = [](const testkit::LoopResult& r, const std::string& what) {
+    return std::any_of(r.history.begin(), r.history.end(),
+                       [&](const ModeChange& h) { return h.reason.find(what) != std::string::npos; });
+  };
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_TRUE(has(r, "photo 5 unreachable: no valid path to its stop for 10.0 s"));
+  EXPECT_EQ(r.steps_occupied, 0);
+  c.opts.refly_no_path_s = 0.0;  // only the timeout, as before
+  const auto before = testkit::run_loop(c);
+  EXPECT_TRUE(has(before, "re-fly timed out after 60 s"));
+  EXPECT_GT(before.t, r.t + 40.0);
+  std::printf("re-fly stop without a path: mission %.1f s (only the timeout: %.1f s)\n", r.t, before.t);
+}
+
 TEST(MasterLoopTest, GustPushesOffCourseAndItReturns) {
   testkit::LoopConfig c;
   c.mission = line_mission(4.0);

@@ -217,6 +217,8 @@ struct LoopConfig {
   double crop_m = 0.0;
   // The master gets never-seen cells as free, like the mapper's default (unknown_as: free), not unknown.
   bool unknown_as_free = false;
+  // >= 0: from this time on the stand-in planner finds no path (it answers "no solution").
+  double planner_fails_from = -1.0;
 };
 
 // The cells of g within the box round a and b grown by margin (on g's lattice, clipped to g).
@@ -319,7 +321,9 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
     }
     if (request && request->active && t >= next_plan_t - 1e-9) {
       const int blocked_from = request->escalation >= Escalation::kCrossRim ? cell::kSafety : cell::kOuterRim;
-      auto pts = astar_path(world.map(), request->start.head<2>(), request->target.head<2>(), blocked_from);
+      auto pts = cfg.planner_fails_from >= 0.0 && t >= cfg.planner_fails_from
+                     ? std::vector<Eigen::Vector2d>{}
+                     : astar_path(world.map(), request->start.head<2>(), request->target.head<2>(), blocked_from);
       // Like the real planner, a failed plan is published too (status no solution): the planner is alive.
       if (!pts.empty()) master.on_path({request->request_id, ++plan_id, pts, polyline_length(pts), 0});
       else master.on_path({request->request_id, ++plan_id, {}, 0.0, 1});
