@@ -53,7 +53,7 @@ struct MasterOptions {
                                      // fewer extra metres than this (the worth of one photo; 0: never)
   std::string refly_when = "after_detour";  // after_detour (each detour's, then back to the line) | end_of_mission
   double refly_timeout_s = 60.0;     // give up re-flying one photo after this long
-  double refly_no_path_s = 10.0;     // or a stop of its tour that long without a valid path (0: only the timeout)
+  double refly_no_path_s = 0.0;      // or a stop of its tour that long without a valid path (0: off, only the timeout)
   double refly_shift_max_m = 1.5;    // line missions: a missed photo in an inflated zone may be taken this far away
   double refly_overlap_min = 0.9;    // survey: a shifted photo's footprint still overlaps the planned one this much
   double refly_shift_cap_m = 5.0;    // survey: shift at most min(footprint * (1 - refly_overlap_min), this)

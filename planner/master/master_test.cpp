@@ -1010,13 +1010,15 @@ TEST(MasterLoopTest, ReflysMissedPhotosWhereReachable) {
 TEST(MasterLoopTest, AReflyStopWithoutAPathIsGivenUpAfterReflyNoPathS) {
   // A re-fly does not climb the no-path ladder: a tour stop the planner finds no way to was waited for the whole
   // refly_timeout_s (60 s); held-back buildings line w90 waited so at two photos in a row and timed out (300 s).
-  // Now after refly_no_path_s (10 s). Here the stand-in planner finds nothing from 10 s on, when the re-fly begins.
+  // With refly_no_path_s (10 s here) after that long. The stand-in planner finds nothing from 10 s on, when the
+  // re-fly begins.
   auto c = box_world(4.0);
   c.opts.refly_missed = true;
   c.opts.substitute_max_photos = 6;
   c.opts.substitute_lines = true;
   c.opts.photo_weight_m = 0.0;
   c.planner_fails_from = 10.0;
+  c.opts.refly_no_path_s = 10.0;  // (off by default: config/master.yaml says why)
   auto has = [](const testkit::LoopResult& r, const std::string& what) {
     return std::any_of(r.history.begin(), r.history.end(),
                        [&](const ModeChange& h) { return h.reason.find(what) != std::string::npos; });
