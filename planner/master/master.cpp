@@ -1381,9 +1381,12 @@ SetpointOut Master::through_setpoint(const Eigen::Vector3d& at, bool lead, doubl
     const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * lead_m;
     // Held to a photo's heading, the lead goes beyond only over cells the camera has looked at; else (the way
     // beyond behind the camera) only within the drone's own surroundings (kKnownNear_m), enough not to creep.
-    const Eigen::Vector2d near = t2 + (t2 - p2) / dist * std::min(lead_m, std::max(0.0, kKnownNear_m - dist));
-    if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) sp.head<2>() = beyond;
-    else if (yaw_hold_ && dist < kKnownNear_m && !escape_scan(p2, near).blocked) sp.head<2>() = near;
+    if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) {
+      sp.head<2>() = beyond;
+    } else if (yaw_hold_ && dist < kKnownNear_m) {
+      const Eigen::Vector2d near = t2 + (t2 - p2) / dist * std::min(lead_m, kKnownNear_m - dist);
+      if (!escape_scan(p2, near).blocked) sp.head<2>() = near;
+    }
   }
   return setpoint_at(sp);
 }

@@ -1019,17 +1019,13 @@ TEST(MasterLoopTest, AReflyStopWithoutAPathIsGivenUpAfterReflyNoPathS) {
   c.opts.photo_weight_m = 0.0;
   c.planner_fails_from = 10.0;
   c.opts.refly_no_path_s = 10.0;  // (off by default: config/master.yaml says why)
-  auto has = [](const testkit::LoopResult& r, const std::string& what) {
-    return std::any_of(r.history.begin(), r.history.end(),
-                       [&](const ModeChange& h) { return h.reason.find(what) != std::string::npos; });
-  };
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
-  EXPECT_TRUE(has(r, "photo 5 unreachable: no valid path to its stop for 10.0 s"));
+  EXPECT_TRUE(history_has(r, "photo 5 unreachable: no valid path to its stop for 10.0 s"));
   EXPECT_EQ(r.steps_occupied, 0);
   c.opts.refly_no_path_s = 0.0;  // only the timeout, as before
   const auto before = testkit::run_loop(c);
-  EXPECT_TRUE(has(before, "re-fly timed out after 60 s"));
+  EXPECT_TRUE(history_has(before, "re-fly timed out after 60 s"));
   EXPECT_GT(before.t, r.t + 40.0);
   std::printf("re-fly stop without a path: mission %.1f s (only the timeout: %.1f s)\n", r.t, before.t);
 }
