@@ -67,6 +67,7 @@ void Bus::Handler::on_message(const RawMessage& m, const std::string& ch) {
   st.bytes_in += rb->data_size;
   if (bus->should_drop(ch)) {
     ++bus->stats_[ch].dropped;
+    if (bus->on_dropped_) bus->on_dropped_();
     return;
   }
   if (!bus->delay_s_.empty()) {

@@ -152,6 +152,10 @@ class Bus {
   int flush_deferred(const std::map<std::string, int64_t>& limits = {});
   // Called after each handle() that held a message back (lockstep: a step may now be complete).
   void on_held(std::function<void()> fn) { on_held_ = std::move(fn); }
+  // Called for each message a drop fault discards: the component handled that input (by
+  // discarding it), so its progress counter counts it (else the supervisor, seeing inputs arrive
+  // and progress stand still, takes a component whose few inputs were all dropped for stuck).
+  void on_dropped(std::function<void()> fn) { on_dropped_ = std::move(fn); }
   // Lockstep acknowledgements (lockstep_ack_t.published): what this bus published so far on each
   // counted channel (lockstep_counted), and what arrived on each channel.
   void counted_published(std::vector<std::string>& channels, std::vector<int64_t>& published) const;
@@ -209,6 +213,7 @@ class Bus {
   std::vector<Held> held_;
   bool held_new_ = false;
   std::function<void()> on_held_;
+  std::function<void()> on_dropped_;
   std::map<std::string, const Handler*> first_handler_;  // per channel: the one that counts arrivals
   std::map<std::string, bool> reads_;                    // reads(), cached
   std::mt19937 drop_rng_{1};

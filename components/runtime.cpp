@@ -43,6 +43,7 @@ Component::Component(std::string name, ProcessArgs args, config::Document config
   install_stop_signals(on_stop_signal);
   bus_ = std::make_unique<Bus>(args_.lcm_url, args_.run_id);
   heartbeat_ = std::make_unique<HeartbeatThread>(args_.lcm_url, kHeartbeatPeriodS, progress_);
+  bus_->on_dropped([this] { add_progress(); });  // a dropped input is handled (faults: drop)
   // Heard from now on (state starting), before anything that can block: the first subscription
   // of each LCM instance runs LCM's self test, which waits (asleep, so not "starved" for the
   // supervisor) for its own datagram; on a loaded machine that took seconds.

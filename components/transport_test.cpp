@@ -123,6 +123,8 @@ TEST(BusOnMemory, DropFaultDropsTheChannelOnly) {
   bus.subscribe<sim_status_t>(channel::kSimStatus, collect(&status));
   bus.subscribe<vehicle_state_t>(channel::kVehicleState,
                                  std::function<void(const vehicle_state_t&)>([&](const vehicle_state_t&) { ++states; }));
+  int dropped = 0;
+  bus.on_dropped([&] { ++dropped; });
   bus.set_drop_fraction(channel::kSimStatus, 1.0);
   for (int i = 0; i < 5; ++i) {
     sim_status_t s = status_at(i);
@@ -134,6 +136,7 @@ TEST(BusOnMemory, DropFaultDropsTheChannelOnly) {
   EXPECT_TRUE(status.empty());
   EXPECT_EQ(states, 5);
   EXPECT_EQ(bus.stats().at(channel::kSimStatus).dropped, 5);
+  EXPECT_EQ(dropped, 5);  // each told (the component's progress counts them)
   bus.set_drop_fraction(channel::kSimStatus, 0.0);  // over: delivered again
   sim_status_t s = status_at(9);
   bus.publish(channel::kSimStatus, s);
