@@ -751,8 +751,29 @@ void Master::abort_mission(double t, const std::string& why) {
 // nothing of the mission is left to fly.
 bool Master::escalate_if_stuck(double t) {
   Detour& d = active_detour();  // (not used after a skip begins a new detour)
-  if (d.target.inc < 0) return false;  // a re-fly has its own timeout
   const bool no_path = d.no_path_since >= 0.0 && t - d.no_path_since >= opts_.escalate_after_s;
+  if (d.target.inc < 0) {
+    // A re-fly has its own timeout (refly_timeout_s, refly_no_path_s), but a stop without a valid path climbs the
+    // ladder's map steps: the map cropped round drone and stop often holds no way round the building between them
+    // (held-back buildings line w90 waited out the 60 s timeout at two stops in a row, "waiting for a path").
+    if (!opts_.refly_ladder || d.target.photo < 0 || d.target.via || !no_path) return false;
+    const Escalation next = d.escalation == Escalation::kNone       ? Escalation::kGrowMap
+                            : d.escalation == Escalation::kGrowMap  ? Escalation::kCrossRim
+                            : d.escalation == Escalation::kCrossRim ? Escalation::kWholeMap
+                                                                    : Escalation::kNone;
+    if (next == Escalation::kNone) return false;
+    const std::string why = "no valid path to re-fly stop for " + fmt(t - d.no_path_since, 1) + " s";
+    d.escalation = next;
+    d.no_path_since = t;
+    set_mode(t, Mode::kAvoiding,
+             "escalation " + std::to_string(static_cast<int>(next)) + " (" + escalation_name(next) + "): " + why +
+                 (next == Escalation::kGrowMap    ? "; local map grown to its largest"
+                  : next == Escalation::kCrossRim ? "; the planner may cross outer-rim cells"
+                                                  : "; planning on everything seen"),
+             true);
+    send_request(t, false);
+    return true;
+  }
   const bool stuck = t - d.progress_t >= opts_.stuck_s;
   if (!no_path && !stuck) return false;
   const std::string why = no_path ? "no valid path for " + fmt(t - d.no_path_since, 1) + " s"
@@ -1563,11 +1584,15 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
   // A line's partial set (the photo reported unreachable) is flown once: a lost position is only dropped (forest
   // line: one photo's set of 6 chosen afresh after each lost position, 60 s).
   const int flown = static_cast<int>(r.set_taken.size()) + stops_queued(i);  // positions taken or queued
+  r.lost_at.push_back(lost.position.head<2>());
   if (r.refly_failed || r.partial_set) {
     // The lost position is replaced by the one that sees most of what the rest of the set leaves, up to
-    // 2 x substitute_max_photos positions in all (buildings lines: the growing zones round the roofs swallowed the
-    // positions of short sets, and what they would have seen stayed unseen).
-    if (tight_triggers() && r.substitute && flown < 2 * opts_.substitute_max_photos) {
+    // 2 x substitute_max_photos positions in all, the lost ones counted (buildings lines: the growing zones round
+    // the roofs swallowed the positions of short sets, and what they would have seen stayed unseen). Uncounted,
+    // held-back buildings line w92 swapped photo 3's last position between two cells 0.2 m apart, each blocked
+    // on the map that the other, as the mapper's target, cropped: every step for 205 s, until the time limit.
+    const int all = flown + static_cast<int>(r.lost_at.size());
+    if (tight_triggers() && r.substitute && all <= 2 * opts_.substitute_max_photos) {
       const SubstituteSet top = substitutes_for(i, set_so_far(i, true), 1, 1.0);
       if (!top.positions.empty()) {
         push_front_tour(set_stops(i, top));
@@ -1587,9 +1612,10 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
     // still queued kept, then with only those taken. The whole set must still see substitute_min_share of
     // the photo's ground (of the views it needs with none of the set taken).
     // At most twice substitute_max_photos positions in all: a zone that keeps swallowing them gives the photo up.
-    if (flown >= 2 * opts_.substitute_max_photos) {
+    if (flown + static_cast<int>(r.lost_at.size()) > 2 * opts_.substitute_max_photos) {
       drop_stops(i);
-      return "its set lost positions to the growing zone until " + std::to_string(flown) + " were taken or queued";
+      return "its set lost positions to the growing zone until " + std::to_string(flown) + " were taken or queued, " +
+             std::to_string(r.lost_at.size()) + " lost";
     }
     const long all = substitutes_for(i, {}, 0).views_needed;
     for (const bool keep_queued : {true, false}) {
@@ -1748,6 +1774,8 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   add_stops(assigning_);
   auto usable = [&](const Eigen::Vector2d& p) {
     if (!map_->contains(p.x(), p.y())) return false;
+    for (const auto& q : r.lost_at)  // swallowed by the zone once: not again
+      if ((q - p).norm() < kSamePositionM) return false;
     for (const auto& a : also)
       if ((a.first.head<2>() - p).norm() < kSamePositionM) return false;
     for (const auto& q : elsewhere)

@@ -54,6 +54,8 @@ struct MasterOptions {
   std::string refly_when = "after_detour";  // after_detour (each detour's, then back to the line) | end_of_mission
   double refly_timeout_s = 60.0;     // give up re-flying one photo after this long
   double refly_no_path_s = 0.0;      // or a stop of its tour that long without a valid path (0: off, only the timeout)
+  bool refly_ladder = true;          // a re-fly stop without a valid path climbs the ladder's map steps (grow map,
+                                     // cross rim, whole map), escalate_after_s each
   double refly_shift_max_m = 1.5;    // line missions: a missed photo in an inflated zone may be taken this far away
   double refly_overlap_min = 0.9;    // survey: a shifted photo's footprint still overlaps the planned one this much
   double refly_shift_cap_m = 5.0;    // survey: shift at most min(footprint * (1 - refly_overlap_min), this)
@@ -132,6 +134,8 @@ struct MasterOptions {
     v.param("refly_timeout_s", refly_timeout_s, 1.0, 3600.0, "s", "give up re-flying one photo after this long");
     v.param("refly_no_path_s", refly_no_path_s, 0.0, 3600.0, "s",
             "give up re-flying one photo when a stop of its tour has had no valid path this long (0: only the timeout)");
+    v.param("refly_ladder", refly_ladder,
+            "a re-fly stop without a valid path climbs the no-path ladder's map steps (grow map, cross rim, whole map)");
     v.param("refly_shift_max_m", refly_shift_max_m, 0.0, 100.0, "m",
             "line missions: a missed photo inside an inflated zone may be re-flown from a free cell this close");
     v.param("refly_overlap_min", refly_overlap_min, 0.0, 1.0, "",
@@ -279,6 +283,9 @@ struct PhotoRecord {
   // before the photo is given up. `rechosen`: that second choice was made.
   bool partial_set = false;
   bool rechosen = false;
+  // The set's positions the growing zone swallowed before they were flown (Master::replace_blocked_stop): never
+  // chosen again, and they count toward the set's 2 x substitute_max_photos positions in all.
+  std::vector<Eigen::Vector2d> lost_at;
 };
 
 struct ModeChange {

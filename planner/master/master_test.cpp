@@ -1007,17 +1007,23 @@ TEST(MasterLoopTest, ReflysMissedPhotosWhereReachable) {
   }
 }
 
-TEST(MasterLoopTest, AReflyStopWithoutAPathIsGivenUpAfterReflyNoPathS) {
-  // A re-fly does not climb the no-path ladder: a tour stop the planner finds no way to was waited for the whole
-  // refly_timeout_s (60 s); held-back buildings line w90 waited so at two photos in a row and timed out (300 s).
-  // With refly_no_path_s (10 s here) after that long. The stand-in planner finds nothing from 10 s on, when the
-  // re-fly begins.
+// The box world with sets on its line; the stand-in planner finds nothing from 10 s on, when the re-fly begins.
+testkit::LoopConfig planner_fails_on_the_refly() {
   auto c = box_world(4.0);
   c.opts.refly_missed = true;
   c.opts.substitute_max_photos = 6;
   c.opts.substitute_lines = true;
   c.opts.photo_weight_m = 0.0;
   c.planner_fails_from = 10.0;
+  return c;
+}
+
+TEST(MasterLoopTest, AReflyStopWithoutAPathIsGivenUpAfterReflyNoPathS) {
+  // A tour stop the planner finds no way to was waited for the whole refly_timeout_s (60 s); held-back buildings
+  // line w90 waited so at two photos in a row and timed out (300 s). With refly_no_path_s (10 s here) after that
+  // long (counted from the ladder's last step, whole map). The stand-in planner finds nothing from 10 s on, when
+  // the re-fly begins.
+  auto c = planner_fails_on_the_refly();
   c.opts.refly_no_path_s = 10.0;  // (off by default: config/master.yaml says why)
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
@@ -1028,6 +1034,25 @@ TEST(MasterLoopTest, AReflyStopWithoutAPathIsGivenUpAfterReflyNoPathS) {
   EXPECT_TRUE(history_has(before, "re-fly timed out after 60 s"));
   EXPECT_GT(before.t, r.t + 40.0);
   std::printf("re-fly stop without a path: mission %.1f s (only the timeout: %.1f s)\n", r.t, before.t);
+}
+
+TEST(MasterLoopTest, AReflyStopWithoutAPathClimbsTheLaddersMapSteps) {
+  // The map cropped round drone and stop may hold no way to it; a re-fly did not climb the no-path ladder, so it
+  // waited out refly_timeout_s (60 s) where the grown map holds the way. The stand-in planner finds a path from 10 s
+  // on (the re-fly) only for requests that have grown the map.
+  auto c = planner_fails_on_the_refly();
+  c.planner_needs = Escalation::kGrowMap;
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_TRUE(history_has(r, "escalation 1 (grow map): no valid path to re-fly stop for 3.0 s"));
+  EXPECT_FALSE(history_has(r, "re-fly timed out"));
+  EXPECT_FALSE(history_has(r, "unreachable"));
+  EXPECT_EQ(r.steps_occupied, 0);
+  c.opts.refly_ladder = false;  // as before: it waits
+  const auto before = testkit::run_loop(c);
+  EXPECT_TRUE(history_has(before, "re-fly timed out after 60 s"));
+  EXPECT_GT(before.t, r.t + 40.0);
+  std::printf("re-fly stop with a way only on the grown map: mission %.1f s (no ladder: %.1f s)\n", r.t, before.t);
 }
 
 TEST(MasterLoopTest, GustPushesOffCourseAndItReturns) {

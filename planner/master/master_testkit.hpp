@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <optional>
 #include <queue>
@@ -219,6 +220,12 @@ struct LoopConfig {
   bool unknown_as_free = false;
   // >= 0: from this time on the stand-in planner finds no path (it answers "no solution").
   double planner_fails_from = -1.0;
+  // From planner_fails_from on, the stand-in planner finds a path only for requests this far up the no-path ladder
+  // (kGrowMap: a way that only the grown map holds); kNone: none at all.
+  Escalation planner_needs = Escalation::kNone;
+  // Called on every map the master gets, with the master's last status (its target and reason): a test's zone that
+  // moves with the master's choices.
+  std::function<void(Grid2D&, const MasterStatusOut&)> map_filter;
 };
 
 // The cells of g within the box round a and b grown by margin (on g's lattice, clipped to g).
@@ -295,8 +302,10 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
   int64_t plan_id = 0, last_request_id = 0;
   bool gust_done = false;
   std::optional<Eigen::Vector2d> status_target;
+  MasterStatusOut last_status;
   auto as_published = [&](Grid2D g) {
     if (cfg.unknown_as_free) std::replace(g.cells.begin(), g.cells.end(), cell::kUnknown, cell::kFree);
+    if (cfg.map_filter) cfg.map_filter(g, last_status);
     return g;
   };
   master.start(0.0);
@@ -321,8 +330,9 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
     }
     if (request && request->active && t >= next_plan_t - 1e-9) {
       const int blocked_from = request->escalation >= Escalation::kCrossRim ? cell::kSafety : cell::kOuterRim;
-      auto pts = cfg.planner_fails_from >= 0.0 && t >= cfg.planner_fails_from
-                     ? std::vector<Eigen::Vector2d>{}
+      const bool fails = cfg.planner_fails_from >= 0.0 && t >= cfg.planner_fails_from &&
+                         (cfg.planner_needs == Escalation::kNone || request->escalation < cfg.planner_needs);
+      auto pts = fails ? std::vector<Eigen::Vector2d>{}
                      : astar_path(world.map(), request->start.head<2>(), request->target.head<2>(), blocked_from);
       // Like the real planner, a failed plan is published too (status no solution): the planner is alive.
       if (!pts.empty()) master.on_path({request->request_id, ++plan_id, pts, polyline_length(pts), 0});
@@ -332,6 +342,7 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
     const auto w0 = std::chrono::steady_clock::now();
     Master::Output out = master.step(t);
     status_target = out.status.target.head<2>();
+    last_status = out.status;
     res.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - w0).count());
     for (const auto& r : out.plan_requests) {
       if (r.active && r.request_id != last_request_id) {

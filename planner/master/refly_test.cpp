@@ -866,6 +866,33 @@ TEST(ReflyLoopTest, APartialSetsLostPositionIsReplacedByOneThatSeesWhatTheRestLe
   EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 88.5);
 }
 
+TEST(ReflyLoopTest, AZoneThatSwallowsEverySetPositionFlownToEndsTheSetNotTheMission) {
+  // Held-back buildings line w92: photo 3's partial set lost its last position to the zone, and each replacement
+  // chosen (0.2 m from it) was blocked on the next map, cropped round it as the mapper's target: the master swapped
+  // the two every step for 205 s, until the time limit. The count of a set's positions ignored the lost ones. Here
+  // the zone follows the master: every set position it turns to is blocked on the next map. Each photo's set ends
+  // after 2 x substitute_max_photos positions in all, lost ones counted, and no position is chosen twice.
+  testkit::LoopConfig c = cropped_line_loop({{14, 20, -3, 3}, {26, 31, -2, 2}});
+  int swallowed = 0;
+  c.map_filter = [&](Grid2D& g, const MasterStatusOut& s) {
+    if (s.reason.find("substitutes (") == std::string::npos) return;
+    const Eigen::Vector2d q = s.target.head<2>();
+    if (!g.contains(q.x(), q.y())) return;
+    const int cx = g.cell_x(q.x()), cy = g.cell_y(q.y());
+    for (int y = cy - 1; y <= cy + 1; ++y)
+      for (int x = cx - 1; x <= cx + 1; ++x)
+        if (x >= 0 && y >= 0 && x < g.width && y < g.height) g.at(x, y) = std::max<int8_t>(g.at(x, y), cell::kSafety);
+    ++swallowed;
+  };
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  std::printf("every set position swallowed: %d maps filtered, %.1f s\n", swallowed, r.t);
+  EXPECT_GT(swallowed, 0);
+  EXPECT_TRUE(history_has(r, "is no longer free"));
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_LT(r.t, 200.0);
+}
+
 TEST(ReflyLoopTest, ALinesGroundInADeadEndIsShotBeforeTheDetourLeavesIt) {
   // A U opening toward the start round the line (the generated utrap lines): photo 6 at (30, 0) lies in its back
   // wall's zone, and the part of its ground in front of the wall is seen only from inside the U. After the detour,
