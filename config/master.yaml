@@ -29,9 +29,9 @@ master:
                             #   metres than this (legs: straight length, x2 where the local map blocks); 0: never
   refly_when: after_detour  # after_detour: each detour's missed photos right after it | end_of_mission: one pass
   refly_timeout_s: 60.0     # [s] give up re-flying one photo after this long (it is then reported unreachable)
-  refly_no_path_s: 0.0      # [s] ... or when a stop of its tour has had no valid path this long (0: off, only the
-                            #   timeout). Off: 10 s cost held-back forest line w91 at 6 m/s a photo (99.78 -> 98.07 %)
-                            #   and fixed no timeout on seeds 91/92
+  refly_no_path_s: 10.0     # [s] ... or when a stop of its tour has had no valid path this long, counted from the
+                            #   ladder's last step below (0: off, only the timeout). Without the ladder, 10 s cost
+                            #   held-back forest line w91 at 6 m/s a photo (99.78 -> 98.07 %); with it, none
   refly_ladder: true        # a re-fly stop without a valid path climbs the no-path ladder's map steps, one each
                             #   escalate_after_s: grow map, cross rim, whole map (false: it only waits)
   refly_shift_max_m: 1.5    # [m] line missions (no footprint): how far from its planned position a photo may be taken

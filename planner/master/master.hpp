@@ -53,7 +53,8 @@ struct MasterOptions {
                                      // fewer extra metres than this (the worth of one photo; 0: never)
   std::string refly_when = "after_detour";  // after_detour (each detour's, then back to the line) | end_of_mission
   double refly_timeout_s = 60.0;     // give up re-flying one photo after this long
-  double refly_no_path_s = 0.0;      // or a stop of its tour that long without a valid path (0: off, only the timeout)
+  double refly_no_path_s = 10.0;     // or a stop of its tour that long without a valid path, counted from the ladder's
+                                     // last step (refly_ladder; 0: off, only the timeout)
   bool refly_ladder = true;          // a re-fly stop without a valid path climbs the ladder's map steps (grow map,
                                      // cross rim, whole map), escalate_after_s each
   double refly_shift_max_m = 1.5;    // line missions: a missed photo in an inflated zone may be taken this far away

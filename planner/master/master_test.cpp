@@ -1024,7 +1024,7 @@ TEST(MasterLoopTest, AReflyStopWithoutAPathIsGivenUpAfterReflyNoPathS) {
   // long (counted from the ladder's last step, whole map). The stand-in planner finds nothing from 10 s on, when
   // the re-fly begins.
   auto c = planner_fails_on_the_refly();
-  c.opts.refly_no_path_s = 10.0;  // (off by default: config/master.yaml says why)
+  c.opts.refly_no_path_s = 10.0;  // (the default)
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   EXPECT_TRUE(history_has(r, "photo 5 unreachable: no valid path to its stop for 10.0 s"));
@@ -1049,6 +1049,7 @@ TEST(MasterLoopTest, AReflyStopWithoutAPathClimbsTheLaddersMapSteps) {
   EXPECT_FALSE(history_has(r, "unreachable"));
   EXPECT_EQ(r.steps_occupied, 0);
   c.opts.refly_ladder = false;  // as before: it waits
+  c.opts.refly_no_path_s = 0.0;
   const auto before = testkit::run_loop(c);
   EXPECT_TRUE(history_has(before, "re-fly timed out after 60 s"));
   EXPECT_GT(before.t, r.t + 40.0);
