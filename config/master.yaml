@@ -32,6 +32,9 @@ master:
   refly_no_path_s: 10.0     # [s] ... or when a stop of its tour has had no valid path this long, counted from the
                             #   ladder's last step below (0: off, only the timeout). Without the ladder, 10 s cost
                             #   held-back forest line w91 at 6 m/s a photo (99.78 -> 98.07 %); with it, none
+  lead_clear_m: 3.0         # [m] a held photo heading's lead beyond a stop ends this far from cells the camera never
+                            #   looked at (a metre shorter at a time, down to 1 m; 0: off). Held-back forest line w94:
+                            #   the 4 m lead ended 2.1 m from a pillar never in the image (airframe 0.82 m)
   refly_ladder: true        # a re-fly stop without a valid path climbs the no-path ladder's map steps, one each
                             #   escalate_after_s: grow map, cross rim, whole map (false: it only waits)
   refly_shift_max_m: 1.5    # [m] line missions (no footprint): how far from its planned position a photo may be taken

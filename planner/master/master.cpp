@@ -1394,16 +1394,35 @@ namespace {
 constexpr double kKnownNear_m = 1.0;  // known_way: the drone's own surroundings need not have been looked at
 }  // namespace
 
+bool Master::clear_of_unseen(const Eigen::Vector2d& c, double r) const {
+  const double step = map_->resolution;
+  for (double y = -r; y <= r + 1e-9; y += step)
+    for (double x = -r; x <= r + 1e-9; x += step) {
+      if (x * x + y * y > r * r) continue;
+      const Eigen::Vector2d q = c + Eigen::Vector2d(x, y);
+      if (!map_->contains(q.x(), q.y())) return false;
+      if (map_->value_at(q.x(), q.y(), cell::kUnknown) >= rules_.blocked_value) continue;
+      if (!seen(q)) return false;
+    }
+  return true;
+}
+
 SetpointOut Master::through_setpoint(const Eigen::Vector3d& at, bool lead, double lead_m) {
   const Eigen::Vector2d p2 = pos2(), t2 = at.head<2>();
   const double dist = (t2 - p2).norm();
   Eigen::Vector3d sp = at;
   if (dist > 1e-3 && lead) {
-    const Eigen::Vector2d beyond = t2 + (t2 - p2) / dist * lead_m;
     // Held to a photo's heading, the lead goes beyond only over cells the camera has looked at; else (the way
     // beyond behind the camera) only within the drone's own surroundings (kKnownNear_m), enough not to creep.
+    // And its end keeps lead_clear_m (d_safe) from cells never looked at: the longest lead (lead_m, then a metre
+    // shorter each) that does, or 1 m. (Held-back forest line w94: a lead 4 m beyond a stop, over cells seen free, ended
+    // 2.1 m from a pillar never in the image; the drone set off toward it and braked 0.82 m from it, airframe.)
+    const Eigen::Vector2d dir = (t2 - p2) / dist, beyond = t2 + dir * lead_m;
     if (!escape_scan(p2, beyond).blocked && (!yaw_hold_ || known_way(p2, beyond))) {
-      sp.head<2>() = beyond;
+      double lm = lead_m;
+      if (yaw_hold_ && opts_.lead_clear_m > 0.0)
+        while (lm > 1.0 + 1e-9 && !clear_of_unseen(t2 + dir * lm, opts_.lead_clear_m)) lm = std::max(1.0, lm - 1.0);
+      sp.head<2>() = t2 + dir * lm;
     } else if (yaw_hold_ && dist < kKnownNear_m) {
       const Eigen::Vector2d near = t2 + (t2 - p2) / dist * std::min(lead_m, kKnownNear_m - dist);
       if (!escape_scan(p2, near).blocked) sp.head<2>() = near;

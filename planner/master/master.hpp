@@ -55,6 +55,8 @@ struct MasterOptions {
   double refly_timeout_s = 60.0;     // give up re-flying one photo after this long
   double refly_no_path_s = 10.0;     // or a stop of its tour that long without a valid path, counted from the ladder's
                                      // last step (refly_ladder; 0: off, only the timeout)
+  double lead_clear_m = 3.0;         // a held heading's lead beyond a stop ends this far from cells never looked at
+                                     // (shortened a metre at a time, down to 1 m; 0: off)
   bool refly_ladder = true;          // a re-fly stop without a valid path climbs the ladder's map steps (grow map,
                                      // cross rim, whole map), escalate_after_s each
   double refly_shift_max_m = 1.5;    // line missions: a missed photo in an inflated zone may be taken this far away
@@ -135,6 +137,8 @@ struct MasterOptions {
     v.param("refly_timeout_s", refly_timeout_s, 1.0, 3600.0, "s", "give up re-flying one photo after this long");
     v.param("refly_no_path_s", refly_no_path_s, 0.0, 3600.0, "s",
             "give up re-flying one photo when a stop of its tour has had no valid path this long (0: only the timeout)");
+    v.param("lead_clear_m", lead_clear_m, 0.0, 20.0, "m",
+            "a held heading's lead beyond a stop ends this far from cells the camera never looked at (0: off)");
     v.param("refly_ladder", refly_ladder,
             "a re-fly stop without a valid path climbs the no-path ladder's map steps (grow map, cross rim, whole map)");
     v.param("refly_shift_max_m", refly_shift_max_m, 0.0, 100.0, "m",
@@ -506,6 +510,9 @@ class Master {
   SetpointOut through_setpoint(const Eigen::Vector3d& at, bool lead, double lead_m);
   // Every cell from a to b known on the local map (free or not).
   bool known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
+  // No cell within r of c that the camera has never looked at, other than known zones and obstacles (cells >=
+  // blocked_value): a point seen free can still lie within d_safe of an obstacle never in the image.
+  bool clear_of_unseen(const Eigen::Vector2d& c, double r) const;
   // flight_direction: within kSubstituteAlignM of a photo position `at`, over known cells, the heading is
   // held at yaw (or its opposite, whichever is nearer), so the photo is taken with it.
   void hold_photo_heading(double yaw, const Eigen::Vector2d& at);
