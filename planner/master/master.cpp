@@ -749,6 +749,16 @@ void Master::abort_mission(double t, const std::string& why) {
 // rim leaves the way it came); re-target past the blocked part; plan on everything seen; skip the
 // blocked segment (the next leg, e.g. the next stripe; the last waypoint of a line), or abort when
 // nothing of the mission is left to fly.
+// What each of the ladder's map steps lets the planner do (the status names it).
+static const char* map_step_note(Escalation e) {
+  switch (e) {
+    case Escalation::kGrowMap: return "local map grown to its largest";
+    case Escalation::kCrossRim: return "the planner may cross outer-rim cells";
+    case Escalation::kWholeMap: return "planning on everything seen";
+    default: return "";
+  }
+}
+
 bool Master::escalate_if_stuck(double t) {
   Detour& d = active_detour();  // (not used after a skip begins a new detour)
   const bool no_path = d.no_path_since >= 0.0 && t - d.no_path_since >= opts_.escalate_after_s;
@@ -766,10 +776,8 @@ bool Master::escalate_if_stuck(double t) {
     d.escalation = next;
     d.no_path_since = t;
     set_mode(t, Mode::kAvoiding,
-             "escalation " + std::to_string(static_cast<int>(next)) + " (" + escalation_name(next) + "): " + why +
-                 (next == Escalation::kGrowMap    ? "; local map grown to its largest"
-                  : next == Escalation::kCrossRim ? "; the planner may cross outer-rim cells"
-                                                  : "; planning on everything seen"),
+             "escalation " + std::to_string(static_cast<int>(next)) + " (" + escalation_name(next) + "): " + why + "; " +
+                 map_step_note(next),
              true);
     send_request(t, false);
     return true;
@@ -791,11 +799,11 @@ bool Master::escalate_if_stuck(double t) {
   const Target target = d.target;
   switch (d.escalation) {
     case Escalation::kNone:
-      step_to(Escalation::kGrowMap, "local map grown to its largest");
+      step_to(Escalation::kGrowMap, map_step_note(Escalation::kGrowMap));
       send_request(t, false);
       return true;
     case Escalation::kGrowMap:
-      step_to(Escalation::kCrossRim, "the planner may cross outer-rim cells");
+      step_to(Escalation::kCrossRim, map_step_note(Escalation::kCrossRim));
       send_request(t, false);
       return true;
     case Escalation::kCrossRim: {
@@ -814,7 +822,7 @@ bool Master::escalate_if_stuck(double t) {
       [[fallthrough]];
     }
     case Escalation::kRetarget:
-      step_to(Escalation::kWholeMap, "planning on everything seen");
+      step_to(Escalation::kWholeMap, map_step_note(Escalation::kWholeMap));
       send_request(t, false);
       return true;
     case Escalation::kWholeMap:
@@ -957,8 +965,8 @@ SetpointOut Master::detour_step(double t) {
       why = "re-fly timed out after " + fmt(opts_.refly_timeout_s, 0) + " s";
     } else if (why.empty() && opts_.refly_no_path_s > 0.0 && d->no_path_since >= 0.0 &&
                t - d->no_path_since >= opts_.refly_no_path_s) {
-      // A re-fly does not climb the no-path ladder (the map is not grown for it): waiting out the whole timeout at
-      // each such stop cost held-back buildings line w90 two minutes, and the mission its time limit.
+      // Counted from the ladder's last map step (escalate_if_stuck): waiting out the whole timeout at each such stop
+      // cost held-back buildings line w90 two minutes, and the mission its time limit.
       why = "no valid path to its stop for " + fmt(t - d->no_path_since, 1) + " s";
     }
     if (!why.empty()) {
@@ -1424,7 +1432,7 @@ SetpointOut Master::through_setpoint(const Eigen::Vector3d& at, bool lead, doubl
         while (lm > 1.0 + 1e-9 && !clear_of_unseen(t2 + dir * lm, opts_.lead_clear_m)) lm = std::max(1.0, lm - 1.0);
       sp.head<2>() = t2 + dir * lm;
     } else if (yaw_hold_ && dist < kKnownNear_m) {
-      const Eigen::Vector2d near = t2 + (t2 - p2) / dist * std::min(lead_m, kKnownNear_m - dist);
+      const Eigen::Vector2d near = t2 + dir * std::min(lead_m, kKnownNear_m - dist);
       if (!escape_scan(p2, near).blocked) sp.head<2>() = near;
     }
   }

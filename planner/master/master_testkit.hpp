@@ -301,11 +301,10 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
   double next_plan_t = 0.0, next_map_t = 0.0;
   int64_t plan_id = 0, last_request_id = 0;
   bool gust_done = false;
-  std::optional<Eigen::Vector2d> status_target;
-  MasterStatusOut last_status;
+  std::optional<MasterStatusOut> last_status;  // the master's status of the last step (none before the first)
   auto as_published = [&](Grid2D g) {
     if (cfg.unknown_as_free) std::replace(g.cells.begin(), g.cells.end(), cell::kUnknown, cell::kFree);
-    if (cfg.map_filter) cfg.map_filter(g, last_status);
+    if (cfg.map_filter) cfg.map_filter(g, last_status.value_or(MasterStatusOut{}));
     return g;
   };
   master.start(0.0);
@@ -320,7 +319,7 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
       world.observe(p.head<2>(), yaw, cfg.range, cfg.fov_deg);
       if (cfg.crop_m > 0.0) {
         const Eigen::Vector2d target = request && request->active ? Eigen::Vector2d(request->target.head<2>())
-                                       : status_target                  ? *status_target
+                                       : last_status                    ? Eigen::Vector2d(last_status->target.head<2>())
                                                                         : Eigen::Vector2d(p.head<2>());
         master.on_local_map(as_published(crop_round(world.map(), p.head<2>(), target, cfg.crop_m)), t);
       } else {
@@ -341,7 +340,6 @@ inline LoopResult run_loop(const LoopConfig& cfg) {
     }
     const auto w0 = std::chrono::steady_clock::now();
     Master::Output out = master.step(t);
-    status_target = out.status.target.head<2>();
     last_status = out.status;
     res.step_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - w0).count());
     for (const auto& r : out.plan_requests) {
