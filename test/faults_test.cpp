@@ -377,6 +377,10 @@ std::vector<Event> events_of(const YAML::Node& man) {
   return out;
 }
 
+// World 1's first 24 m, past the first pillar (x = 17.5) with one detour: the faults are injected in it, and
+// the rest of world 1 (40 s more in real time, these flights run alone) adds nothing to what is tested.
+const std::string kPastThePillar = "mission.waypoints=[[0, 0, 5], [24, 0, 5]]";
+
 // Flies `scenario` with a fault section (flow YAML); returns the run folder after it ended.
 std::string fly(const std::string& name, const std::string& scenario_name, const std::string& faults,
                 std::vector<std::string> sets = {}) {
@@ -421,9 +425,10 @@ Event expect_detected_and_respawned(const YAML::Node& man, const std::string& co
 }
 
 TEST(FaultFlight, FrozenPlannerIsKilledAndRespawnedWhileTheMasterHoldsAndSaysWhy) {
-  const std::string out = fly("freeze-planner", "world1",
+  const std::string out = fly("freeze-planner", "short",
                               "{events: [{action: freeze, component: planner, when_mode: avoiding, after_s: 0.3, "
-                              "duration_s: 3}]}");
+                              "duration_s: 3}]}",
+                              {kPastThePillar});
   expect_completed_without_collision(out);
   YAML::Node man = read_json(out + "/manifest.json");
   const Event inject = expect_detected_and_respawned(man, "planner");
@@ -441,7 +446,8 @@ TEST(FaultFlight, FrozenPlannerIsKilledAndRespawnedWhileTheMasterHoldsAndSaysWhy
 
 TEST(FaultFlight, KilledMasterLetsTheSimHoldAndItsSuccessorResumesWhereTheDroneIs) {
   const std::string out =
-      fly("kill-master", "world1", "{events: [{action: kill, component: master, when_mode: avoiding, after_s: 0.3}]}");
+      fly("kill-master", "short", "{events: [{action: kill, component: master, when_mode: avoiding, after_s: 0.3}]}",
+          {kPastThePillar});
   expect_completed_without_collision(out);
   YAML::Node man = read_json(out + "/manifest.json");
   expect_detected_and_respawned(man, "master");
@@ -476,8 +482,9 @@ TEST(FaultFlight, LostAndLateMessagesAndAGustStillCompleteWithoutCollision) {
                               "{component: master, channel: VEHICLE_STATE, fraction: 0.3}, "
                               "{component: sim, channel: SETPOINT, fraction: 0.3}], "
                               "delay: [{component: master, channel: SAFE_PATH, delay_s: 0.2}], "
-                              "events: [{action: gust, when_mode: mission, occurrence: 2, after_s: 1.0, duration_s: 1.5, "
-                              "force_n: [0, 12, 0]}]}");
+                              "events: [{action: gust, when_mode: mission, occurrence: 1, after_s: 1.0, duration_s: 1.5, "
+                              "force_n: [0, 12, 0]}]}",
+                              {kPastThePillar});
   expect_completed_without_collision(out);
   const FlightLog f = read_flight_log(out);
   EXPECT_GT(max_counter(f, "master", "drop.LOCAL_MAP"), 50);
@@ -535,7 +542,7 @@ TEST(FaultFlight, AKilledMappersSuccessorHasTheMapBackBeforeTheMasterFliesOn) {
   // 24 m: past the first pillar, with a detour.
   const std::string out =
       fly("kill-mapper", "short", "{events: [{action: kill, component: mapper, when_mode: avoiding, after_s: 0.3}]}",
-          {"mission.waypoints=[[0, 0, 5], [24, 0, 5]]"});
+          {kPastThePillar});
   expect_completed_without_collision(out);
   YAML::Node man = read_json(out + "/manifest.json");
   expect_detected_and_respawned(man, "mapper");

@@ -23,7 +23,9 @@ TEST(Supervisor, KilledPlannerIsDetectedWithinOneSecondAndRespawned) {
   // World 1's first 24 m (past the first pillar at x = 17.5), not the whole mission: the kill and
   // the respawn are what is tested.
   ChildProcess run = start_run(scenario("short"), out,
-                               {"supervisor.record_depth_images=false", "mission.waypoints=[[0, 0, 5], [24, 0, 5]]"});
+                               {"supervisor.record_depth_images=false", "mission.waypoints=[[0, 0, 5], [24, 0, 5]]",
+                                // Re-flying the photos missed in the detour would double the flight (it runs alone).
+                                "master.refly_missed=false"});
   ASSERT_TRUE(wait_for_text(out + ".log", "mission started", 60.0)) << read_file(out + ".log");
   // Kill it in the middle of the first detour.
   std::this_thread::sleep_for(std::chrono::seconds(5));
