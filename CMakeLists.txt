@@ -61,7 +61,8 @@ function(detour_test name)
   cmake_parse_arguments(T "ISOLATED;SERIAL" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   # The test drivers at -O1: they take half the build at -O3 (master_test.cpp 26 s -> 13 s), and what they
-  # drive (the libraries, the processes) stays at the build type's level.
+  # drive (the libraries, the processes) stays at the build type's level. (At -O1 an lcm-gen constant passed by
+  # reference to EXPECT_EQ needs a definition it has not: pass a copy, int8_t{T::CONST}.)
   target_compile_options(${name} PRIVATE -O1)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

@@ -61,9 +61,9 @@ TEST(Registry, ChannelsAreUniqueAndCarryTheirType) {
 
 TEST(Registry, TheMasterModeIsTheMessageConstants) {
   using msg::master_status::Mode;
-  EXPECT_EQ(static_cast<int8_t>(Mode::kIdle), master_status_t::MODE_IDLE);
-  EXPECT_EQ(static_cast<int8_t>(Mode::kAvoiding), master_status_t::MODE_AVOIDING);
-  EXPECT_EQ(static_cast<int8_t>(Mode::kAborted), master_status_t::MODE_ABORTED);
+  EXPECT_EQ(static_cast<int8_t>(Mode::kIdle), int8_t{master_status_t::MODE_IDLE});
+  EXPECT_EQ(static_cast<int8_t>(Mode::kAvoiding), int8_t{master_status_t::MODE_AVOIDING});
+  EXPECT_EQ(static_cast<int8_t>(Mode::kAborted), int8_t{master_status_t::MODE_ABORTED});
   EXPECT_EQ(std::size(msg::master_status::kModeValues), 7u);
   EXPECT_EQ(msg::master_status::to_string(Mode::kReturning), "returning");
   EXPECT_EQ(msg::master_status::to_string(static_cast<Mode>(42)), "?");
