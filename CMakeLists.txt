@@ -92,7 +92,10 @@ function(detour_test name)
   if(T_SERIAL)
     set(serial TRUE)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+  # NO_PRETTY_VALUES: a parameterised case is named by its name generator alone (".../world1_4ms", not
+  # ".../world1_4ms  # GetParam() = ..."): ctest reads its timings (test/ctest_costs.txt) by names without spaces,
+  # and the paper flights, never found there, started last.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT} RUN_SERIAL ${serial}
     ENVIRONMENT "DETOUR_SOURCE_DIR=${DETOUR_SOURCE_DIR}")
   # The bin folder travels as a definition: an ENVIRONMENT list would be split by gtest_discover_tests.
