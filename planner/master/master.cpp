@@ -1808,7 +1808,12 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
     for (const auto& q : elsewhere)
       if ((q.first.head<2>() - p).norm() < kSamePositionM) return false;
     const std::size_t k = map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()));
-    if (way[k] > kBlockedLegFactor * (p - from).norm() + kSubstituteDetourM) return false;
+    // No way at all on this map is not a long way: the local map is cropped round the drone and its target, and
+    // the way round an obstacle wider than the crop lies outside it (held-back buildings line w95: photo 2 beside a
+    // building 12 m wide, chosen for from beyond it; every position west of it was left out, and the photo was
+    // given up with "the best set found sees 0.0 % with 0"). Such a position is costed as a plan (cost.from); its
+    // stop climbs the re-fly ladder (the map grows) and is given up after refly_no_path_s if no way shows.
+    if (!std::isinf(way[k]) && way[k] > kBlockedLegFactor * (p - from).norm() + kSubstituteDetourM) return false;
     return !dead_end_of || later[k] > kBlockedLegFactor * (p - *dead_end_of).norm() + kSubstituteDetourM;
   };
   // What the set must give each point: the planned views less those of the other photos taken in place (their
@@ -1883,8 +1888,9 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   // straight line does not give needs a plan, worth kPlanWaitM more (walls lines: 13-16 s per crossing).
   SubstituteReach cost;
   cost.from = [&](const Eigen::Vector2d& p) {
-    return way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))] +
-           (scan_segment(*map_, from, p, rules_).blocked ? kPlanWaitM : 0.0);
+    const double w = way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))];
+    if (std::isinf(w)) return kBlockedLegFactor * (p - from).norm() + kPlanWaitM;  // no way on the map: a plan (usable)
+    return w + (scan_segment(*map_, from, p, rules_).blocked ? kPlanWaitM : 0.0);
   };
   cost.leg = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return scan_segment(*map_, a, b, rules_).blocked ? kBlockedLegFactor * (b - a).norm() + kPlanWaitM : (b - a).norm();

@@ -893,6 +893,25 @@ TEST(ReflyLoopTest, AZoneThatSwallowsEverySetPositionFlownToEndsTheSetNotTheMiss
   EXPECT_LT(r.t, 200.0);
 }
 
+TEST(ReflyLoopTest, APhotoBesideAnObstacleWiderThanTheMapIsNotGivenUpForWantOfAWayOnIt) {
+  // Held-back buildings line w95: photo 2 at (10, 0), 1.5 m before a building 12 m wide across the line. Its set was
+  // chosen again from beyond the building, on a map cropped round the drone and its target, where the building's
+  // zone filled the crop from edge to edge: no way led to any position west of it, every one was left out as "too
+  // long a way", and the photo was given up with "the best set found sees 0.0 % with 0" (92.3 % of the free area).
+  // Now a position with no way on the map at all is costed as a plan: 99.86 % there. In this loop (a box as wide, the
+  // maps cropped 6 m round drone and target) before: photo 2 given up, 98.20 % of the corridor, 35.2 s; now 99.43 %,
+  // 64.1 s (its set flown round the box).
+  testkit::LoopConfig c = cropped_line_loop({{11.5, 16.5, -6.5, 6.0}});
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  const double pct = corridor_seen_pct(r, c.mission, c.boxes);
+  std::printf("a box wider than the crop: photo 2 %s, %.2f %% of the corridor, %.1f s\n",
+              r.photos[2].refly_failed ? "given up" : "kept", pct, r.t);
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_FALSE(history_has(r, "photo 2 unreachable")) << r.photos[2].unreachable_reason;
+  EXPECT_GE(pct, 99.0);
+}
+
 TEST(ReflyLoopTest, ALinesGroundInADeadEndIsShotBeforeTheDetourLeavesIt) {
   // A U opening toward the start round the line (the generated utrap lines): photo 6 at (30, 0) lies in its back
   // wall's zone, and the part of its ground in front of the wall is seen only from inside the U. After the detour,
