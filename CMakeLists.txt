@@ -51,12 +51,16 @@ endif()
 set(DETOUR_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(DETOUR_ISOLATE ${CMAKE_CURRENT_SOURCE_DIR}/tools/isolate)
 
+# The test drivers compile at -O1 (master_test.cpp 26 s -> 13-17 s; the whole build changed within noise), and what
+# they drive (the libraries, the processes) stays at the build type's level. (At -O1 an lcm-gen constant passed by
+# reference to EXPECT_EQ needs a definition it has not: pass a copy, int8_t{T::CONST}.)
+set(DETOUR_TEST_OPT -O1)
 # The headers every test driver parses (GoogleTest, Eigen, yaml-cpp, the standard library), parsed once: each
-# detour_test reuses this precompiled header (same flags: -O1, C++20).
+# detour_test reuses this precompiled header, so it is built with the drivers' own flags.
 if(DETOUR_BUILD_TESTS)
   add_library(detour_test_pch OBJECT test/pch.cpp)
   target_link_libraries(detour_test_pch PRIVATE GTest::gtest GTest::gmock Eigen3::Eigen yaml-cpp)
-  target_compile_options(detour_test_pch PRIVATE -O1)
+  target_compile_options(detour_test_pch PRIVATE ${DETOUR_TEST_OPT})
   target_precompile_headers(detour_test_pch PRIVATE
     <gtest/gtest.h> <gmock/gmock.h> <Eigen/Core> <Eigen/Geometry> <yaml-cpp/yaml.h>
     <algorithm> <array> <atomic> <chrono> <cmath> <cstdint> <cstdlib> <filesystem> <fstream> <functional>
@@ -72,10 +76,7 @@ function(detour_test name)
   endif()
   cmake_parse_arguments(T "ISOLATED;SERIAL" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  # The test drivers at -O1: they take half the build at -O3 (master_test.cpp 26 s -> 13 s), and what they
-  # drive (the libraries, the processes) stays at the build type's level. (At -O1 an lcm-gen constant passed by
-  # reference to EXPECT_EQ needs a definition it has not: pass a copy, int8_t{T::CONST}.)
-  target_compile_options(${name} PRIVATE -O1)
+  target_compile_options(${name} PRIVATE ${DETOUR_TEST_OPT})
   target_precompile_headers(${name} REUSE_FROM detour_test_pch)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

@@ -1887,13 +1887,16 @@ SubstituteSet Master::substitutes_for(int i, const std::vector<std::pair<Eigen::
   // chosen before it (straight, kBlockedLegFactor times where blocked), plus substitute_stop_m; a way the
   // straight line does not give needs a plan, worth kPlanWaitM more (walls lines: 13-16 s per crossing).
   SubstituteReach cost;
+  auto planned_way = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return kBlockedLegFactor * (b - a).norm() + kPlanWaitM;
+  };
   cost.from = [&](const Eigen::Vector2d& p) {
     const double w = way[map_->index(map_->cell_x(p.x()), map_->cell_y(p.y()))];
-    if (std::isinf(w)) return kBlockedLegFactor * (p - from).norm() + kPlanWaitM;  // no way on the map: a plan (usable)
+    if (std::isinf(w)) return planned_way(from, p);  // no way on the map: a plan (usable)
     return w + (scan_segment(*map_, from, p, rules_).blocked ? kPlanWaitM : 0.0);
   };
   cost.leg = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return scan_segment(*map_, a, b, rules_).blocked ? kBlockedLegFactor * (b - a).norm() + kPlanWaitM : (b - a).norm();
+    return scan_segment(*map_, a, b, rules_).blocked ? planned_way(a, b) : (b - a).norm();
   };
   cost.stop_m = opts_.substitute_stop_m;
   const int max_n = max_photos < 0 ? opts_.substitute_max_photos : max_photos;
