@@ -55,6 +55,17 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 
 std::string self_dir() { return fs::canonical("/proc/self/exe").parent_path().string(); }
 
+// A run records its whole bus (a paper flight's bus.lcmlog is 100-300 MB): on a nearly full disk
+// the recorder or the metrics would fail mid-run, so say it up front, where the run's log starts.
+void warn_if_disk_low(const fs::path& dir) {
+  std::error_code ec;
+  const fs::space_info sp = fs::space(dir, ec);
+  constexpr std::uintmax_t kLowBytes = 1024ull * 1024 * 1024;
+  if (!ec && sp.available < kLowBytes)
+    std::cerr << "detour-supervisor: warning: only " << sp.available / (1024 * 1024) << " MB free in " << dir.string()
+              << "; a run records its bus (100-300 MB) and may fail when the disk fills" << std::endl;
+}
+
 // Loads every section once, strictly, so that a bad value stops the run before anything starts.
 void validate_scenario(const config::Document& doc) {
   (void)config::load<sim::SimOptions>(doc, "sim");
@@ -198,6 +209,7 @@ class Run {
     }
     dir_ = fs::absolute(out);
     fs::create_directories(dir_);
+    warn_if_disk_low(dir_);
     {
       std::ofstream(dir_ / "scenario.yaml") << "# resolved scenario (includes and --set applied)\n" << doc_.to_string() << "\n";
     }

@@ -35,10 +35,41 @@ inline std::string bin_dir() {
 }
 inline std::string scenario(const std::string& name) { return source_dir() + "/config/scenarios/" + name + ".yaml"; }
 
+// Removes the flight folders (and their DIR.log) a test made once that test has passed: a flight
+// records its whole bus (100 MB and more), and a full test run flies dozens. A failed test keeps
+// its folders for the diagnosis, and DETOUR_KEEP_TEST_DIRS=1 keeps every one.
+class PassedTestDirCleaner : public ::testing::EmptyTestEventListener {
+ public:
+  static PassedTestDirCleaner& instance() {
+    static PassedTestDirCleaner* c = [] {
+      auto* l = new PassedTestDirCleaner;  // owned by gtest's listener list
+      ::testing::UnitTest::GetInstance()->listeners().Append(l);
+      return l;
+    }();
+    return *c;
+  }
+  void add(const std::string& dir) { dirs_.push_back(dir); }
+  void OnTestEnd(const ::testing::TestInfo& info) override {
+    const char* keep = std::getenv("DETOUR_KEEP_TEST_DIRS");
+    if (info.result()->Passed() && !(keep && std::string(keep) == "1")) {
+      std::error_code ec;  // best effort: a folder a test removed itself is fine
+      for (const auto& d : dirs_) {
+        std::filesystem::remove_all(d, ec);
+        std::filesystem::remove(d + ".log", ec);
+      }
+    }
+    dirs_.clear();
+  }
+
+ private:
+  std::vector<std::string> dirs_;
+};
+
 inline std::string fresh_dir(const std::string& name) {
   namespace fs = std::filesystem;
   fs::path d = fs::temp_directory_path() / ("detour-test-" + std::to_string(::getpid()) + "-" + name);
   fs::remove_all(d);
+  PassedTestDirCleaner::instance().add(d.string());
   return d.string();
 }
 
