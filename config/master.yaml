@@ -56,10 +56,10 @@ master:
                               #   are then taken within 0.5 m of their place and a zone's photos are shot in passing. World 1
                               #   flies 93 s instead of 50 s for 99.9 % instead of 64 % (README *Sets on lines by default*);
                               #   false: a line keeps the shift rule (refly_shift_max_m) and gives up photos in zones
-  dead_end_stops: false       # lines with sets: a detour still in a dead end first flies the positions there that see a
-                              #   photo's ground (utrap lines 97.5-97.8 -> 99.6 %; world 2 104.5 -> 131.3 s: README
-                              #   *A dead end's ground is shot before the detour leaves it*); experimental: on the held-back
-                              #   utrap line w87 it timed out (300 s) flying to a dead-end position
+  dead_end_stops: true        # lines with sets: a detour still in a dead end first flies the positions there that see a
+                              #   photo's ground (session 18: 12 utrap lines of seeds 85-88, 97, 98 at 4 / 6 m/s
+                              #   94.7-99.5 -> 99.3-100 %, 0 collisions instead of 1; world 2 114.1 -> 107.7 s: README
+                              #   *Dead-end stops by default*); false: the set after the detour is such a photo's only chance
   request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never
   escape_max_m: 1.5         # [m] a straight segment may start with at most this much safety zone (leaving it)
   # The no-path ladder: a detour with no valid path for escalate_after_s (or no progress_m closer to its

@@ -60,6 +60,7 @@ constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked le
 // photo 7's ground is seen, are shot while the drone is there.)
 constexpr double kPassShareMin = 0.05;
 constexpr double kPassLeftMax = 0.01;  // such shots replace the photo whole when they leave at most this share unseen
+constexpr int kDeadEndFailedRoundsMax = 2;  // dead_end_stops: rounds that shot nothing before a photo's dead end is left
 constexpr double kDeadEndCheckS = 0.5;  // [s] a detour looks for a dead end's positions (dead_end_stops) this often
 constexpr double kSlow = 0.3;            // [m/s] below this the vehicle counts as hovering
 // Speed profile: before a stop corner (the camera must look first) the heading leads the way toward the leg after
@@ -972,8 +973,10 @@ SetpointOut Master::detour_step(double t) {
     if (!why.empty()) {
       drop_stops(i);
       deactivate_request();
-      if (r.state == PhotoRecord::State::kPending)  // a dead end's stops (dead_end_stops): the rest after the detour
+      if (r.state == PhotoRecord::State::kPending) {  // a dead end's stops (dead_end_stops): the rest after the detour
+        end_dead_end_round_if_empty(i);
         return next_leg(t, "photo " + std::to_string(i) + "'s dead-end stops dropped: " + why);
+      }
       return next_leg(t, give_up_photo(i, why));
     }
   }
@@ -1464,6 +1467,7 @@ std::string Master::trigger_stop(const ReflyStop& s) {
   at_stop(s);
   if (r.state == PhotoRecord::State::kPending) {  // a dead end's position (dead_end_stops): a shot like one in passing
     r.set_taken.emplace_back(s.position, s.yaw);
+    ++r.dead_end_shots;
     triggers_out_.push_back({s.photo, r.planned, pos(), true});
     return "photo " + n + " shot in its dead end (" + std::to_string(r.set_taken.size()) + " of its set)";
   }
@@ -1553,12 +1557,19 @@ std::string Master::dead_end_stops(int j) {
         static_cast<int>(r.set_taken.size()) >= 2 * opts_.substitute_max_photos ||
         map_->value_at(c.x(), c.y(), cell::kUnknown) < rules_.rim_value || !ground_in_map(i))
       continue;
+    // Rounds that shot none of their positions end them (held-back buildings line w100: photo 9's dead-end positions
+    // lay behind the drone with no way to them; dropped, offered again as the detour went on, for 140 s until the
+    // time limit). Not the first such round: utrap w97's first lost all its positions to the zones within 0.2 s as
+    // the back wall was seen, and the next, chosen on that map, was flown (95.5 -> 99.6 %).
+    if (r.dead_end_failed_rounds >= kDeadEndFailedRoundsMax) continue;
     // Again as the map shows more of the dead end, while a round adds at least kPassShareMin of the views its ground
     // needs (utrap w86: the first round, chosen while the U's back wall was half seen, left a corner of it).
     const SubstituteSet set = substitutes_for(i, r.set_taken, -1, 1.0, later);
     const double all = static_cast<double>(substitutes_for(i, {}, 0).views_needed);
     if (set.positions.empty() || set.share * static_cast<double>(set.views_needed) < kPassShareMin * all) continue;
     r.substitute = true;
+    r.dead_end_shots_before = r.dead_end_shots;
+    r.dead_end_round_open = true;
     const std::vector<ReflyStop> more = set_stops(i, set);
     stops.insert(stops.end(), more.begin(), more.end());
     assigning_ = stops;
@@ -1572,6 +1583,13 @@ std::string Master::dead_end_stops(int j) {
   for (const ReflyStop& s : stops) at.push_back(s.position.head<2>());
   for (int q : tour_order(*map_, rules_, pos2(), at, std::nullopt)) refly_.push_back(stops[q]);
   return notes;
+}
+
+void Master::end_dead_end_round_if_empty(int i) {
+  PhotoRecord& r = photos_[i];
+  if (!r.dead_end_round_open || stops_queued(i) > 0) return;
+  r.dead_end_round_open = false;
+  if (r.dead_end_shots <= r.dead_end_shots_before) ++r.dead_end_failed_rounds;
 }
 
 std::string Master::stops_in_passing() {
@@ -1631,6 +1649,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
     return std::nullopt;
   }
   if (r.state == PhotoRecord::State::kPending) {  // a dead end's stop (dead_end_stops): the set comes after the detour
+    end_dead_end_round_if_empty(i);
     *note = "; dropped (the photo's set is chosen after the detour)";
     return std::nullopt;
   }

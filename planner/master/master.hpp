@@ -77,8 +77,8 @@ struct MasterOptions {
   bool substitute_lines = true;
   // A line with sets: a detour still in a dead end first flies the positions there that see a photo's ground and that
   // the set after the detour could not take (Master::dead_end_stops; README *A dead end's ground is shot before the
-  // detour leaves it*). Off by default: utrap lines 97.5-97.8 -> 99.6 %, but world 2 104.5 -> 131.3 s.
-  bool dead_end_stops = false;
+  // detour leaves it*). On by default since session 18 (utrap lines 94.7-99.5 -> 99.3-100 %, world 2 114.1 -> 107.7 s).
+  bool dead_end_stops = true;
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
   double escape_max_m = 1.5;         // a straight segment may start with at most this much safety zone
@@ -291,6 +291,13 @@ struct PhotoRecord {
   // The set's positions the growing zone swallowed before they were flown (Master::replace_blocked_stop): never
   // chosen again, and they count toward the set's 2 x substitute_max_photos positions in all.
   std::vector<Eigen::Vector2d> lost_at;
+  // dead_end_stops: the positions shot in the photo's dead end, how many had been when its last round began, whether
+  // that round still has positions queued, and the rounds whose positions were all dropped (no way to them, or
+  // swallowed by the zones) with none shot: after kDeadEndFailedRoundsMax of those, no more rounds.
+  int dead_end_shots = 0;
+  int dead_end_shots_before = 0;
+  bool dead_end_round_open = false;
+  int dead_end_failed_rounds = 0;
 };
 
 struct ModeChange {
@@ -481,6 +488,9 @@ class Master {
   // could not take are queued now, shot before the detour leaves them (kept in set_taken like shots in passing).
   // Returns the notes; the stops go to the (empty) re-fly queue.
   std::string dead_end_stops(int j);
+  // A pending photo's dead-end stop was dropped: when none of its round is left, the round has ended (a failed one
+  // when none of it was shot).
+  void end_dead_end_round_if_empty(int i);
   // Photo i's set so far: the positions taken, and with queued those still in the re-fly queue.
   std::vector<std::pair<Eigen::Vector3d, double>> set_so_far(int i, bool queued) const;
   // The re-fly stops of photo i for a chosen set's positions, at the photo's altitude.

@@ -866,6 +866,21 @@ TEST(ReflyLoopTest, APartialSetsLostPositionIsReplacedByOneThatSeesWhatTheRestLe
   EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 88.5);
 }
 
+// The zone follows the master: while its status reason names `what`, the 3 x 3 cells round its target are blocked on
+// every map it gets (counted in *swallowed).
+void swallow_targets(testkit::LoopConfig* c, const std::string& what, int* swallowed) {
+  c->map_filter = [what, swallowed](Grid2D& g, const MasterStatusOut& s) {
+    if (s.reason.find(what) == std::string::npos) return;
+    const Eigen::Vector2d q = s.target.head<2>();
+    if (!g.contains(q.x(), q.y())) return;
+    const int cx = g.cell_x(q.x()), cy = g.cell_y(q.y());
+    for (int y = cy - 1; y <= cy + 1; ++y)
+      for (int x = cx - 1; x <= cx + 1; ++x)
+        if (x >= 0 && y >= 0 && x < g.width && y < g.height) g.at(x, y) = std::max<int8_t>(g.at(x, y), cell::kSafety);
+    ++*swallowed;
+  };
+}
+
 TEST(ReflyLoopTest, AZoneThatSwallowsEverySetPositionFlownToEndsTheSetNotTheMission) {
   // Held-back buildings line w92: photo 3's partial set lost its last position to the zone, and each replacement
   // chosen (0.2 m from it) was blocked on the next map, cropped round it as the mapper's target: the master swapped
@@ -874,16 +889,7 @@ TEST(ReflyLoopTest, AZoneThatSwallowsEverySetPositionFlownToEndsTheSetNotTheMiss
   // after 2 x substitute_max_photos positions in all, lost ones counted, and no position is chosen twice.
   testkit::LoopConfig c = cropped_line_loop({{14, 20, -3, 3}, {26, 31, -2, 2}});
   int swallowed = 0;
-  c.map_filter = [&](Grid2D& g, const MasterStatusOut& s) {
-    if (s.reason.find("substitutes (") == std::string::npos) return;
-    const Eigen::Vector2d q = s.target.head<2>();
-    if (!g.contains(q.x(), q.y())) return;
-    const int cx = g.cell_x(q.x()), cy = g.cell_y(q.y());
-    for (int y = cy - 1; y <= cy + 1; ++y)
-      for (int x = cx - 1; x <= cx + 1; ++x)
-        if (x >= 0 && y >= 0 && x < g.width && y < g.height) g.at(x, y) = std::max<int8_t>(g.at(x, y), cell::kSafety);
-    ++swallowed;
-  };
+  swallow_targets(&c, "substitutes (", &swallowed);
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   std::printf("every set position swallowed: %d maps filtered, %.1f s\n", swallowed, r.t);
@@ -912,11 +918,8 @@ TEST(ReflyLoopTest, APhotoBesideAnObstacleWiderThanTheMapIsNotGivenUpForWantOfAW
   EXPECT_GE(pct, 99.0);
 }
 
-TEST(ReflyLoopTest, ALinesGroundInADeadEndIsShotBeforeTheDetourLeavesIt) {
-  // A U opening toward the start round the line (the generated utrap lines): photo 6 at (30, 0) lies in its back
-  // wall's zone, and the part of its ground in front of the wall is seen only from inside the U. After the detour,
-  // out round an arm and past the back wall, those positions' way from the drone is longer than the way rule
-  // allows, and the photo was given up. Now they are flown when the detour begins, while the drone is in the U.
+// A U opening toward the start round the line (the generated utrap lines), dead-end stops on, an 87 deg camera.
+testkit::LoopConfig u_line_loop() {
   testkit::LoopConfig c;
   c.opts.refly_missed = true;
   c.opts.substitute_lines = true;
@@ -925,6 +928,15 @@ TEST(ReflyLoopTest, ALinesGroundInADeadEndIsShotBeforeTheDetourLeavesIt) {
   c.boxes = {{28.6, 28.8, -7.0, 7.0}, {18.0, 28.8, 7.0, 7.2}, {18.0, 28.8, -7.2, -7.0}};
   c.frame = Grid2D(-10.0, -30.0, 0.2, 350, 300);
   c.fov_deg = 87.0;
+  return c;
+}
+
+TEST(ReflyLoopTest, ALinesGroundInADeadEndIsShotBeforeTheDetourLeavesIt) {
+  // A U opening toward the start round the line (the generated utrap lines): photo 6 at (30, 0) lies in its back
+  // wall's zone, and the part of its ground in front of the wall is seen only from inside the U. After the detour,
+  // out round an arm and past the back wall, those positions' way from the drone is longer than the way rule
+  // allows, and the photo was given up. Now they are flown when the detour begins, while the drone is in the U.
+  testkit::LoopConfig c = u_line_loop();
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   EXPECT_EQ(r.steps_occupied, 0);
@@ -940,6 +952,29 @@ TEST(ReflyLoopTest, ALinesGroundInADeadEndIsShotBeforeTheDetourLeavesIt) {
   });
   std::printf("U: %.2f %% of the obstacle-free corridor seen, %.1f m, %.1f s, %ld dead-end round(s)\n",
               corridor_seen_pct(r, c.mission, c.boxes), r.distance, r.t, static_cast<long>(rounds));
+}
+
+TEST(ReflyLoopTest, TwoDeadEndRoundsThatShootNothingAreTheLast) {
+  // Held-back buildings line w100: photo 9's dead-end positions lay behind the drone with no way to them. Each round
+  // was dropped, the detour to the line went on, and the next check offered the dead end again: a round every 37 s
+  // for 140 s, until the time limit. Here the U of the test above, and the zone swallows every dead-end position the
+  // master turns to. Before, 15 rounds in 12 s (each position dropped at once, the next round 0.5 s later); now two
+  // rounds that shoot none of their positions are the last.
+  testkit::LoopConfig c = u_line_loop();
+  int swallowed = 0;
+  swallow_targets(&c, "dead-end position", &swallowed);
+  const auto r = testkit::run_loop(c);
+  const auto rounds = std::count_if(r.history.begin(), r.history.end(), [](const ModeChange& h) {
+    return h.reason.find("photo 6's ground in a dead end") != std::string::npos;
+  });
+  std::printf("every dead-end position swallowed: %d maps filtered, %ld round(s), %.1f s\n", swallowed,
+              static_cast<long>(rounds), r.t);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_EQ(r.steps_occupied, 0);
+  EXPECT_GT(swallowed, 0) << "no dead-end round began";
+  EXPECT_EQ(rounds, 2);
+  EXPECT_FALSE(history_has(r, "photo 6 shot in its dead end ("));
+  expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
 }
 
 }  // namespace
