@@ -767,7 +767,9 @@ bool Master::escalate_if_stuck(double t) {
     // A re-fly has its own timeout (refly_timeout_s, refly_no_path_s), but a stop without a valid path climbs the
     // ladder's map steps: the map cropped round drone and stop often holds no way round the building between them
     // (held-back buildings line w90 waited out the 60 s timeout at two stops in a row, "waiting for a path").
-    if (!opts_.refly_ladder || d.target.photo < 0 || d.target.via || !no_path) return false;
+    if (!opts_.refly_ladder || d.target.photo < 0 || d.target.via || !no_path ||
+        photos_[d.target.photo].state == PhotoRecord::State::kPending)  // a dead end's stop: dropped instead
+      return false;
     const Escalation next = d.escalation == Escalation::kNone       ? Escalation::kGrowMap
                             : d.escalation == Escalation::kGrowMap  ? Escalation::kCrossRim
                             : d.escalation == Escalation::kCrossRim ? Escalation::kWholeMap
@@ -962,6 +964,12 @@ SetpointOut Master::detour_step(double t) {
         deactivate_request();
         return after_via(t, d->target, "photo " + std::to_string(i) + " no longer taken on the way: " + why);
       }
+    } else if (why.empty() && r.state == PhotoRecord::State::kPending && d->no_path_since >= 0.0 &&
+               t - d->no_path_since >= opts_.escalate_after_s) {
+      // A dead end's stop (dead_end_stops) is worth only a short wait, like a photo on the way: the set after the
+      // detour is still to come. (Held-back buildings line w100: two rounds of them climbed the whole ladder, 19 s
+      // each, with no way to them.)
+      why = "no valid path for " + fmt(t - d->no_path_since, 1) + " s";
     } else if (why.empty() && t - d->start_t > opts_.refly_timeout_s) {
       why = "re-fly timed out after " + fmt(opts_.refly_timeout_s, 0) + " s";
     } else if (why.empty() && opts_.refly_no_path_s > 0.0 && d->no_path_since >= 0.0 &&
