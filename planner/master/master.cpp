@@ -1475,7 +1475,7 @@ std::string Master::trigger_stop(const ReflyStop& s) {
   at_stop(s);
   if (r.state == PhotoRecord::State::kPending) {  // a dead end's position (dead_end_stops): a shot like one in passing
     r.set_taken.emplace_back(s.position, s.yaw);
-    ++r.dead_end_shots;
+    if (r.dead_end_round_shots >= 0) ++r.dead_end_round_shots;
     triggers_out_.push_back({s.photo, r.planned, pos(), true});
     return "photo " + n + " shot in its dead end (" + std::to_string(r.set_taken.size()) + " of its set)";
   }
@@ -1576,8 +1576,7 @@ std::string Master::dead_end_stops(int j) {
     const double all = static_cast<double>(substitutes_for(i, {}, 0).views_needed);
     if (set.positions.empty() || set.share * static_cast<double>(set.views_needed) < kPassShareMin * all) continue;
     r.substitute = true;
-    r.dead_end_shots_before = r.dead_end_shots;
-    r.dead_end_round_open = true;
+    r.dead_end_round_shots = 0;
     const std::vector<ReflyStop> more = set_stops(i, set);
     stops.insert(stops.end(), more.begin(), more.end());
     assigning_ = stops;
@@ -1595,9 +1594,9 @@ std::string Master::dead_end_stops(int j) {
 
 void Master::end_dead_end_round_if_empty(int i) {
   PhotoRecord& r = photos_[i];
-  if (!r.dead_end_round_open || stops_queued(i) > 0) return;
-  r.dead_end_round_open = false;
-  if (r.dead_end_shots <= r.dead_end_shots_before) ++r.dead_end_failed_rounds;
+  if (r.dead_end_round_shots < 0 || stops_queued(i) > 0) return;
+  if (r.dead_end_round_shots == 0) ++r.dead_end_failed_rounds;
+  r.dead_end_round_shots = -1;
 }
 
 std::string Master::stops_in_passing() {

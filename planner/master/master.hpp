@@ -291,12 +291,10 @@ struct PhotoRecord {
   // The set's positions the growing zone swallowed before they were flown (Master::replace_blocked_stop): never
   // chosen again, and they count toward the set's 2 x substitute_max_photos positions in all.
   std::vector<Eigen::Vector2d> lost_at;
-  // dead_end_stops: the positions shot in the photo's dead end, how many had been when its last round began, whether
-  // that round still has positions queued, and the rounds whose positions were all dropped (no way to them, or
-  // swallowed by the zones) with none shot: after kDeadEndFailedRoundsMax of those, no more rounds.
-  int dead_end_shots = 0;
-  int dead_end_shots_before = 0;
-  bool dead_end_round_open = false;
+  // dead_end_stops: the positions shot in the photo's open dead-end round (-1: none open), and the rounds whose
+  // positions were all dropped (no way to them, or swallowed by the zones) with none shot: after
+  // kDeadEndFailedRoundsMax of those, no more rounds.
+  int dead_end_round_shots = -1;
   int dead_end_failed_rounds = 0;
 };
 
