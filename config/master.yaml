@@ -60,6 +60,12 @@ master:
                               #   photo's ground (session 18: 12 utrap lines of seeds 85-88, 97, 98 at 4 / 6 m/s
                               #   94.7-99.5 -> 99.3-100 %, 0 collisions instead of 1; world 2 114.1 -> 107.7 s: README
                               #   *Dead-end stops by default*); false: the set after the detour is such a photo's only chance
+  sight_cap: true             # a planner path is flown no faster than the drone can stop (speed, acceleration, x 1.2,
+                              #   + brake_margin_m) within the cells the camera has looked at along it (held-back utrap
+                              #   line w88 at 6 m/s, dead_end_stops off: a collision before, 1.96 m airframe with it)
+  brake_guard: true           # in a detour, a setpoint more than 45 deg off the velocity waits (the drone stops) while
+                              #   the stopping way along the velocity enters a safety zone (held-back utrap line w102 at
+                              #   4 m/s: a re-fly stop behind, the drone still speeding toward a wall's end: a collision)
   request_resend_s: 1.0     # [s] repeat the active plan request (same id, current start); 0: never
   escape_max_m: 1.5         # [m] a straight segment may start with at most this much safety zone (leaving it)
   # The no-path ladder: a detour with no valid path for escalate_after_s (or no progress_m closer to its

@@ -31,6 +31,7 @@ MasterState from_resume(Resumable&& r) {
 }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kSeenCell_m = 0.25;  // note_seen's cells
 constexpr double kMinYawDistance = 0.5;  // [m] below this the flight direction is too noisy to face
 constexpr double kTurnInPlaceSpeed = 0.1;  // [m/s] speed limit while turning in place (0 would mean cruise to the sim)
 // A substitute photo waits at its position for the heading it was chosen with, within this, for at most
@@ -420,6 +421,7 @@ Master::Output Master::step(double t) {
     sp->yaw = yaw_hold_ ? *yaw_hold_ : yaw_for(sp->position);
     followed = !yaw_hold_ && opts_.speed_profile && !way_.empty() && follow(dt, &*sp);
     if (!followed && !yaw_hold_) look_before_turning(&*sp);
+    if (!followed && opts_.brake_guard && in_detour()) brake_guard(&*sp);
     last_yaw_ = sp->yaw;
   }
   if (!followed) profile_.reset();
@@ -1105,7 +1107,12 @@ SetpointOut Master::detour_step(double t) {
       if (P.photo[P.cur] >= 0 && substitutes_on()) hold_photo_heading(photo_leg_yaw(P.photo[P.cur]), P.nodes[P.cur]);
       const Eigen::Vector3d node(P.nodes[P.cur].x(), P.nodes[P.cur].y(), d->target.position.z());
       // A line's photo node, taken within trigger_tolerance(), is flown through (no creeping the last metre).
-      return through_setpoint(node, P.photo[P.cur] >= 0 && tight_triggers() && (node.head<2>() - p2).norm() <= opts_.photo_tolerance_m, kStopLeadM);
+      SetpointOut sp = through_setpoint(node, P.photo[P.cur] >= 0 && tight_triggers() && (node.head<2>() - p2).norm() <= opts_.photo_tolerance_m, kStopLeadM);
+      if (opts_.sight_cap && !opts_.speed_profile) {
+        const std::vector<Eigen::Vector2d> ahead(P.nodes.begin() + static_cast<std::ptrdiff_t>(P.cur), P.nodes.end());
+        sight_cap(ahead, &sp);
+      }
+      return sp;
     }
     d->path.reset();
   }
@@ -1460,6 +1467,91 @@ bool Master::known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const
     if (map_->value_at(q.x(), q.y(), cell::kUnknown) < cell::kFree || (u > kKnownNear_m && !seen(q))) return false;
   }
   return true;
+}
+
+namespace {
+constexpr double kSightStopFactor = 1.2;  // sight_cap: the stopping distance's margin for the model's error
+constexpr double kSightFloorSpeed = 0.5;  // [m/s] sight_cap never asks less (the camera sees on as it creeps)
+
+// The stop from speed v with acceleration a0 along it (speeding up: first the jerk takes it to zero), then
+// braking_distance's ramp, constant deceleration and ramp.
+double stop_with_accel(double v, double a0, double accel, double jerk) {
+  if (a0 <= 0.0) return braking_distance(v, accel, jerk);
+  const double t1 = a0 / jerk;
+  const double x1 = v * t1 + 0.5 * a0 * t1 * t1 - jerk * t1 * t1 * t1 / 6.0;
+  return x1 + braking_distance(v + 0.5 * a0 * t1, accel, jerk);
+}
+}  // namespace
+
+double Master::sight_along(const std::vector<Eigen::Vector2d>& points, double until) const {
+  const double step = 0.5 * std::min(kSeenCell_m, map_->resolution);
+  double s = 0.0;
+  bool left_block = false;
+  Eigen::Vector2d a = pos2();
+  for (const Eigen::Vector2d& b : points) {
+    const double len = (b - a).norm();
+    for (double u = 0.0; u < len && s + u <= until; u += step) {
+      const Eigen::Vector2d q = a + (b - a) * (u / len);
+      const int v = map_->contains(q.x(), q.y()) ? map_->value_at(q.x(), q.y(), cell::kUnknown) : cell::kUnknown;
+      const bool blocked = v >= rules_.blocked_value;
+      left_block |= !blocked && v != cell::kUnknown;
+      if (v == cell::kUnknown || (blocked && left_block) || (s + u > kKnownNear_m && !seen(q))) return s + u;
+    }
+    s += len;
+    a = b;
+    if (s > until) break;
+  }
+  return kInf;
+}
+
+double Master::stop_need(double w) const {
+  const double v = speed_h();
+  const double a0 = v > kSlow ? vehicle_->acceleration.head<2>().dot(vehicle_->velocity.head<2>()) / v : 0.0;
+  return kSightStopFactor * stop_with_accel(w, std::max(a0, 0.0), opts_.brake_accel, opts_.brake_jerk) + opts_.brake_margin_m;
+}
+
+namespace {
+constexpr double kGuardTurn_rad = M_PI / 4.0;  // brake_guard: a setpoint this far off the velocity
+}  // namespace
+
+void Master::brake_guard(SetpointOut* sp) {
+  // (Held-back utrap line w102 at 4 m/s: the drone sped north at 2.4 m/s toward a path's node past a wall's end,
+  // when the tour's next stop, behind it to the south-east, was free by the direct way. The setpoint turned, the
+  // vehicle's jerk-limited generator carried it on north through the zone, and it hit the wall's end.)
+  if (!vehicle_ || !map_) return;
+  const double v = speed_h();
+  const Eigen::Vector2d to = sp->position.head<2>() - pos2();
+  // (A setpoint already slowed to look_speed_mps turns the drone away at that speed: look_before_turning.)
+  if (v <= kSlow || to.norm() < 1e-6 || sp->max_speed <= opts_.look_speed_mps) return;
+  const Eigen::Vector2d dir = vehicle_->velocity.head<2>() / v;
+  if (std::acos(std::clamp(dir.dot(to.normalized()), -1.0, 1.0)) <= kGuardTurn_rad) return;
+  const double need = stop_need(v);
+  if (!scan_segment(*map_, pos2(), pos2() + dir * need, rules_, true).blocked) return;
+  sp->position = Eigen::Vector3d(pos2().x(), pos2().y(), sp->position.z());
+  sp->has_velocity = false;
+  activity_ += "; braking first: the stopping way (" + fmt(need, 1) + " m) along the velocity enters a safety zone";
+}
+
+void Master::sight_cap(const std::vector<Eigen::Vector2d>& points, SetpointOut* sp) {
+  // (Held-back utrap line w88 at 6 m/s, dead_end_stops off: inside the U a path's first node lay 15 m away beyond
+  // the arm, over cells never looked at and so published free; the drone sped to 4.7 m/s toward it, saw the arm
+  // late and passed 0.29 m from it, centre.)
+  if (!vehicle_ || !map_ || opts_.seen_range_m <= 0.0 || opts_.look_before_turn_deg <= 0.0 || points.empty()) return;
+  const double v = speed_h();
+  auto need = [&](double w) { return stop_need(w); };
+  const double top = std::max(sp->max_speed, v);
+  const double sight = sight_along(points, need(top) + 1.0);
+  if (sight >= need(sp->max_speed)) return;
+  double lo = 0.0, hi = sp->max_speed;  // the highest speed whose stop fits within the sight
+  for (int k = 0; k < 30; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (need(mid) <= sight ? lo : hi) = mid;
+  }
+  const double cap = std::max(kSightFloorSpeed, lo);
+  if (cap < sp->max_speed) {
+    sp->max_speed = cap;
+    activity_ += "; sight " + fmt(sight, 1) + " m: at most " + fmt(cap, 1) + " m/s";
+  }
 }
 
 void Master::hold_photo_heading(double yaw, const Eigen::Vector2d& at) {
@@ -2092,7 +2184,9 @@ void Master::look_before_turning(SetpointOut* sp) const {
     const Eigen::Vector2d v = vehicle_->velocity.head<2>();
     const double speed = v.norm();
     Eigen::Vector2d rest = pos2(), beyond = pos2();
-    if (speed > 1e-3) {
+    // (Below kSlow the drone turns where it is: a rest point a centimetre ahead, renewed every step, kept a point
+    // mass creeping on at kTurnInPlaceSpeed for as long as the turn took, into a safety zone.)
+    if (speed > kSlow) {
       const double brake = braking_distance(speed, opts_.brake_accel, opts_.brake_jerk);
       rest += v / speed * brake;
       beyond += v / speed * (brake + opts_.brake_margin_m);
@@ -2186,7 +2280,6 @@ RoundedPath Master::rounded_way(const std::vector<Eigen::Vector2d>& points, cons
 }
 
 namespace {
-constexpr double kSeenCell_m = 0.25;
 constexpr double kSeenMove_m = 0.05;    // note_seen looks again once the drone has moved this far
 constexpr double kSeenTurn_rad = 0.02;  // or turned this far
 int64_t seen_key(const Eigen::Vector2d& p) {

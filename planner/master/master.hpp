@@ -79,6 +79,13 @@ struct MasterOptions {
   // the set after the detour could not take (Master::dead_end_stops; README *A dead end's ground is shot before the
   // detour leaves it*). On by default since session 18 (utrap lines 94.7-99.5 -> 99.3-100 %, world 2 114.1 -> 107.7 s).
   bool dead_end_stops = true;
+  // A planner path is not flown faster than the drone can stop (from its speed and acceleration, plus
+  // brake_margin_m) within the cells the camera has looked at along it (Master::sight_cap; without the speed profile).
+  bool sight_cap = true;
+  // In a detour, a drone whose setpoint at speed (above look_speed_mps) turns more than 45 deg off its velocity stops
+  // first when its stopping way along the velocity (speed and acceleration, x 1.2, + brake_margin_m) enters a safety
+  // zone (Master::brake_guard).
+  bool brake_guard = true;
   double request_resend_s = 1.0;     // repeat the active plan request (same id, current start); 0: never
   double planner_silent_s = 1.0;     // hold when a plan request has had no SAFE_PATH for this long
   double escape_max_m = 1.5;         // a straight segment may start with at most this much safety zone
@@ -158,6 +165,10 @@ struct MasterOptions {
             "substitute sets on waypoint lines as well as on surveys (false: lines keep the shift rule)");
     v.param("dead_end_stops", dead_end_stops,
             "lines with sets: a detour in a dead end first flies the positions there that see a photo's ground");
+    v.param("sight_cap", sight_cap,
+            "a planner path is flown no faster than the drone can stop within the cells the camera has looked at along it");
+    v.param("brake_guard", brake_guard,
+            "in a detour, a setpoint far off the velocity waits while the stopping way along the velocity enters a safety zone");
     v.param("request_resend_s", request_resend_s, 0.0, 60.0, "s", "repeat the active plan request (0: never)");
     v.param("escape_max_m", escape_max_m, 0.0, 100.0, "m",
             "straight segments from inside the safety zone: longest run of safety cells allowed before leaving it");
@@ -196,6 +207,7 @@ struct VehicleIn {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   double yaw = 0.0;
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  // (sight_cap: the stop begins from it)
 };
 // Escalation: the steps of the no-path ladder (master_state.hpp).
 const char* escalation_name(Escalation e);
@@ -521,6 +533,16 @@ class Master {
   // No cell within r of c that the camera has never looked at, other than known zones and obstacles (cells >=
   // blocked_value): a point seen free can still lie within d_safe of an obstacle never in the image.
   bool clear_of_unseen(const Eigen::Vector2d& c, double r) const;
+  // Along the way from the drone (pos2, then `points`): the distance to the first cell the camera has not looked
+  // at (beyond kKnownNear_m) or blocked after a free one, or unknown; kInf if none within `until`.
+  double sight_along(const std::vector<Eigen::Vector2d>& points, double until) const;
+  // Caps sp->max_speed so the drone can stop (from its speed and acceleration, x kSightStopFactor, plus
+  // brake_margin_m) within the cells looked at along `points`: a planner path is not flown faster than the
+  // camera has seen ahead.
+  void sight_cap(const std::vector<Eigen::Vector2d>& points, SetpointOut* sp);
+  // The stop a drone needs from its speed and acceleration along it (x kSightStopFactor, + brake_margin_m) [m].
+  double stop_need(double v) const;
+  void brake_guard(SetpointOut* sp);
   // flight_direction: within kSubstituteAlignM of a photo position `at`, over known cells, the heading is
   // held at yaw (or its opposite, whichever is nearer), so the photo is taken with it.
   void hold_photo_heading(double yaw, const Eigen::Vector2d& at);

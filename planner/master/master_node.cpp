@@ -50,8 +50,10 @@ void MasterNode::on_vehicle(const vehicle_state_t& m) {
   v.t = m.utime * 1e-6;
   v.position = from_array(m.position);
   v.velocity = from_array(m.velocity);
+  v.acceleration = from_array(m.acceleration);
   v.yaw = m.yaw;
   if (!v.position.allFinite() || !v.velocity.allFinite()) return;
+  if (!v.acceleration.allFinite()) v.acceleration.setZero();
   master_->on_vehicle(v);
 }
 

@@ -734,6 +734,9 @@ TEST(MasterTest, LooksBeforeMovingSideways) {
   EXPECT_NEAR(out.setpoint->position.x(), 10.0, 1e-9);
   EXPECT_NEAR(out.setpoint->position.y(), 3.0 + braking_distance(4.0, o.brake_accel, o.brake_jerk), 1e-9);
   EXPECT_LE(out.setpoint->max_speed, 0.1 + 1e-12) << "it slows down, whatever its controller makes of the setpoint";
+  // Hovering (below 0.3 m/s): it turns where it is, not at a rest point ahead renewed every step (a point mass crept on).
+  out = step_facing(o, g, M_PI / 2, {0, 0.2, 0});
+  EXPECT_NEAR((out.setpoint->position - Eigen::Vector3d(10, 3, 5)).norm(), 0.0, 1e-9);
   // Facing the way back: the setpoint is on the way back, at cruise speed.
   const double back = out.setpoint->yaw;
   out = step_facing(o, g, back, Eigen::Vector3d::Zero());
@@ -759,6 +762,68 @@ TEST(MasterTest, LooksBeforeMovingSideways) {
   o.yaw_mode = "mission";
   out = step_facing(o, g, M_PI / 2, Eigen::Vector3d::Zero());
   EXPECT_DOUBLE_EQ(out.setpoint->max_speed, 4.0);
+}
+
+// A detour round the box at x 18..20 (safety zone x 15.6..22.4, |y| <= 3.4) from `at`, following `path`, the vehicle
+// now at `at` with velocity `vel` and heading `yaw` (the camera looked from there).
+Master::Output follow_from(const MasterOptions& o, const Eigen::Vector3d& at, const std::vector<Eigen::Vector2d>& path,
+                           const Eigen::Vector3d& vel, double yaw, const Eigen::Vector3d& acc = Eigen::Vector3d::Zero()) {
+  const Grid2D g = grid_with_box({18, 20, -1, 1});
+  Master m = flying_at(o, line_mission(), g, at);
+  m.step(0.05);
+  m.on_path({1, 1, path, testkit::polyline_length(path), 0});
+  VehicleIn v{0.1, at, vel, yaw};
+  v.acceleration = acc;
+  m.on_vehicle(v);
+  return m.step(0.1);
+}
+
+TEST(MasterTest, APlannerPathIsFlownNoFasterThanTheDroneCanStopWithinWhatTheCameraSaw) {
+  // The camera has looked 4 m along the path (seen_range_m): from 4 m/s the stop (x 1.2, + the 1 m margin) needs
+  // 5.9 m, so the setpoint asks less; the stop from the speed asked fits within the 4 m.
+  MasterOptions o = paper_master();
+  o.seen_range_m = 4.0;
+  const std::vector<Eigen::Vector2d> around = {{10, 0}, {15.2, 5.5}, {22.8, 5.5}, {24, 0}};
+  const double yaw = std::atan2(5.5, 5.2);
+  const Eigen::Vector3d along(4 * std::cos(yaw), 4 * std::sin(yaw), 0);
+  auto out = follow_from(o, {10, 0, 5}, around, along, yaw);
+  ASSERT_TRUE(out.setpoint);
+  EXPECT_EQ(out.status.mode, Mode::kAvoiding);
+  const double cap = out.setpoint->max_speed;
+  EXPECT_LT(cap, 3.0);
+  EXPECT_GT(cap, 2.0);
+  EXPECT_LE(1.2 * braking_distance(cap, o.brake_accel, o.brake_jerk) + o.brake_margin_m, 4.0 + 0.25);
+  // Still speeding up (3 m/s^2 along the velocity): the stop is longer, so the cap is lower.
+  out = follow_from(o, {10, 0, 5}, around, along, yaw, along.normalized() * 3.0);
+  EXPECT_LT(out.setpoint->max_speed, cap - 0.1);
+  // The camera has looked 8 m along it (the default): cruise.
+  o.seen_range_m = MasterOptions{}.seen_range_m;
+  EXPECT_DOUBLE_EQ(follow_from(o, {10, 0, 5}, around, along, yaw).setpoint->max_speed, 4.0);
+  // Without the cap: cruise over cells never looked at.
+  o.seen_range_m = 4.0;
+  o.sight_cap = false;
+  EXPECT_DOUBLE_EQ(follow_from(o, {10, 0, 5}, around, along, yaw).setpoint->max_speed, 4.0);
+}
+
+TEST(MasterTest, ADetourStopsFirstWhenItsSpeedCarriesItIntoAZoneWhileItsSetpointTurnsAway) {
+  // Held-back utrap line w102: moving +x at 4 m/s toward the box's zone 2.6 m ahead, the heading already round
+  // toward the path's next node to the north (so no turn in place): the vehicle's generator would carry it on into
+  // the zone while it turns. It stops where it is first.
+  const MasterOptions o = paper_master();
+  const std::vector<Eigen::Vector2d> north = {{13, 0}, {13, 6}, {24, 6}, {24, 0}};
+  auto out = follow_from(o, {13, 0, 5}, north, {4, 0, 0}, M_PI / 2);
+  ASSERT_TRUE(out.setpoint);
+  EXPECT_EQ(out.status.mode, Mode::kAvoiding);
+  EXPECT_NEAR((out.setpoint->position.head<2>() - Eigen::Vector2d(13, 0)).norm(), 0.0, 1e-9);
+  EXPECT_THAT(out.status.activity, HasSubstr("braking first"));
+  EXPECT_NEAR(out.setpoint->yaw, M_PI / 2, 1e-6) << "the camera keeps looking where the drone will go";
+  // Without the guard, or moving slowly, or along the way to the node, or with no zone ahead: the node.
+  MasterOptions off = o;
+  off.brake_guard = false;
+  EXPECT_GT(follow_from(off, {13, 0, 5}, north, {4, 0, 0}, M_PI / 2).setpoint->position.y(), 5.0);
+  EXPECT_GT(follow_from(o, {13, 0, 5}, north, {0.2, 0, 0}, M_PI / 2).setpoint->position.y(), 5.0);
+  EXPECT_GT(follow_from(o, {13, 0, 5}, north, {0, 4, 0}, M_PI / 2).setpoint->position.y(), 5.0);
+  EXPECT_GT(follow_from(o, {13, 0, 5}, north, {-4, 0, 0}, M_PI / 2).setpoint->position.y(), 5.0);
 }
 
 // ---- closed loops: point mass, revealed map, A* stand-in planner ----
