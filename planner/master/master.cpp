@@ -1561,6 +1561,13 @@ void Master::hold_photo_heading(double yaw, const Eigen::Vector2d& at) {
   yaw_hold_ = vehicle_->yaw - std::remainder(vehicle_->yaw - yaw, M_PI);
 }
 
+int Master::set_budget(const PhotoRecord& r) const {
+  // (Held-back utrap line w104: photo 6's dead-end rounds shot 7 positions inside the U; the set after the detour, for
+  // the ground behind the back wall, then reached 12 taken or queued with 4 lost, and the photo was given up with its
+  // last positions, a 13.4 m2 gap.)
+  return 2 * opts_.substitute_max_photos + r.dead_end_shots;
+}
+
 std::string Master::trigger_stop(const ReflyStop& s) {
   PhotoRecord& r = photos_[s.photo];
   const std::string n = std::to_string(s.photo);
@@ -1568,6 +1575,7 @@ std::string Master::trigger_stop(const ReflyStop& s) {
   if (r.state == PhotoRecord::State::kPending) {  // a dead end's position (dead_end_stops): a shot like one in passing
     r.set_taken.emplace_back(s.position, s.yaw);
     if (r.dead_end_round_shots >= 0) ++r.dead_end_round_shots;
+    ++r.dead_end_shots;
     triggers_out_.push_back({s.photo, r.planned, pos(), true});
     return "photo " + n + " shot in its dead end (" + std::to_string(r.set_taken.size()) + " of its set)";
   }
@@ -1736,7 +1744,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
     // held-back buildings line w92 swapped photo 3's last position between two cells 0.2 m apart, each blocked
     // on the map that the other, as the mapper's target, cropped: every step for 205 s, until the time limit.
     const int all = flown + static_cast<int>(r.lost_at.size());
-    if (tight_triggers() && r.substitute && all <= 2 * opts_.substitute_max_photos) {
+    if (tight_triggers() && r.substitute && all <= set_budget(r)) {
       const SubstituteSet top = substitutes_for(i, set_so_far(i, true), 1, 1.0);
       if (!top.positions.empty()) {
         push_front_tour(set_stops(i, top));
@@ -1757,7 +1765,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
     // still queued kept, then with only those taken. The whole set must still see substitute_min_share of
     // the photo's ground (of the views it needs with none of the set taken).
     // At most twice substitute_max_photos positions in all: a zone that keeps swallowing them gives the photo up.
-    if (flown + static_cast<int>(r.lost_at.size()) > 2 * opts_.substitute_max_photos) {
+    if (flown + static_cast<int>(r.lost_at.size()) > set_budget(r)) {
       drop_stops(i);
       return "its set lost positions to the growing zone until " + std::to_string(flown) + " were taken or queued, " +
              std::to_string(r.lost_at.size()) + " lost";
@@ -1818,7 +1826,7 @@ std::string Master::rechoose_sets() {
     if (r.refly_failed) continue;
     const std::string first = r.unreachable_reason;
     const int flown = static_cast<int>(r.set_taken.size());
-    if (flown >= 2 * opts_.substitute_max_photos) {  // (as many as a set topped up after lost positions)
+    if (flown >= set_budget(r)) {  // (as many as a set topped up after lost positions)
       notes += "; " + give_up_photo(i, first + " (not chosen again: " + std::to_string(flown) + " positions taken)");
       continue;
     }

@@ -308,6 +308,8 @@ struct PhotoRecord {
   // kDeadEndFailedRoundsMax of those, no more rounds.
   int dead_end_round_shots = -1;
   int dead_end_failed_rounds = 0;
+  // All positions shot in its dead-end rounds: extra to the set's 2 x substitute_max_photos (Master::set_budget).
+  int dead_end_shots = 0;
 };
 
 struct ModeChange {
@@ -530,6 +532,9 @@ class Master {
   SetpointOut through_setpoint(const Eigen::Vector3d& at, bool lead, double lead_m);
   // Every cell from a to b known on the local map (free or not).
   bool known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
+  // A photo's set may take (lost positions counted) 2 x substitute_max_photos positions, plus those its dead-end
+  // rounds shot.
+  int set_budget(const PhotoRecord& r) const;
   // No cell within r of c that the camera has never looked at, other than known zones and obstacles (cells >=
   // blocked_value): a point seen free can still lie within d_safe of an obstacle never in the image.
   bool clear_of_unseen(const Eigen::Vector2d& c, double r) const;

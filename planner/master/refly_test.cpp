@@ -977,5 +977,28 @@ TEST(ReflyLoopTest, TwoDeadEndRoundsThatShootNothingAreTheLast) {
   expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
 }
 
+TEST(ReflyLoopTest, ADeadEndsShotsAreExtraToTheSetAfterTheDetour) {
+  // Held-back utrap line w104: photo 6's dead-end rounds shot 7 positions inside the U, and the set after the detour,
+  // for the ground behind the back wall, reached 2 x substitute_max_photos positions taken, queued or lost with those 7
+  // counted: the photo was given up with its last positions (96.0 %, a 13.4 m2 gap). Here the U with
+  // substitute_max_photos 5, and a zone that swallows every set position flown to after the detour: before, the set
+  // ended at 10 positions taken or lost (the dead end's 3 among them), 96.1 % of the corridor seen; now the dead end's
+  // shots are extra.
+  testkit::LoopConfig c = u_line_loop();
+  c.opts.substitute_max_photos = 5;
+  int swallowed = 0;
+  swallow_targets(&c, "substitutes (", &swallowed);
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_EQ(r.steps_occupied, 0);
+  const PhotoRecord& p = r.photos[6];
+  const int used = static_cast<int>(p.set_taken.size() + p.lost_at.size());
+  std::printf("U, sets swallowed: photo 6 %d taken, %zu lost, %d in its dead end; %.2f %% seen\n",
+              static_cast<int>(p.set_taken.size()), p.lost_at.size(), p.dead_end_shots, corridor_seen_pct(r, c.mission, c.boxes));
+  EXPECT_GT(p.dead_end_shots, 0);
+  EXPECT_GT(used, 2 * c.opts.substitute_max_photos);
+  EXPECT_LE(used, 2 * c.opts.substitute_max_photos + p.dead_end_shots + 1);  // (still bounded)
+}
+
 }  // namespace
 }  // namespace detour
