@@ -1484,24 +1484,7 @@ double stop_with_accel(double v, double a0, double accel, double jerk) {
 }  // namespace
 
 double Master::sight_along(const std::vector<Eigen::Vector2d>& points, double until) const {
-  const double step = 0.5 * std::min(kSeenCell_m, map_->resolution);
-  double s = 0.0;
-  bool left_block = false;
-  Eigen::Vector2d a = pos2();
-  for (const Eigen::Vector2d& b : points) {
-    const double len = (b - a).norm();
-    for (double u = 0.0; u < len && s + u <= until; u += step) {
-      const Eigen::Vector2d q = a + (b - a) * (u / len);
-      const int v = map_->contains(q.x(), q.y()) ? map_->value_at(q.x(), q.y(), cell::kUnknown) : cell::kUnknown;
-      const bool blocked = v >= rules_.blocked_value;
-      left_block |= !blocked && v != cell::kUnknown;
-      if (v == cell::kUnknown || (blocked && left_block) || (s + u > kKnownNear_m && !seen(q))) return s + u;
-    }
-    s += len;
-    a = b;
-    if (s > until) break;
-  }
-  return kInf;
+  return unseen_walk(points, 0.5 * std::min(kSeenCell_m, map_->resolution), 0.0, true, until);
 }
 
 double Master::stop_need(double w) const {
@@ -1537,15 +1520,13 @@ void Master::sight_cap(const std::vector<Eigen::Vector2d>& points, SetpointOut* 
   // the arm, over cells never looked at and so published free; the drone sped to 4.7 m/s toward it, saw the arm
   // late and passed 0.29 m from it, centre.)
   if (!vehicle_ || !map_ || opts_.seen_range_m <= 0.0 || opts_.look_before_turn_deg <= 0.0 || points.empty()) return;
-  const double v = speed_h();
-  auto need = [&](double w) { return stop_need(w); };
-  const double top = std::max(sp->max_speed, v);
-  const double sight = sight_along(points, need(top) + 1.0);
-  if (sight >= need(sp->max_speed)) return;
+  const double top = std::max(sp->max_speed, speed_h());
+  const double sight = sight_along(points, stop_need(top) + 1.0);
+  if (sight >= stop_need(sp->max_speed)) return;
   double lo = 0.0, hi = sp->max_speed;  // the highest speed whose stop fits within the sight
   for (int k = 0; k < 30; ++k) {
     const double mid = 0.5 * (lo + hi);
-    (need(mid) <= sight ? lo : hi) = mid;
+    (stop_need(mid) <= sight ? lo : hi) = mid;
   }
   const double cap = std::max(kSightFloorSpeed, lo);
   if (cap < sp->max_speed) {
@@ -2374,23 +2355,29 @@ bool cut_polyline(const Eigen::Vector2d& from, double s, std::vector<Eigen::Vect
 }  // namespace
 
 double Master::first_unseen_along(const std::vector<Eigen::Vector2d>& points) const {
+  return unseen_walk(points, 0.5 * map_->resolution, kSightSkip_m, false, kInf);
+}
+
+double Master::unseen_walk(const std::vector<Eigen::Vector2d>& points, double step, double skip, bool looked,
+                           double until) const {
   // Blocked cells the drone is in (a detour may pass through a safety zone's edge) do not count: only a
   // blocked cell after a free one, or any unknown or unmapped cell.
-  const double step = 0.5 * map_->resolution;
   double s = 0.0;
   bool left_block = false;
   Eigen::Vector2d a = pos2();
   for (const Eigen::Vector2d& b : points) {
     const double len = (b - a).norm();
-    for (double u = 0.0; u < len; u += step) {
+    for (double u = 0.0; u < len && s + u <= until; u += step) {
       const Eigen::Vector2d p = a + (b - a) * (u / len);
       const int v = map_->contains(p.x(), p.y()) ? map_->value_at(p.x(), p.y(), cell::kUnknown) : cell::kUnknown;
       const bool blocked = v >= rules_.blocked_value;
       left_block |= !blocked && v != cell::kUnknown;
-      if (s + u >= kSightSkip_m && (v == cell::kUnknown || (blocked && left_block))) return s + u;
+      if (s + u >= skip && (v == cell::kUnknown || (blocked && left_block))) return s + u;
+      if (looked && s + u > kKnownNear_m && !seen(p)) return s + u;
     }
     s += len;
     a = b;
+    if (s > until) break;
   }
   return kInf;
 }

@@ -580,6 +580,10 @@ class Master {
   // Distance along the way (pos2, then points) to its first cell the local map does not know free: unknown,
   // unmapped, or blocked past a free cell (infinity: none); follow() ends the way sight_margin_m before it.
   double first_unseen_along(const std::vector<Eigen::Vector2d>& points) const;
+  // The walk both use: from the drone along `points` in `step`s, the first unknown (or unmapped) cell or blocked cell
+  // after a free one at least `skip` along, or (`looked`) a cell beyond kKnownNear_m the camera has not looked at;
+  // kInf if none within `until`.
+  double unseen_walk(const std::vector<Eigen::Vector2d>& points, double step, double skip, bool looked, double until) const;
   // The way from the drone (pos2, then points) with its corners rounded where the map lets them be.
   RoundedPath rounded_way(const std::vector<Eigen::Vector2d>& points, const SpeedLimits& lim) const;
   // Whether the camera has looked along the start of a new way (to the stopping distance from v) that starts
