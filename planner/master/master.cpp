@@ -1545,8 +1545,9 @@ void Master::hold_photo_heading(double yaw, const Eigen::Vector2d& at) {
 int Master::set_budget(const PhotoRecord& r) const {
   // (Held-back utrap line w104: photo 6's dead-end rounds shot 7 positions inside the U; the set after the detour, for
   // the ground behind the back wall, then reached 12 taken or queued with 4 lost, and the photo was given up with its
-  // last positions, a 13.4 m2 gap.)
-  return 2 * opts_.substitute_max_photos + r.dead_end_shots;
+  // last positions, a 13.4 m2 gap.) The positions its rounds lost to the zones are extra too: held-back utrap line
+  // w99's photo 6 lost 10 in its rounds, shot 7, and was given up at the first position the set after the detour lost.
+  return 2 * opts_.substitute_max_photos + r.dead_end_shots + r.dead_end_lost;
 }
 
 std::string Master::trigger_stop(const ReflyStop& s) {
@@ -1737,6 +1738,7 @@ std::optional<std::string> Master::replace_blocked_stop(std::string* note) {
     return std::nullopt;
   }
   if (r.state == PhotoRecord::State::kPending) {  // a dead end's stop (dead_end_stops): the set comes after the detour
+    ++r.dead_end_lost;
     end_dead_end_round_if_empty(i);
     *note = "; dropped (the photo's set is chosen after the detour)";
     return std::nullopt;

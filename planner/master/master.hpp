@@ -308,8 +308,10 @@ struct PhotoRecord {
   // kDeadEndFailedRoundsMax of those, no more rounds.
   int dead_end_round_shots = -1;
   int dead_end_failed_rounds = 0;
-  // All positions shot in its dead-end rounds: extra to the set's 2 x substitute_max_photos (Master::set_budget).
+  // All positions shot in its dead-end rounds, and those of its rounds the zones swallowed (in lost_at too): extra
+  // to the set's 2 x substitute_max_photos (Master::set_budget).
   int dead_end_shots = 0;
+  int dead_end_lost = 0;
 };
 
 struct ModeChange {

@@ -1000,5 +1000,40 @@ TEST(ReflyLoopTest, ADeadEndsShotsAreExtraToTheSetAfterTheDetour) {
   EXPECT_LE(used, 2 * c.opts.substitute_max_photos + p.dead_end_shots + 1);  // (still bounded)
 }
 
+TEST(ReflyLoopTest, ADeadEndsLostPositionsAreExtraToTheSetAfterTheDetour) {
+  // Held-back utrap line w99: photo 6's dead-end rounds lost 10 positions to the growing zone and shot 7; the set
+  // after the detour, for the ground east of the wall, was given up at its first lost position (95.9 %, a 13.75 m2
+  // gap): the rounds' losses had used its budget. Here the U of the test above, the zone swallowing the first
+  // dead-end position flown to and then every set position after the detour: before, the set after the detour ended
+  // at 2 x substitute_max_photos positions taken or lost (10; 6 taken, 8 lost in all); now the dead end's loss is
+  // extra too (12 after it).
+  testkit::LoopConfig c = u_line_loop();
+  c.opts.substitute_max_photos = 5;
+  int swallowed_dead_end = 0, swallowed_set = 0;
+  testkit::LoopConfig dead_end = c, set = c;
+  swallow_targets(&dead_end, "dead-end position", &swallowed_dead_end);
+  swallow_targets(&set, "substitutes (", &swallowed_set);
+  c.map_filter = [de = dead_end.map_filter, st = set.map_filter, &swallowed_dead_end](Grid2D& g, const MasterStatusOut& s) {
+    if (swallowed_dead_end < 1) de(g, s);
+    st(g, s);
+  };
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  EXPECT_EQ(r.steps_occupied, 0);
+  const PhotoRecord& p = r.photos[6];
+  const int used = static_cast<int>(p.set_taken.size() + p.lost_at.size());
+  const int after = used - p.dead_end_shots - p.dead_end_lost;  // taken or lost after the detour
+  std::printf("U, dead end and sets swallowed: photo 6 %d taken, %zu lost, %d shot and %d lost in its dead end; %d after "
+              "it; %.2f %% seen\n",
+              static_cast<int>(p.set_taken.size()), p.lost_at.size(), p.dead_end_shots, p.dead_end_lost, after,
+              corridor_seen_pct(r, c.mission, c.boxes));
+  EXPECT_GT(swallowed_dead_end, 0) << "no dead-end round began";
+  EXPECT_GT(p.dead_end_lost, 0);
+  EXPECT_GT(p.dead_end_shots, 0);
+  std::printf("photo 6: %s\n", p.unreachable_reason.c_str());
+  EXPECT_GT(after, 2 * c.opts.substitute_max_photos);
+  EXPECT_LE(after, 2 * c.opts.substitute_max_photos + 2);  // (still bounded)
+}
+
 }  // namespace
 }  // namespace detour
