@@ -1605,6 +1605,14 @@ void Master::passing_shots() {
     if (all > 0 && r.pass_views >= min_gain && gain < r.pass_views && gain >= min_gain) {
       r.set_taken.emplace_back(pos(), vehicle_->yaw);
       r.substitute = true;
+      // A shot of a photo still pending (its ground in front of the drone in a dead end) counts for its open
+      // dead-end round, or undoes the last round that shot nothing (held-back utrap line w101: both rounds of photo
+      // 6 were cut off by new detours with none of their positions shot; three shots in passing followed while the
+      // drone hovered there, turned 35-60 deg off the leg, and no round was offered again: wedges by the wall left).
+      if (r.state == PhotoRecord::State::kPending) {
+        if (r.dead_end_round_shots >= 0) ++r.dead_end_round_shots;
+        else if (r.dead_end_failed_rounds > 0) --r.dead_end_failed_rounds;
+      }
       triggers_out_.push_back({i, r.planned, pos(), true});
       step_notes_.push_back("photo " + std::to_string(i) + " shot in passing (" + std::to_string(r.set_taken.size()) +
                             " of its set)");
@@ -1829,7 +1837,10 @@ std::string Master::rechoose_sets() {
 std::string Master::give_up_photo(int i, const std::string& why) {
   photos_[i].refly_failed = true;
   photos_[i].unreachable_reason = why;
-  return "photo " + std::to_string(i) + " unreachable: " + why;
+  // Published even when a later change in the same step sets the reason (held-back walls line w101: photo 3 given up
+  // on the way back to the line, whose first step found the way blocked; MASTER_STATUS showed only the new detour).
+  step_notes_.push_back("photo " + std::to_string(i) + " unreachable: " + why);
+  return step_notes_.back();
 }
 
 int Master::photos_unreachable() const {

@@ -365,7 +365,11 @@ void expect_no_photo_given_up_silently(const testkit::LoopResult& r, double tol)
     if (p.state == PhotoRecord::State::kMissed) {
       EXPECT_TRUE(p.refly_failed);
       EXPECT_FALSE(p.unreachable_reason.empty());
-      EXPECT_TRUE(history_has(r, "photo " + std::to_string(i) + " unreachable: " + p.unreachable_reason));
+      // In a published MASTER_STATUS, not only in the master's history.
+      const std::string why = "photo " + std::to_string(i) + " unreachable: " + p.unreachable_reason;
+      EXPECT_TRUE(std::any_of(r.reasons.begin(), r.reasons.end(),
+                              [&](const std::string& s) { return s.find(why) != std::string::npos; }))
+          << why;
     }
     if (p.state == PhotoRecord::State::kReflown) {
       ASSERT_TRUE(p.refly_position);
@@ -967,12 +971,19 @@ TEST(ReflyLoopTest, TwoDeadEndRoundsThatShootNothingAreTheLast) {
   const auto rounds = std::count_if(r.history.begin(), r.history.end(), [](const ModeChange& h) {
     return h.reason.find("photo 6's ground in a dead end") != std::string::npos;
   });
-  std::printf("every dead-end position swallowed: %d maps filtered, %ld round(s), %.1f s\n", swallowed,
-              static_cast<long>(rounds), r.t);
+  // A shot in passing of the pending photo undoes one such round (held-back utrap line w101, Master::passing_shots):
+  // here three follow the rounds, and a third round is offered; still bounded by the shots in passing.
+  const auto passing = std::count_if(r.reasons.begin(), r.reasons.end(), [](const std::string& s) {
+    return s.find("photo 6 shot in passing") != std::string::npos;
+  });
+  std::printf("every dead-end position swallowed: %d maps filtered, %ld round(s), %ld shot(s) in passing, %.1f s\n",
+              swallowed, static_cast<long>(rounds), static_cast<long>(passing), r.t);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   EXPECT_EQ(r.steps_occupied, 0);
   EXPECT_GT(swallowed, 0) << "no dead-end round began";
-  EXPECT_EQ(rounds, 2);
+  EXPECT_GT(passing, 0);
+  EXPECT_GT(rounds, 2);  // (2 before the undo rule)
+  EXPECT_LE(rounds, 2 + passing);
   EXPECT_FALSE(history_has(r, "photo 6 shot in its dead end ("));
   expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
 }
@@ -1035,5 +1046,35 @@ TEST(ReflyLoopTest, ADeadEndsLostPositionsAreExtraToTheSetAfterTheDetour) {
   EXPECT_LE(after, 2 * c.opts.substitute_max_photos + 2);  // (still bounded)
 }
 
+}  // namespace
+}  // namespace detour
+
+namespace detour {
+namespace {
+TEST(ReflyLoopTest, EveryPhotoGivenUpIsPublishedInAMasterStatus) {
+  // "photo N unreachable: <why>" was only the reason of the step's transition that gave the photo up: when the same
+  // step went on to another change (the way back to the line found blocked, a new detour), MASTER_STATUS showed only
+  // that (held-back walls line w101: photo 3). Here short re-fly timeouts give photos up on the way in the U and
+  // between two boxes: before, 1 of 2 and 1-2 of 4 were published; now each is.
+  for (const double timeout : {2.0, 3.0}) {
+    for (const bool u : {true, false}) {
+      SCOPED_TRACE(std::string(u ? "U" : "two boxes") + ", refly_timeout_s " + std::to_string(timeout));
+      testkit::LoopConfig c = u ? u_line_loop() : cropped_line_loop({{14, 20, -3, 3}, {26, 31, -2, 2}});
+      c.opts.refly_timeout_s = timeout;
+      const auto r = testkit::run_loop(c);
+      ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+      int given_up = 0;
+      for (std::size_t i = 0; i < r.photos.size(); ++i) {
+        if (!r.photos[i].refly_failed) continue;
+        ++given_up;
+        const std::string why = "photo " + std::to_string(i) + " unreachable: " + r.photos[i].unreachable_reason;
+        EXPECT_TRUE(std::any_of(r.reasons.begin(), r.reasons.end(),
+                                [&](const std::string& s) { return s.find(why) != std::string::npos; }))
+            << why;
+      }
+      EXPECT_GT(given_up, 0);
+    }
+  }
+}
 }  // namespace
 }  // namespace detour
