@@ -52,8 +52,10 @@ constexpr double kSamePositionM = 0.3;       // [m] a top-up's position this clo
 constexpr const char* kPartialSetNote = "its best set is flown for what it sees";
 constexpr double kSetMapWaitS = 2.0;    // [s] a blocked stop's set waits at most this long for a map round its photo
 constexpr double kSetMapMarginM = 1.0;  // [m]   one that holds the photo's footprint and this much round it
-constexpr double kLineTriggerM = 0.5;  // [m] trigger_tolerance(): a line's photo flown to is taken this close,
+constexpr double kLineTriggerM = 0.3;  // [m] trigger_tolerance(): a line's photo flown to is taken this close,
 constexpr double kLineExactM = 0.1;    // [m]   at the closest approach, or at once within this (photo_reached)
+// (0.5 m before: a line's footprint is exactly as wide as its corridor, so a photo taken on a detour's way back to
+// the line 0.44 m to the side left that strip of its ground unseen; held-back walls line w102 98.79 -> 99.43 %.)
 constexpr double kPlanWaitM = 20.0;          // [m] the set choice: a blocked leg's plan (a few seconds) counted as this much way
 // A line with sets: a detour's pose is shot for a photo in a zone when it adds this share of the views the photo's
 // ground needs (passing_shots), at the peak of that gain. (Lockstep, sets on lines: 0.15 gave world 1 101.6 s and
