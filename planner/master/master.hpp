@@ -535,7 +535,7 @@ class Master {
   // Every cell from a to b known on the local map (free or not).
   bool known_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
   // A photo's set may take (lost positions counted) 2 x substitute_max_photos positions, plus those its dead-end
-  // rounds shot.
+  // rounds shot or lost.
   int set_budget(const PhotoRecord& r) const;
   // No cell within r of c that the camera has never looked at, other than known zones and obstacles (cells >=
   // blocked_value): a point seen free can still lie within d_safe of an obstacle never in the image.

@@ -355,6 +355,12 @@ bool history_has(const testkit::LoopResult& r, const std::string& what) {
                      [&](const ModeChange& c) { return c.reason.find(what) != std::string::npos; });
 }
 
+// In a reason the master published (MASTER_STATUS), not only in its history.
+bool published(const testkit::LoopResult& r, const std::string& what) {
+  return std::any_of(r.reasons.begin(), r.reasons.end(),
+                     [&](const std::string& s) { return s.find(what) != std::string::npos; });
+}
+
 // Every photo is taken, re-flown within photo_tolerance_m of the position used, or reported
 // unreachable with its reason; none is left missed without a word.
 void expect_no_photo_given_up_silently(const testkit::LoopResult& r, double tol) {
@@ -365,11 +371,8 @@ void expect_no_photo_given_up_silently(const testkit::LoopResult& r, double tol)
     if (p.state == PhotoRecord::State::kMissed) {
       EXPECT_TRUE(p.refly_failed);
       EXPECT_FALSE(p.unreachable_reason.empty());
-      // In a published MASTER_STATUS, not only in the master's history.
       const std::string why = "photo " + std::to_string(i) + " unreachable: " + p.unreachable_reason;
-      EXPECT_TRUE(std::any_of(r.reasons.begin(), r.reasons.end(),
-                              [&](const std::string& s) { return s.find(why) != std::string::npos; }))
-          << why;
+      EXPECT_TRUE(published(r, why)) << why;
     }
     if (p.state == PhotoRecord::State::kReflown) {
       ASSERT_TRUE(p.refly_position);
@@ -738,8 +741,7 @@ TEST(ReflyLoopTest, ADetourRoundAZoneShootsItsPhotoInPassing) {
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   EXPECT_EQ(r.steps_safety, 0);
-  EXPECT_TRUE(std::any_of(r.reasons.begin(), r.reasons.end(),
-                          [](const std::string& s) { return s.find("photo 5 shot in passing") != std::string::npos; }));
+  EXPECT_TRUE(published(r, "photo 5 shot in passing"));
   EXPECT_EQ(r.photos[5].state, PhotoRecord::State::kReflown);
   EXPECT_FALSE(r.photos[5].refly_failed);
   expect_no_photo_given_up_silently(r, c.opts.photo_tolerance_m);
@@ -1046,11 +1048,6 @@ TEST(ReflyLoopTest, ADeadEndsLostPositionsAreExtraToTheSetAfterTheDetour) {
   EXPECT_LE(after, 2 * c.opts.substitute_max_photos + 2);  // (still bounded)
 }
 
-}  // namespace
-}  // namespace detour
-
-namespace detour {
-namespace {
 TEST(ReflyLoopTest, EveryPhotoGivenUpIsPublishedInAMasterStatus) {
   // "photo N unreachable: <why>" was only the reason of the step's transition that gave the photo up: when the same
   // step went on to another change (the way back to the line found blocked, a new detour), MASTER_STATUS showed only
@@ -1068,9 +1065,7 @@ TEST(ReflyLoopTest, EveryPhotoGivenUpIsPublishedInAMasterStatus) {
         if (!r.photos[i].refly_failed) continue;
         ++given_up;
         const std::string why = "photo " + std::to_string(i) + " unreachable: " + r.photos[i].unreachable_reason;
-        EXPECT_TRUE(std::any_of(r.reasons.begin(), r.reasons.end(),
-                                [&](const std::string& s) { return s.find(why) != std::string::npos; }))
-            << why;
+        EXPECT_TRUE(published(r, why)) << why;
       }
       EXPECT_GT(given_up, 0);
     }
