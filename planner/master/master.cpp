@@ -930,7 +930,9 @@ SetpointOut Master::detour_step(double t) {
         // a map that holds the photo's ground (for at most kSetMapWaitS; a survey's footprint seldom fits). World 1: the map round the stop before, still
         // the master's when the tour turned to photo 3's, held half its ground; the new set saw 44.8 % and the
         // photo was given up.
-        if (tight_triggers() && !ground_in_map(i)) {
+        // (rechoose_sets' stop for a map round the photo: one that holds the positions too.)
+        const bool map_wait = !refly_.empty() && refly_.front().photo == i && refly_.front().map_wait;
+        if (tight_triggers() && !ground_in_map(i, map_wait ? view_margin(i) : kSetMapMarginM)) {
           if (set_map_wait_t_ < 0.0) set_map_wait_t_ = t;
           if (t - set_map_wait_t_ < kSetMapWaitS) {
             activity_ = "waiting for a map round photo " + std::to_string(i) + " to choose its set";
@@ -938,8 +940,23 @@ SetpointOut Master::detour_step(double t) {
           }
         }
         set_map_wait_t_ = -1.0;
-        // The set is kept: this position is dropped and the set topped up (or, failing that, replaced).
         deactivate_request();
+        if (map_wait) {
+          // rechoose_sets' stop: the set chosen again on this map, or the one chosen on the map before if that
+          // sees more and its positions are still free.
+          refly_.pop_front();
+          std::optional<Replacement> q = replacement_for(i);
+          const auto before = rechoice_before_.find(i);
+          if (before != rechoice_before_.end()) {
+            const std::optional<Replacement>& b = before->second;
+            auto free_at = [&](const Eigen::Vector3d& v) { return map_->value_at(v.x(), v.y(), cell::kUnknown) < rules_.rim_value; };
+            const bool b_free = b && free_at(b->first) && std::all_of(b->more.begin(), b->more.end(), free_at);
+            if (b_free && (!q || (q->partial && b->share > q->share))) q = b;
+            rechoice_before_.erase(before);
+          }
+          return next_leg(t, "photo " + std::to_string(i) + "'s set chosen again on a map round it" + rechoose_photo(i, q));
+        }
+        // The set is kept: this position is dropped and the set topped up (or, failing that, replaced).
         const std::string where = "the re-fly position " + fmt_xy(p.head<2>()) + " of photo " + std::to_string(i);
         std::string note;
         if (const auto lost = replace_blocked_stop(&note))
@@ -1409,18 +1426,29 @@ bool Master::heading_fits(const ReflyStop& s) const {
   return !photos_[s.photo].substitute || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kSubstituteYawTol;
 }
 
+namespace {
+constexpr double kKnownNear_m = 1.0;  // known_way: the drone's own surroundings need not have been looked at
+}  // namespace
+
 SetpointOut Master::stop_setpoint() {
   const ReflyStop& s = refly_.front();
   const bool sub = photos_[s.photo].substitute;
   // A substitute with its chosen heading; a line's photo re-flown in place with its leg's (its footprint's).
   if (sub) hold_photo_heading(s.yaw, s.position.head<2>());
   else if (tight_triggers()) hold_photo_heading(photo_leg_yaw(s.photo), s.position.head<2>());
-  return through_setpoint(s.position, !sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol, tight_triggers() ? kTourLeadM : kStopLeadM);
+  SetpointOut sp = through_setpoint(s.position, !sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol, tight_triggers() ? kTourLeadM : kStopLeadM);
+  // Near the stop (within the stopping way and lead_clear_m), its surroundings must have been looked at, or the
+  // drone slows to look_speed_mps until they are. A stop chosen free beside cells never in the image may lie at an
+  // obstacle's unseen face (the kinematic loop: a substitute at a box's corner, flown to at 3.5 m/s with the camera
+  // 48 deg off the way; the corner came into the map only as the drone overshot into it).
+  const double dist = (s.position.head<2>() - pos2()).norm();
+  if (opts_.lead_clear_m > 0.0 && dist > kKnownNear_m && sp.max_speed > opts_.look_speed_mps &&
+      dist <= stop_need(sp.max_speed) + opts_.lead_clear_m && !clear_of_unseen(s.position.head<2>(), opts_.lead_clear_m)) {
+    sp.max_speed = opts_.look_speed_mps;
+    activity_ += "; the stop's surroundings not yet looked at: at most " + fmt(sp.max_speed, 1) + " m/s";
+  }
+  return sp;
 }
-
-namespace {
-constexpr double kKnownNear_m = 1.0;  // known_way: the drone's own surroundings need not have been looked at
-}  // namespace
 
 bool Master::clear_of_unseen(const Eigen::Vector2d& c, double r) const {
   const double step = map_->resolution;
@@ -1540,7 +1568,11 @@ void Master::sight_cap(const std::vector<Eigen::Vector2d>& points, SetpointOut* 
 void Master::hold_photo_heading(double yaw, const Eigen::Vector2d& at) {
   // The nearer of the heading and its opposite (the same footprint); only over known cells, since the
   // camera then looks across the way (no flying blind).
-  if (opts_.yaw_mode != "flight_direction" || (at - pos2()).norm() > kSubstituteAlignM || !known_way(pos2(), at)) return;
+  const double dist = (at - pos2()).norm();
+  if (opts_.yaw_mode != "flight_direction" || dist > kSubstituteAlignM || !known_way(pos2(), at)) return;
+  // Nor while the stop's own surroundings (lead_clear_m) hold cells never looked at, until the drone is within
+  // kKnownNear_m of it: the camera, on along the way, looks at them first.
+  if (dist > kKnownNear_m && opts_.lead_clear_m > 0.0 && !clear_of_unseen(at, opts_.lead_clear_m)) return;
   yaw_hold_ = vehicle_->yaw - std::remainder(vehicle_->yaw - yaw, M_PI);
 }
 
@@ -1823,16 +1855,39 @@ std::string Master::rechoose_sets() {
       notes += "; " + give_up_photo(i, first + " (not chosen again: " + std::to_string(flown) + " positions taken)");
       continue;
     }
+    // Chosen again on a map that holds the positions which see the photo's ground, not only the ground: the local
+    // map is cropped round the drone and its target, and after its set's flight that is the last position of the
+    // set (held-back walls lines w105 and w106: photo 3's ground west of the first wall, its set flown from east of
+    // it; the map then began 1.5 m west of the wall's zone, the set found saw 29.8 % with 3, and the photo was given
+    // up, 95.5 % of the corridor). So when the set found here is short, a stop at the photo's blocked place first:
+    // the mapper crops round it as the target, the stop waits there for that map (kSetMapWaitS, as a blocked stop
+    // does; it is never flown to), and the set is chosen again on it; the better of the two is taken
+    // (Master::detour_step). Once per photo (rechosen).
     const auto q = replacement_for(i);
-    if (!q || q->partial) {
-      notes += "; " + give_up_photo(i, first + " (chosen again after its flight: " + no_replacement_reason(i) + ")");
-      if (!q) continue;
+    if ((!q || q->partial) && tight_triggers() &&
+        map_->value_at(r.planned.x(), r.planned.y(), cell::kUnknown) >= rules_.rim_value &&
+        !ground_in_map(i, view_margin(i))) {
+      rechoice_before_[i] = q;
+      push_front_tour({{i, r.planned, photo_leg_yaw(i), true}});
+      notes += "; photo " + std::to_string(i) + "'s set to be chosen again on a map round it";
+      continue;
     }
-    std::vector<ReflyStop> add = assign_replacement(i, *q);
-    if (q->substitute) r.substitute = true;
-    notes += "; photo " + std::to_string(i) + "'s set chosen again: " + std::to_string(add.size()) + " position(s)";
-    push_front_tour(add);
+    notes += rechoose_photo(i, q);
   }
+  return notes;
+}
+
+std::string Master::rechoose_photo(int i, const std::optional<Replacement>& q) {
+  PhotoRecord& r = photos_[i];
+  std::string notes;
+  if (!q || q->partial) {
+    notes += "; " + give_up_photo(i, r.unreachable_reason + " (chosen again after its flight: " + no_replacement_reason(i) + ")");
+    if (!q) return notes;
+  }
+  std::vector<ReflyStop> add = assign_replacement(i, *q);
+  if (q->substitute) r.substitute = true;
+  notes += "; photo " + std::to_string(i) + "'s set chosen again: " + std::to_string(add.size()) + " position(s)";
+  push_front_tour(add);
   return notes;
 }
 
@@ -1864,12 +1919,19 @@ bool Master::substitutes_on() const {
          (mission_.footprint_m > 0.0 || (opts_.substitute_lines && opts_.refly_missed));
 }
 
-bool Master::ground_in_map(int i) const {
+bool Master::ground_in_map(int i) const { return ground_in_map(i, kSetMapMarginM); }
+
+double Master::view_margin(int i) const {
+  // A position sees a ground point up to half the footprint's longer side from it (turned across the leg).
+  return 0.5 * std::max(mission_.footprint_front_per_m, mission_.footprint_side_per_m) * photos_[i].planned.z();
+}
+
+bool Master::ground_in_map(int i, double margin_m) const {
   const PhotoRecord& r = photos_[i];
   const double yaw = photo_leg_yaw(i), z = r.planned.z();
   const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), n(-u.y(), u.x());
-  const double hf = 0.5 * mission_.footprint_front_per_m * z + kSetMapMarginM,
-               hs = 0.5 * mission_.footprint_side_per_m * z + kSetMapMarginM;
+  const double hf = 0.5 * mission_.footprint_front_per_m * z + margin_m,
+               hs = 0.5 * mission_.footprint_side_per_m * z + margin_m;
   for (const double a : {-hf, hf})
     for (const double c : {-hs, hs}) {
       const Eigen::Vector2d q = r.planned.head<2>() + a * u + c * n;
@@ -2077,7 +2139,7 @@ std::optional<Master::Replacement> Master::replacement_for(int i) const {
       // is flown, and the photo reported unreachable.
       if (mission_.footprint_m > 0.0 || set.positions.empty()) return std::nullopt;
     }
-    Replacement q{at(set.positions[0]), {}, true, set.yaws, set.share < opts_.substitute_min_share};
+    Replacement q{at(set.positions[0]), {}, true, set.yaws, set.share < opts_.substitute_min_share, set.share};
     for (std::size_t k = 1; k < set.positions.size(); ++k) q.more.push_back(at(set.positions[k]));
     return q;
   }

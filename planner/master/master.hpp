@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <optional>
 #include <string>
 #include <unordered_set>
@@ -449,6 +450,7 @@ class Master {
     int photo = -1;
     Eigen::Vector3d position = Eigen::Vector3d::Zero();
     double yaw = 0.0;  // a substitute's heading (or its opposite)
+    bool map_wait = false;  // rechoose_sets' stop at the photo's blocked place: a map round it first, then the set
   };
   // Queues missed photos for a re-fly: every position of every set, as one tour in the order of
   // refly_order() over them all. With all, every missed photo never tried (end of mission), else the current
@@ -467,16 +469,22 @@ class Master {
     bool substitute = false;            // a substitute set: each trigger with its heading in `yaws` (first, more...)
     std::vector<double> yaws;
     bool partial = false;  // a line's best set, short of substitute_min_share: flown, the photo reported unreachable
+    double share = 1.0;    // a substitute set's share of the photo's obstacle-free ground (its part the shots leave)
   };
   // The stripe's direction at photo i: that of the incremental waypoint nearest it along the mission.
   double photo_leg_yaw(int i) const;
   // Puts replacement q into photo i's record and returns its stops (unordered).
   std::vector<ReflyStop> assign_replacement(int i, const Replacement& q);
   std::optional<Replacement> replacement_for(int i) const;
+  // The second choice q of photo i's set: flown, flown as a partial set (the photo given up), or none (given up).
+  std::string rechoose_photo(int i, const std::optional<Replacement>& q);
   // Whether p lies in the mission's coverage area (a survey polygon, a line's corridor; true when it has none).
   bool in_coverage_area(const Eigen::Vector2d& p) const;
   // Whether the local map holds photo i's planned footprint and kSetMapMarginM round it (to choose a set on).
   bool ground_in_map(int i) const;
+  // Photo i's ground and the positions that see it (margin_m round its footprint) lie in the local map.
+  bool ground_in_map(int i, double margin_m) const;
+  double view_margin(int i) const;  // that margin for the positions: half the footprint's longer side
   bool substitutes_on() const;
   // A line with substitute sets: its photos are taken close to their place (trigger_tolerance) and flown through.
   bool tight_triggers() const;
@@ -668,6 +676,8 @@ class Master {
   double last_yaw_ = 0.0;
   double last_step_t_ = -1.0;
   double set_map_wait_t_ = -1.0;  // since when a blocked stop waits for a map round its photo (-1: not waiting)
+  // rechoose_sets' second choice on the map it had, per photo whose stop waits for a map round it (map_wait)
+  std::map<int, std::optional<Replacement>> rechoice_before_;
   double path_cost_ = 0.0;
   std::vector<PlanRequestOut> requests_out_;
   std::vector<TriggerOut> triggers_out_;

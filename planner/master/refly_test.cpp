@@ -838,6 +838,9 @@ testkit::LoopConfig cropped_line_loop(std::vector<Box> boxes) {
   c.fov_deg = 87.0;
   c.range = 6.0;
   c.crop_m = 6.0;
+  // The master's record of what the camera looked at reaches as far as this camera, no further (in flight 8 of
+  // 10 m): with the 8 m default it counted cells 6-8 m ahead as looked at.
+  c.opts.seen_range_m = c.range;
   return c;
 }
 
@@ -854,6 +857,7 @@ TEST(ReflyLoopTest, NeverSeenCellsPublishedFreeAreNotFlownBlindOnTheTour) {
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   std::printf("three boxes, never-seen cells free: %.1f m flown blind, %d steps in a safety zone, %.1f s, %.2f %%\n",
               r.blind_m, r.steps_safety, r.t, corridor_seen_pct(r, c.mission, c.boxes));
+  if (std::getenv("DBG")) for (const auto& h : r.reasons) std::printf("  %s\n", h.substr(0, 220).c_str());
   EXPECT_EQ(r.steps_occupied, 0);
   EXPECT_EQ(r.steps_safety, 0);
   EXPECT_LT(r.blind_m, 1.0);
@@ -862,14 +866,45 @@ TEST(ReflyLoopTest, NeverSeenCellsPublishedFreeAreNotFlownBlindOnTheTour) {
 TEST(ReflyLoopTest, APartialSetsLostPositionIsReplacedByOneThatSeesWhatTheRestLeaves) {
   // Two boxes on the line, a forward camera seeing 6 m, maps cropped like LOCAL_MAP: the photos on the boxes get sets
   // short of substitute_min_share, flown for what they see, and the growing zones swallow some of their positions.
-  // Before, a lost position was only dropped: 87.5 % of the corridor seen. Now it is replaced by the position that
-  // sees most of what the rest of the set leaves: 89.2 % (the photos on the boxes stay short of their share).
+  // A lost position is replaced by the position that sees most of what the rest of the set leaves, not only dropped.
+  // Judged over 30 layouts round the first (each box shifted up to 1 m, one of them 1 m larger): one layout's figure
+  // swings by 2-6 points with any small change of the flight (this one: 89.99 % before Master::rechoose_sets' stop
+  // for a map round the photo, 87.64 % with it). Over the 30, lost positions only dropped: 90.20 % of the corridor
+  // seen on average; replaced: 91.39 %.
   const testkit::LoopConfig c = cropped_line_loop({{14, 20, -3, 3}, {26, 31, -2, 2}});
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   EXPECT_EQ(r.steps_occupied, 0);
   EXPECT_TRUE(history_has(r, "is no longer free; replaced by ("));
-  EXPECT_GE(corridor_seen_pct(r, c.mission, c.boxes), 88.5);
+  double sum = 0.0;
+  int n = 0;
+  for (const double dx : {-1.0, -0.5, 0.0, 0.5, 1.0})
+    for (const double dy : {-1.0, 0.0, 1.0})
+      for (const double w : {0.0, 1.0}) {
+        const testkit::LoopConfig cf =
+            cropped_line_loop({{14 + dx, 20 + dx + w, -3 + dy, 3 + dy}, {26 + dx, 31 + dx, -2 - dy - w, 2 - dy}});
+        const auto rf = testkit::run_loop(cf);
+        const double pct = corridor_seen_pct(rf, cf.mission, cf.boxes);
+        EXPECT_TRUE(rf.done) << dx << " " << dy << " " << w;
+        EXPECT_EQ(rf.steps_occupied, 0) << dx << " " << dy << " " << w;
+        sum += pct;
+        ++n;
+      }
+  std::printf("two boxes, 30 layouts: %.2f %% of the corridor seen on average\n", sum / n);
+  EXPECT_GE(sum / n, 90.9);
+}
+
+TEST(ReflyLoopTest, ATourStopBesideAFaceNeverLookedAtIsApproachedWithTheCameraOnIt) {
+  // One of the layouts above: photo 6's set put a position at the second box's corner, (32.0, -2.0), chosen free on a
+  // map where that face was never in the image. The tour flew to it at 3.5 m/s with the camera held toward the
+  // photo's heading, 48 deg off the way; the corner came into the map as the drone overshot into the box, and it
+  // stayed there (1317 steps inside the box, the mission not finished). Now the heading is held only once the stop's
+  // surroundings (lead_clear_m) have been looked at, and near the stop the drone slows until they have.
+  const testkit::LoopConfig c = cropped_line_loop({{15, 22, -4, 2}, {27, 32, -2, 3}});
+  const auto r = testkit::run_loop(c);
+  ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
+  std::printf("stop beside a face never looked at: %d steps in a box, %d in a safety zone\n", r.steps_occupied, r.steps_safety);
+  EXPECT_EQ(r.steps_occupied, 0);
 }
 
 // The zone follows the master: while its status reason names `what`, the 3 x 3 cells round its target are blocked on
