@@ -1434,8 +1434,8 @@ SetpointOut Master::stop_setpoint() {
   const ReflyStop& s = refly_.front();
   const bool sub = photos_[s.photo].substitute;
   // A substitute with its chosen heading; a line's photo re-flown in place with its leg's (its footprint's).
-  if (sub) hold_photo_heading(s.yaw, s.position.head<2>());
-  else if (tight_triggers()) hold_photo_heading(photo_leg_yaw(s.photo), s.position.head<2>());
+  if (sub) hold_photo_heading(s.yaw, s.position.head<2>(), true);
+  else if (tight_triggers()) hold_photo_heading(photo_leg_yaw(s.photo), s.position.head<2>(), true);
   SetpointOut sp = through_setpoint(s.position, !sub || std::abs(std::remainder(vehicle_->yaw - s.yaw, M_PI)) <= kStopLeadYawTol, tight_triggers() ? kTourLeadM : kStopLeadM);
   // Near the stop (within the stopping way and lead_clear_m), its surroundings must have been looked at, or the
   // drone slows to look_speed_mps until they are. A stop chosen free beside cells never in the image may lie at an
@@ -1565,14 +1565,15 @@ void Master::sight_cap(const std::vector<Eigen::Vector2d>& points, SetpointOut* 
   }
 }
 
-void Master::hold_photo_heading(double yaw, const Eigen::Vector2d& at) {
+void Master::hold_photo_heading(double yaw, const Eigen::Vector2d& at, bool tour_stop) {
   // The nearer of the heading and its opposite (the same footprint); only over known cells, since the
   // camera then looks across the way (no flying blind).
   const double dist = (at - pos2()).norm();
   if (opts_.yaw_mode != "flight_direction" || dist > kSubstituteAlignM || !known_way(pos2(), at)) return;
-  // Nor while the stop's own surroundings (lead_clear_m) hold cells never looked at, until the drone is within
-  // kKnownNear_m of it: the camera, on along the way, looks at them first.
-  if (dist > kKnownNear_m && opts_.lead_clear_m > 0.0 && !clear_of_unseen(at, opts_.lead_clear_m)) return;
+  // Nor, for a tour's stop, while its own surroundings (lead_clear_m) hold cells never looked at, until the drone is
+  // within kKnownNear_m of it: the camera, on along the way, looks at them first. (A photo on a path or on the way
+  // lies on the line and keeps its hold: with it, world 1's photo 8 was shot 16 deg off its leg, 99.85 -> 99.21 %.)
+  if (tour_stop && dist > kKnownNear_m && opts_.lead_clear_m > 0.0 && !clear_of_unseen(at, opts_.lead_clear_m)) return;
   yaw_hold_ = vehicle_->yaw - std::remainder(vehicle_->yaw - yaw, M_PI);
 }
 

@@ -560,7 +560,7 @@ class Master {
   void brake_guard(SetpointOut* sp);
   // flight_direction: within kSubstituteAlignM of a photo position `at`, over known cells, the heading is
   // held at yaw (or its opposite, whichever is nearer), so the photo is taken with it.
-  void hold_photo_heading(double yaw, const Eigen::Vector2d& at);
+  void hold_photo_heading(double yaw, const Eigen::Vector2d& at, bool tour_stop = false);
   // Points the photo's record at a tour stop (its re-fly position and shift; a new turn to make).
   void at_stop(const ReflyStop& s);
   // Notes in this step's published reason that the photo's whole set was flown (the sweep counts it); returns the note.

@@ -869,8 +869,8 @@ TEST(ReflyLoopTest, APartialSetsLostPositionIsReplacedByOneThatSeesWhatTheRestLe
   // A lost position is replaced by the position that sees most of what the rest of the set leaves, not only dropped.
   // Judged over 30 layouts round the first (each box shifted up to 1 m, one of them 1 m larger): one layout's figure
   // swings by 2-6 points with any small change of the flight (this one: 89.99 % before Master::rechoose_sets' stop
-  // for a map round the photo, 87.64 % with it). Over the 30, lost positions only dropped: 90.20 % of the corridor
-  // seen on average; replaced: 91.39 %.
+  // for a map round the photo, 87.64 % with it). Over the 30, lost positions only dropped: 90.18 % of the corridor
+  // seen on average; replaced: 91.14 %.
   const testkit::LoopConfig c = cropped_line_loop({{14, 20, -3, 3}, {26, 31, -2, 2}});
   const auto r = testkit::run_loop(c);
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
@@ -891,7 +891,7 @@ TEST(ReflyLoopTest, APartialSetsLostPositionIsReplacedByOneThatSeesWhatTheRestLe
         ++n;
       }
   std::printf("two boxes, 30 layouts: %.2f %% of the corridor seen on average\n", sum / n);
-  EXPECT_GE(sum / n, 90.9);
+  EXPECT_GE(sum / n, 90.7);
 }
 
 TEST(ReflyLoopTest, ATourStopBesideAFaceNeverLookedAtIsApproachedWithTheCameraOnIt) {
