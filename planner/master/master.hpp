@@ -559,7 +559,8 @@ class Master {
   double stop_need(double v) const;
   void brake_guard(SetpointOut* sp);
   // flight_direction: within kSubstituteAlignM of a photo position `at`, over known cells, the heading is
-  // held at yaw (or its opposite, whichever is nearer), so the photo is taken with it.
+  // held at yaw (or its opposite, whichever is nearer), so the photo is taken with it. A tour's stop (tour_stop)
+  // also needs its lead_clear_m surroundings looked at first, unless the drone is within 1 m of it.
   void hold_photo_heading(double yaw, const Eigen::Vector2d& at, bool tour_stop = false);
   // Points the photo's record at a tour stop (its re-fly position and shift; a new turn to make).
   void at_stop(const ReflyStop& s);
