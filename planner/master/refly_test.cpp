@@ -857,7 +857,6 @@ TEST(ReflyLoopTest, NeverSeenCellsPublishedFreeAreNotFlownBlindOnTheTour) {
   ASSERT_TRUE(r.done) << (r.history.empty() ? "" : r.history.back().reason);
   std::printf("three boxes, never-seen cells free: %.1f m flown blind, %d steps in a safety zone, %.1f s, %.2f %%\n",
               r.blind_m, r.steps_safety, r.t, corridor_seen_pct(r, c.mission, c.boxes));
-  if (std::getenv("DBG")) for (const auto& h : r.reasons) std::printf("  %s\n", h.substr(0, 220).c_str());
   EXPECT_EQ(r.steps_occupied, 0);
   EXPECT_EQ(r.steps_safety, 0);
   EXPECT_LT(r.blind_m, 1.0);
